@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+project(lyapcert VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(LYAPCERT_BUILD_TESTS "Build the tests" ON)
+option(LYAPCERT_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(LYAPCERT_BUILD_EXAMPLES "Build the examples" ON)
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# One version source: project(VERSION) -> generated header.
+configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/include/lyapcert/version.h @ONLY)
+
+add_library(lyapcert)
+add_library(lyapcert::lyapcert ALIAS lyapcert)
+target_include_directories(lyapcert
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(lyapcert PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_options(lyapcert PRIVATE -Wall -Wextra -Wpedantic)
+# Each component adds its own sources (src/<component>/CMakeLists.txt).
+add_subdirectory(src)
+
+add_subdirectory(apps/lyapcert)
+
+if(LYAPCERT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LYAPCERT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(LYAPCERT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/install.cmake)

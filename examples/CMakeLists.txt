@@ -1,0 +1,10 @@
+# Numbered examples; each is also a smoke test.
+file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/[0-9]*.cpp)
+foreach(source ${example_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(example_${name} ${source})
+  target_link_libraries(example_${name} PRIVATE lyapcert::lyapcert)
+  if(LYAPCERT_BUILD_TESTS)
+    add_test(NAME example.${name} COMMAND example_${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  endif()
+endforeach()

@@ -1,0 +1,43 @@
+// lyapcert — the certificate file (JSON, schema_version 1).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "lyapcert/certify.h"
+
+namespace lyapcert {
+
+inline constexpr int kSchemaVersion = 1;
+
+/// What a certificate file holds that `verify` needs to re-check it.
+struct StoredCertificate {
+  int schema_version = 0;
+  std::string version;
+  std::string method;
+  Verdict verdict = Verdict::kNotRun;
+  double lambda = 0;
+  double epsilon = 0;
+  double level = 0;
+  Eigen::MatrixXd q;
+  std::vector<std::string> axes;
+  VerifyOptions verify;
+  std::string input_sha256;
+  std::string json;  ///< the whole document, as read
+};
+
+/// The certificate as a JSON document (see docs/certificate.md). Everything
+/// but the "run_info" block is a function of the inputs, options and seed.
+[[nodiscard]] std::string CertificateJson(const CertifyResult& result, const Dataset& data,
+                                          const CertifyOptions& options);
+
+/// Reads and validates a certificate; throws InputError naming the file and
+/// the field (also for another schema_version).
+[[nodiscard]] StoredCertificate ReadCertificate(const std::string& path);
+
+/// Writes `content` to `path` atomically (temporary file + rename); throws
+/// InputError if the directory is not writable.
+void WriteFileAtomically(const std::string& path, const std::string& content);
+
+}  // namespace lyapcert

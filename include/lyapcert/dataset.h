@@ -1,0 +1,112 @@
+// lyapcert — logged data: tracking errors and their derivatives, ready to
+// certify. Ingestion from CSV lives here too.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lyapcert {
+
+/// A maximal run of samples [begin, end) without a gap; no derivative is
+/// estimated across two segments.
+struct Segment {
+  Eigen::Index begin = 0;
+  Eigen::Index end = 0;
+};
+
+/// Samples of ξ = [e; ė] and ξ̇ = [ė; ë] for m axes (n = 2m), in the user's
+/// physical units, with the time stamps in the log's time unit (seconds by
+/// convention; every rate is reported in 1/(time unit)).
+/// Column layout of `xi`: e_1..e_m, ė_1..ė_m; of `xi_dot`: ė_1..ė_m, ë_1..ë_m.
+struct Dataset {
+  std::string source;              ///< file name (or a label) for messages
+  std::vector<std::string> axes;   ///< one name per axis (m)
+  Eigen::VectorXd time;            ///< N strictly increasing time stamps
+  Eigen::MatrixXd xi;              ///< N x n
+  Eigen::MatrixXd xi_dot;          ///< N x n
+  Eigen::MatrixXd reference;       ///< N x m in positions mode, else 0 x 0
+  Eigen::MatrixXd state;           ///< N x m in positions mode, else 0 x 0
+  /// Per axis: standard deviation of the error about its local polynomial
+  /// fit, an estimate of the measurement noise floor (same unit as e).
+  Eigen::VectorXd noise_std;
+  std::vector<Segment> segments;
+  double smoothing_window = 0;     ///< differentiator window actually used (time unit)
+  std::string input_sha256;        ///< hex SHA-256 of the input bytes (empty if in memory)
+  std::size_t rows_read = 0;       ///< data rows read from the file
+  std::size_t rows_skipped = 0;    ///< rows dropped by skip_bad_rows
+  std::size_t rows_outside_window = 0;  ///< rows dropped by from/to
+
+  Eigen::Index samples() const { return time.size(); }
+  int axis_count() const { return static_cast<int>(axes.size()); }
+  int dimension() const { return 2 * axis_count(); }
+};
+
+/// Which columns of a CSV file to read. Either `reference` + `state`
+/// (e = reference − state; a reference entry may be a number, a constant
+/// setpoint) or `error` (with optional `error_rate`, `error_accel`).
+/// Empty `time` means auto-detect (time, t, timestamp, "Time (s)", ...).
+struct ColumnSpec {
+  std::string time;
+  std::vector<std::string> reference;
+  std::vector<std::string> state;
+  std::vector<std::string> error;
+  std::vector<std::string> error_rate;
+  std::vector<std::string> error_accel;
+};
+
+/// How derivatives are estimated and which rows are kept.
+struct LoadOptions {
+  /// Field separator; '\0' sniffs it from the header (comma, semicolon, tab).
+  char delimiter = '\0';
+  /// Local-polynomial (Savitzky–Golay) window in time units; unset means
+  /// derived from the sampling rate (see docs/method.md).
+  std::optional<double> smooth_seconds;
+  /// Keep rows with t in [from, to].
+  std::optional<double> from;
+  std::optional<double> to;
+  /// Drop (and count) rows with non-numeric, NaN or Inf cells instead of failing.
+  bool skip_bad_rows = false;
+  /// A time step larger than gap_factor x the median step splits the log.
+  double gap_factor = 5.0;
+  /// Fewest samples a dataset may hold after loading.
+  Eigen::Index min_samples = 8;
+};
+
+/// Reads a CSV log, streaming (memory follows the columns used), and
+/// estimates missing derivatives. Throws InputError on bad input.
+[[nodiscard]] Dataset LoadCsv(const std::string& path, const ColumnSpec& columns,
+                              const LoadOptions& options = {});
+
+/// Raw (undifferentiated) series in memory: time and either positions
+/// (reference, state; N x m) or errors (N x m, optional rates/accels).
+struct RawSeries {
+  std::string source = "<memory>";
+  std::vector<std::string> axes;
+  Eigen::VectorXd time;
+  Eigen::MatrixXd reference;    ///< N x m, or empty in error mode
+  Eigen::MatrixXd state;        ///< N x m, or empty in error mode
+  Eigen::MatrixXd error;        ///< N x m, or empty in positions mode
+  Eigen::MatrixXd error_rate;   ///< optional N x m
+  Eigen::MatrixXd error_accel;  ///< optional N x m
+};
+
+/// Builds a Dataset from in-memory series (used by `monitor`, tests and the
+/// simulator): validates, segments and differentiates as LoadCsv does.
+[[nodiscard]] Dataset MakeDataset(const RawSeries& series, const LoadOptions& options = {});
+
+/// Local polynomial (Savitzky–Golay) derivative estimate on uneven time
+/// stamps: for each sample, a least-squares polynomial of `degree` fitted to
+/// the samples within ±window/2 (at least degree+2 samples, within one
+/// segment). Returns N x 3: smoothed value, first and second derivative.
+[[nodiscard]] Eigen::MatrixXd LocalPolynomialDerivatives(const Eigen::VectorXd& time,
+                                                         const Eigen::VectorXd& value,
+                                                         const std::vector<Segment>& segments,
+                                                         double window, int degree = 3);
+
+/// Hex SHA-256 of a file's bytes (streamed).
+[[nodiscard]] std::string Sha256File(const std::string& path);
+
+}  // namespace lyapcert

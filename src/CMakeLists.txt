@@ -1,0 +1,8 @@
+add_subdirectory(data)
+add_subdirectory(simulate)
+add_subdirectory(learn/neural)
+add_subdirectory(learn/convex)
+add_subdirectory(verify)
+add_subdirectory(certify)
+add_subdirectory(report)
+add_subdirectory(monitor)

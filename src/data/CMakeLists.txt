@@ -1,0 +1,2 @@
+target_sources(lyapcert PRIVATE
+  error.cpp)

@@ -1,0 +1,1 @@
+# sources of this component are added by its owner

@@ -1,0 +1,2 @@
+target_sources(lyapcert PRIVATE
+  verdict.cpp)
