@@ -1,9 +1,287 @@
 // lyapcert command-line tool: a thin client of the public API.
-#include <iostream>
+// Exit codes: 0 certified / certificate holds, 1 not certified, inconclusive
+// or certificate does not hold, 2 usage or input error.
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lyapcert/certificate.h"
+#include "lyapcert/certify.h"
+#include "lyapcert/dataset.h"
+#include "lyapcert/error.h"
+#include "lyapcert/simulate.h"
 #include "lyapcert/version.h"
 
-int main() {
-  std::cout << "lyapcert " << lyapcert::kVersion << "\n";
-  return 0;
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitNegative = 1;
+constexpr int kExitError = 2;
+
+// Flags that say which columns to read and how (shared by certify and verify).
+struct InputFlags {
+  std::string file;
+  lyapcert::ColumnSpec columns;
+  std::string delimiter;
+  std::optional<double> smooth, from, to;
+  bool skip_bad_rows = false;
+
+  void Add(CLI::App& app) {
+    app.add_option("FILE", file, "CSV log with a header row")->required();
+    app.add_option("--time", columns.time, "time column (default: auto-detect time, t, timestamp, ...)");
+    app.add_option("--reference", columns.reference,
+                   "reference columns, one per axis (comma-separated); a number means a constant setpoint")
+        ->delimiter(',');
+    app.add_option("--state", columns.state, "measured state columns, one per axis")->delimiter(',');
+    app.add_option("--error", columns.error, "tracking-error columns e = r - x (instead of --reference/--state)")
+        ->delimiter(',');
+    app.add_option("--error-rate", columns.error_rate, "precomputed error-rate columns (optional)")->delimiter(',');
+    app.add_option("--error-accel", columns.error_accel, "precomputed error-acceleration columns (optional)")
+        ->delimiter(',');
+    app.add_option("--delimiter", delimiter, "field separator: ',', ';' or 'tab' (default: sniffed)");
+    app.add_option("--smooth", smooth, "differentiator window in seconds (default: from the sampling rate)");
+    app.add_option("--from", from, "first time stamp to use");
+    app.add_option("--to", to, "last time stamp to use");
+    app.add_flag("--skip-bad-rows", skip_bad_rows, "drop (and count) rows with non-numeric, NaN or Inf cells");
+  }
+
+  lyapcert::LoadOptions Load() const {
+    lyapcert::LoadOptions o;
+    if (delimiter == "tab" || delimiter == "\\t") {
+      o.delimiter = '\t';
+    } else if (delimiter.size() == 1) {
+      o.delimiter = delimiter[0];
+    } else if (!delimiter.empty()) {
+      throw lyapcert::InputError("", 0, "--delimiter", "expected one character or 'tab', got '" + delimiter + "'");
+    }
+    o.smooth_seconds = smooth;
+    o.from = from;
+    o.to = to;
+    o.skip_bad_rows = skip_bad_rows;
+    return o;
+  }
+};
+
+struct LearnFlags {
+  std::string method = "neural";
+  std::optional<double> lambda;
+  std::optional<double> gamma;
+  std::optional<int> epochs;
+  std::optional<int> restarts;
+  std::optional<double> learning_rate;
+  std::vector<int> hidden;
+  std::string optimizer = "adam";
+  std::uint64_t seed = 1;
+  int threads = 0;
+  double violation_budget = lyapcert::VerifyOptions{}.violation_budget;
+  double confidence = lyapcert::VerifyOptions{}.confidence;
+
+  void Add(CLI::App& app) {
+    app.add_option("--method", method, "learner: neural (default), paper (the reference method), convex")
+        ->check(CLI::IsMember({"neural", "paper", "convex"}));
+    app.add_option("--lambda", lambda, "decay rate in 1/s (default: chosen from the data; see docs/verdict.md)");
+    app.add_option("--gamma", gamma, "hinge margin (neural: scaled units, default 0.01; paper: 1e-4)");
+    app.add_option("--epochs", epochs, "training epochs per restart (neural 300, paper 100)");
+    app.add_option("--restarts", restarts, "restarts (neural: 4 in parallel; paper: up to 100 until accepted)");
+    app.add_option("--learning-rate", learning_rate, "step size (neural 1e-2, paper 1e-2)");
+    app.add_option("--hidden", hidden, "hidden layer widths, e.g. 32,32")->delimiter(',');
+    app.add_option("--optimizer", optimizer, "neural optimiser: adam (default) or gd")
+        ->check(CLI::IsMember({"adam", "gd"}));
+    app.add_option("--seed", seed, "master seed (every random stream derives from it)");
+    app.add_option("--threads", threads, "threads for restarts (0 = all cores)");
+    app.add_option("--violation-budget", violation_budget, "allowed share of violations outside the claimed set");
+    app.add_option("--confidence", confidence, "confidence level of the violation-rate bound");
+  }
+
+  lyapcert::CertifyOptions Options() const {
+    lyapcert::CertifyOptions o;
+    o.method = lyapcert::MethodFromString(method);
+    o.lambda = lambda;
+    o.seed = seed;
+    o.threads = threads;
+    if (o.method == lyapcert::Method::kPaper) {
+      if (gamma) o.paper.gamma = *gamma;
+      if (epochs) o.paper.epochs = *epochs;
+      if (restarts) o.paper.max_restarts = *restarts;
+      if (learning_rate) o.paper.learning_rate = *learning_rate;
+      if (!hidden.empty()) o.paper.hidden = hidden;
+      if (lambda) o.paper.lambda = *lambda;
+    } else {
+      if (gamma) o.neural.gamma = *gamma;
+      if (epochs) o.neural.epochs = *epochs;
+      if (restarts) o.neural.restarts = *restarts;
+      if (learning_rate) o.neural.learning_rate = *learning_rate;
+      if (!hidden.empty()) o.neural.hidden = hidden;
+    }
+    o.neural.optimizer = optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
+    o.verify.violation_budget = violation_budget;
+    o.verify.confidence = confidence;
+    return o;
+  }
+};
+
+bool StderrIsTerminal() { return ::isatty(STDERR_FILENO) != 0; }
+
+lyapcert::ProgressFn TerminalProgress(bool quiet) {
+  if (quiet || !StderrIsTerminal()) return {};
+  return [](double fraction) {
+    std::fprintf(stderr, "\rlearning %3d%%", static_cast<int>(100 * fraction + 0.5));
+    if (fraction >= 1) std::fprintf(stderr, "\r             \r");
+    std::fflush(stderr);
+  };
+}
+
+int ExitFor(lyapcert::Verdict v) { return v == lyapcert::Verdict::kCertified ? kExitOk : kExitNegative; }
+
+void PrintSummary(const lyapcert::CertifyResult& result, const lyapcert::Dataset& data, bool full) {
+  std::cout << "lyapcert " << lyapcert::kVersion << " — " << data.source << ": " << data.samples()
+            << " samples, " << data.axis_count() << " axis" << (data.axis_count() == 1 ? "" : "es");
+  if (data.rows_skipped > 0) std::cout << ", " << data.rows_skipped << " bad rows skipped";
+  std::cout << "\n" << (full ? result.FullReport() : result.BriefReport());
+}
+
+int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string& json_path, bool quiet,
+               bool full) {
+  lyapcert::CertifyOptions options = learn.Options();
+  options.Validate();
+  options.progress = TerminalProgress(quiet);
+  const lyapcert::LoadOptions load = in.Load();
+  const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
+  const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
+  if (!json_path.empty()) {
+    lyapcert::WriteFileAtomically(json_path,
+                                  lyapcert::CertificateJson(result, data, options, &in.columns, &load));
+  }
+  if (!quiet) {
+    PrintSummary(result, data, full);
+    if (!json_path.empty()) std::cout << "certificate: " << json_path << "\n";
+  }
+  return ExitFor(result.verdict);
+}
+
+int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
+  const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
+  const bool no_columns = in.columns.reference.empty() && in.columns.state.empty() && in.columns.error.empty();
+  lyapcert::LoadOptions load = in.Load();
+  if (no_columns) {
+    // Read the new data the way the certificate's data was read.
+    const std::string time = in.columns.time;
+    in.columns = cert.columns;
+    if (!time.empty()) in.columns.time = time;
+    if (!in.smooth) load.smooth_seconds = cert.load.smooth_seconds;
+    if (!in.delimiter.size()) load.delimiter = cert.load.delimiter;
+  }
+  const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
+  if (data.dimension() != cert.q.rows()) {
+    throw lyapcert::InputError(in.file, 0, "", "the certificate has dimension " + std::to_string(cert.q.rows()) +
+                                                   " but the data has dimension " +
+                                                   std::to_string(data.dimension()));
+  }
+  const lyapcert::Verification v = lyapcert::Verify(data, cert.q, cert.lambda, cert.verify);
+  const bool holds = v.verdict == lyapcert::Verdict::kCertified;
+  if (!quiet) {
+    std::cout << "lyapcert " << lyapcert::kVersion << " — verify " << cert_path << " on " << data.source << " ("
+              << data.samples() << " samples)\n";
+    std::cout << "certificate " << (holds ? "holds" : "does not hold") << ": " << lyapcert::to_string(v.verdict)
+              << "\n  why: " << v.reason << "\n";
+    std::cout << "  lambda = " << cert.lambda << " /s, level on this data " << v.level << " (certificate "
+              << cert.level << "), violations " << v.violations << " of " << v.samples_outside << "\n";
+    for (const auto& a : v.axes) {
+      std::cout << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
+                << a.max_abs_error << ")\n";
+    }
+    if (!cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256) {
+      std::cout << "  same input as the certificate (sha256 matches)\n";
+    }
+  }
+  return holds ? kExitOk : kExitNegative;
+}
+
+int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw lyapcert::InputError(out_dir, 0, "", "cannot create directory: " + ec.message());
+  const lyapcert::SimulationSpec spec = lyapcert::DemoSpec();
+  const std::string csv = (fs::path(out_dir) / "drone_altitude.csv").string();
+  const std::string tmp = csv + ".tmp";
+  lyapcert::WriteCsv(lyapcert::Simulate(spec), tmp);
+  fs::rename(tmp, csv);
+  InputFlags in;
+  in.file = csv;
+  for (const auto& axis : spec.axes) {
+    in.columns.reference.push_back(axis + "_ref");
+    in.columns.state.push_back(axis);
+  }
+  in.columns.time = "time";
+  if (!quiet) {
+    std::cout << "demo: simulated a drone altitude-hold loop (sensor noise, gusts) -> " << csv << "\n"
+              << "      lyapcert certify " << csv << " --time time --reference altitude_ref --state altitude"
+              << " --json " << (fs::path(out_dir) / "certificate.json").string() << "\n\n";
+  }
+  return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), quiet, false);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lyapcert: certify from logged data that a black-box controller is stabilising"};
+  app.set_version_flag("--version", std::string("lyapcert ") + lyapcert::kVersion);
+  app.require_subcommand(1);
+
+  bool quiet = false;
+  bool full = false;
+  std::string json_path;
+
+  InputFlags certify_in;
+  LearnFlags certify_learn;
+  CLI::App* certify = app.add_subcommand("certify", "learn a Lyapunov certificate from a log and verify it");
+  certify_in.Add(*certify);
+  certify_learn.Add(*certify);
+  certify->add_option("--json", json_path, "write the certificate (JSON, written atomically)");
+  certify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells the verdict");
+  certify->add_flag("--full", full, "print all evidence (worst violations, every training run)");
+
+  std::string cert_path;
+  InputFlags verify_in;
+  CLI::App* verify = app.add_subcommand("verify", "re-check a certificate on the same or other data");
+  verify->add_option("CERT", cert_path, "certificate JSON written by certify")->required();
+  verify_in.Add(*verify);
+  verify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells");
+
+  std::string demo_dir = "demo";
+  LearnFlags demo_learn;
+  CLI::App* demo = app.add_subcommand("demo", "simulate a drone altitude-hold loop, certify its log");
+  demo->add_option("--out", demo_dir, "directory for the log and the certificate");
+  demo_learn.Add(*demo);
+  demo->add_flag("--quiet,-q", quiet, "print nothing");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitError;
+  }
+
+  try {
+    if (*certify) return RunCertify(certify_in, certify_learn, json_path, quiet, full);
+    if (*verify) return RunVerify(cert_path, verify_in, quiet);
+    if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
+  } catch (const lyapcert::InputError& e) {
+    std::cerr << "lyapcert: error: " << e.what() << "\n";
+    return kExitError;
+  }
+  return kExitError;
 }

@@ -24,13 +24,19 @@ struct StoredCertificate {
   std::vector<std::string> axes;
   VerifyOptions verify;
   std::string input_sha256;
+  ColumnSpec columns;       ///< as recorded (may be empty)
+  LoadOptions load;         ///< as recorded
   std::string json;  ///< the whole document, as read
 };
 
 /// The certificate as a JSON document (see docs/certificate.md). Everything
 /// but the "run_info" block is a function of the inputs, options and seed.
+/// `columns` and `load`, when given, are recorded so that `verify` can read
+/// new data the same way.
 [[nodiscard]] std::string CertificateJson(const CertifyResult& result, const Dataset& data,
-                                          const CertifyOptions& options);
+                                          const CertifyOptions& options,
+                                          const ColumnSpec* columns = nullptr,
+                                          const LoadOptions* load = nullptr);
 
 /// Reads and validates a certificate; throws InputError naming the file and
 /// the field (also for another schema_version).

@@ -1,1 +1,3 @@
-# sources of this component are added by its owner
+target_sources(lyapcert PRIVATE
+  certify.cpp
+  certificate.cpp)

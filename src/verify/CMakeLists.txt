@@ -1,2 +1,4 @@
 target_sources(lyapcert PRIVATE
-  verdict.cpp)
+  verdict.cpp
+  verify.cpp
+  statistics.cpp)

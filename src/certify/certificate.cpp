@@ -1,0 +1,339 @@
+// The certificate file: JSON via nlohmann (kept out of the public headers).
+#include "lyapcert/certificate.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "lyapcert/error.h"
+#include "lyapcert/version.h"
+
+namespace lyapcert {
+namespace {
+
+using nlohmann::json;
+
+// JSON has no Inf/NaN: non-finite figures are written as null.
+json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json Matrix(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(Num(m(i, j)));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+json Strings(const std::vector<std::string>& v) { return json(v); }
+
+json VerifyOptionsJson(const VerifyOptions& o) {
+  return {{"violation_budget", o.violation_budget},
+          {"confidence", o.confidence},
+          {"max_bound_ratio", o.max_bound_ratio},
+          {"max_condition", o.max_condition},
+          {"min_signal_to_noise", o.min_signal_to_noise},
+          {"min_effective_samples", o.min_effective_samples}};
+}
+
+std::string ConfidenceStatement(const Verification& v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "With " << 100 * v.confidence << "% confidence, the decrease condition fails on at most "
+    << 100 * v.violation_rate_upper << "% of the time spent outside V <= level (Clopper-Pearson, "
+    << v.effective_samples << " effective samples: samples within one smoothing window counted once)";
+  return s.str();
+}
+
+[[noreturn]] void Bad(const std::string& path, const std::string& field, const std::string& what) {
+  throw InputError(path, 0, field, what);
+}
+
+const json& Field(const json& doc, const std::string& path, const char* name) {
+  auto it = doc.find(name);
+  if (it == doc.end()) Bad(path, name, "missing field in certificate");
+  return *it;
+}
+
+double GetNumber(const json& doc, const std::string& path, const char* name) {
+  const json& f = Field(doc, path, name);
+  if (!f.is_number()) Bad(path, name, "expected a number, got " + f.dump());
+  return f.get<double>();
+}
+
+Eigen::MatrixXd GetMatrix(const json& doc, const std::string& path, const char* name, int n) {
+  const json& f = Field(doc, path, name);
+  if (!f.is_array() || static_cast<int>(f.size()) != n) {
+    Bad(path, name, "expected a " + std::to_string(n) + "x" + std::to_string(n) + " array");
+  }
+  Eigen::MatrixXd m(n, n);
+  for (int i = 0; i < n; ++i) {
+    const json& row = f[static_cast<std::size_t>(i)];
+    if (!row.is_array() || static_cast<int>(row.size()) != n) {
+      Bad(path, name, "row " + std::to_string(i) + " is not an array of " + std::to_string(n));
+    }
+    for (int j = 0; j < n; ++j) {
+      const json& x = row[static_cast<std::size_t>(j)];
+      if (!x.is_number()) Bad(path, name, "entry (" + std::to_string(i) + "," + std::to_string(j) + ") is not a number");
+      m(i, j) = x.get<double>();
+    }
+  }
+  return m;
+}
+
+std::vector<std::string> GetStrings(const json& doc, const char* name) {
+  std::vector<std::string> out;
+  auto it = doc.find(name);
+  if (it == doc.end() || !it->is_array()) return out;
+  for (const auto& x : *it) {
+    if (x.is_string()) out.push_back(x.get<std::string>());
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string CertificateJson(const CertifyResult& r, const Dataset& data, const CertifyOptions& o,
+                            const ColumnSpec* columns, const LoadOptions* load) {
+  const Verification& v = r.verification;
+  json doc;
+  doc["schema_version"] = kSchemaVersion;
+  doc["version"] = kVersion;
+  doc["certified"] = r.verdict == Verdict::kCertified;
+  doc["verdict"] = std::string(to_string(r.verdict));
+  doc["reason"] = v.reason;
+  doc["method"] = std::string(to_string(r.method));
+  doc["lambda"] = Num(r.lambda);
+  doc["lambda_max"] = Num(v.lambda_max);
+  doc["epsilon"] = Num(v.epsilon);
+  doc["epsilon_max"] = Num(v.epsilon_max);
+  doc["epsilon_quantiles"] = {{"q50", Num(v.epsilon_q50)}, {"q90", Num(v.epsilon_q90)}, {"q99", Num(v.epsilon_q99)}};
+  doc["level"] = Num(v.level);
+  doc["v_max"] = Num(v.v_max);
+  doc["dimension"] = data.dimension();
+  doc["axes"] = Strings(data.axes);
+  {
+    std::vector<std::string> state;
+    for (const auto& a : data.axes) state.push_back("e_" + a);
+    for (const auto& a : data.axes) state.push_back("de_" + a);
+    doc["state"] = state;
+  }
+  doc["Q"] = Matrix(r.q);
+  doc["L"] = Matrix(r.l);
+  doc["condition_number"] = Num(v.condition_scaled);
+  doc["samples"] = v.samples;
+  doc["violation_rate"] = Num(v.violation_rate);
+  {
+    json worst = json::array();
+    for (const auto& w : v.worst) {
+      worst.push_back({{"time", Num(w.time)}, {"V", Num(w.V)}, {"excess", Num(w.excess)}});
+    }
+    doc["violations"] = {{"count", v.violations}, {"samples_outside", v.samples_outside}, {"worst", worst}};
+  }
+  doc["confidence"] = {{"level", v.confidence},
+                       {"violation_rate_upper", Num(v.violation_rate_upper)},
+                       {"effective_samples", Num(v.effective_samples)},
+                       {"statement", ConfidenceStatement(v)}};
+  {
+    json bounds = json::array();
+    for (const auto& a : v.axes) {
+      bounds.push_back({{"axis", a.name},
+                        {"bound", Num(a.ultimate_bound)},
+                        {"max_abs_error", Num(a.max_abs_error)},
+                        {"ratio", Num(a.bound_ratio)},
+                        {"noise_std", Num(a.noise_std)},
+                        {"signal_to_noise", Num(a.signal_to_noise)},
+                        {"verdict", std::string(to_string(a.verdict))}});
+    }
+    doc["ultimate_bound"] = bounds;
+  }
+  if (!r.learning.runs.empty()) {
+    json runs = json::array();
+    for (const auto& run : r.learning.runs) {
+      json loss = json::array();
+      for (double x : run.loss) loss.push_back(Num(x));
+      runs.push_back({{"seed", run.seed}, {"accepted", run.accepted}, {"diverged", run.diverged}, {"loss", loss}});
+    }
+    doc["learning"] = {{"best_run", r.best_run}, {"runs", runs}};
+  }
+  doc["notes"] = r.notes;
+  doc["seed"] = o.seed;
+  {
+    json options;
+    options["method"] = std::string(to_string(o.method));
+    options["lambda"] = o.lambda ? json(*o.lambda) : json(nullptr);
+    options["neural"] = {{"hidden", o.neural.hidden},
+                         {"epochs", o.neural.epochs},
+                         {"optimizer", o.neural.optimizer == Optimizer::kAdam ? "adam" : "gd"},
+                         {"learning_rate", o.neural.learning_rate},
+                         {"gamma", o.neural.gamma},
+                         {"restarts", o.neural.restarts},
+                         {"network_samples", o.neural.network_samples},
+                         {"max_condition", o.neural.max_condition}};
+    options["paper"] = {{"hidden", o.paper.hidden},
+                        {"epochs", o.paper.epochs},
+                        {"learning_rate", o.paper.learning_rate},
+                        {"gamma", o.paper.gamma},
+                        {"lambda", o.paper.lambda},
+                        {"max_restarts", o.paper.max_restarts}};
+    options["convex"] = {{"max_condition", o.convex.max_condition},
+                         {"tolerance", o.convex.tolerance},
+                         {"max_iterations", o.convex.max_iterations}};
+    options["verify"] = VerifyOptionsJson(o.verify);
+    if (columns) {
+      options["columns"] = {{"time", columns->time},           {"reference", columns->reference},
+                            {"state", columns->state},         {"error", columns->error},
+                            {"error_rate", columns->error_rate}, {"error_accel", columns->error_accel}};
+    }
+    if (load) {
+      options["load"] = {{"delimiter", load->delimiter ? std::string(1, load->delimiter) : std::string()},
+                         {"smooth_seconds", load->smooth_seconds ? json(*load->smooth_seconds) : json(nullptr)},
+                         {"from", load->from ? json(*load->from) : json(nullptr)},
+                         {"to", load->to ? json(*load->to) : json(nullptr)},
+                         {"skip_bad_rows", load->skip_bad_rows},
+                         {"gap_factor", load->gap_factor}};
+    }
+    doc["options"] = options;
+  }
+  {
+    json input;
+    input["file"] = data.source;
+    input["sha256"] = data.input_sha256;
+    input["rows_read"] = data.rows_read;
+    input["rows_skipped"] = data.rows_skipped;
+    input["rows_outside_window"] = data.rows_outside_window;
+    input["segments"] = data.segments.size();
+    input["smoothing_window"] = Num(data.smoothing_window);
+    input["time_span"] = data.samples() > 0 ? json::array({Num(data.time[0]), Num(data.time[data.samples() - 1])})
+                                            : json::array();
+    doc["input"] = input;
+  }
+  doc["input_sha256"] = data.input_sha256;
+  doc["run_info"] = {{"timings", {{"learn", r.timings.learn_seconds},
+                                  {"verify", r.timings.verify_seconds},
+                                  {"total", r.timings.total_seconds}}},
+                     {"threads", r.timings.threads}};
+  return doc.dump(2) + "\n";
+}
+
+StoredCertificate ReadCertificate(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "", "cannot open certificate");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  StoredCertificate c;
+  c.json = buffer.str();
+  json doc;
+  try {
+    doc = json::parse(c.json);
+  } catch (const json::parse_error& e) {
+    throw InputError(path, 0, "", std::string("not a JSON certificate: ") + e.what());
+  }
+  if (!doc.is_object()) Bad(path, "", "not a JSON object");
+  const json& schema = Field(doc, path, "schema_version");
+  if (!schema.is_number_integer()) Bad(path, "schema_version", "expected an integer");
+  c.schema_version = schema.get<int>();
+  if (c.schema_version != kSchemaVersion) {
+    Bad(path, "schema_version", "certificate has schema_version " + std::to_string(c.schema_version) +
+                                    "; this lyapcert (" + kVersion + ") reads version " +
+                                    std::to_string(kSchemaVersion));
+  }
+  if (doc.contains("version") && doc["version"].is_string()) c.version = doc["version"].get<std::string>();
+  if (doc.contains("method") && doc["method"].is_string()) c.method = doc["method"].get<std::string>();
+  const json& verdict = Field(doc, path, "verdict");
+  if (!verdict.is_string()) Bad(path, "verdict", "expected a string");
+  try {
+    c.verdict = VerdictFromString(verdict.get<std::string>());
+  } catch (const InputError&) {
+    Bad(path, "verdict", "unknown verdict " + verdict.dump());
+  }
+  const json& dim = Field(doc, path, "dimension");
+  if (!dim.is_number_integer() || dim.get<int>() < 2 || dim.get<int>() % 2 != 0) {
+    Bad(path, "dimension", "expected an even integer >= 2, got " + dim.dump());
+  }
+  const int n = dim.get<int>();
+  c.lambda = GetNumber(doc, path, "lambda");
+  if (!(c.lambda >= 0)) Bad(path, "lambda", "must be >= 0");
+  if (doc.contains("epsilon") && doc["epsilon"].is_number()) c.epsilon = doc["epsilon"].get<double>();
+  if (doc.contains("level") && doc["level"].is_number()) c.level = doc["level"].get<double>();
+  c.q = GetMatrix(doc, path, "Q", n);
+  c.axes = GetStrings(doc, "axes");
+  if (static_cast<int>(c.axes.size()) * 2 != n) {
+    Bad(path, "axes", "expected " + std::to_string(n / 2) + " axis names");
+  }
+  if (doc.contains("input_sha256") && doc["input_sha256"].is_string()) {
+    c.input_sha256 = doc["input_sha256"].get<std::string>();
+  }
+  if (doc.contains("options") && doc["options"].is_object()) {
+    const json& o = doc["options"];
+    if (o.contains("verify") && o["verify"].is_object()) {
+      const json& v = o["verify"];
+      const auto get = [&](const char* k, double& x) {
+        if (v.contains(k) && v[k].is_number()) x = v[k].get<double>();
+      };
+      get("violation_budget", c.verify.violation_budget);
+      get("confidence", c.verify.confidence);
+      get("max_bound_ratio", c.verify.max_bound_ratio);
+      get("max_condition", c.verify.max_condition);
+      get("min_signal_to_noise", c.verify.min_signal_to_noise);
+      get("min_effective_samples", c.verify.min_effective_samples);
+    }
+    if (o.contains("columns") && o["columns"].is_object()) {
+      const json& col = o["columns"];
+      if (col.contains("time") && col["time"].is_string()) c.columns.time = col["time"].get<std::string>();
+      c.columns.reference = GetStrings(col, "reference");
+      c.columns.state = GetStrings(col, "state");
+      c.columns.error = GetStrings(col, "error");
+      c.columns.error_rate = GetStrings(col, "error_rate");
+      c.columns.error_accel = GetStrings(col, "error_accel");
+    }
+    if (o.contains("load") && o["load"].is_object()) {
+      const json& l = o["load"];
+      if (l.contains("delimiter") && l["delimiter"].is_string() && !l["delimiter"].get<std::string>().empty()) {
+        c.load.delimiter = l["delimiter"].get<std::string>()[0];
+      }
+      if (l.contains("smooth_seconds") && l["smooth_seconds"].is_number()) {
+        c.load.smooth_seconds = l["smooth_seconds"].get<double>();
+      }
+      if (l.contains("skip_bad_rows") && l["skip_bad_rows"].is_boolean()) {
+        c.load.skip_bad_rows = l["skip_bad_rows"].get<bool>();
+      }
+      if (l.contains("gap_factor") && l["gap_factor"].is_number()) c.load.gap_factor = l["gap_factor"].get<double>();
+    }
+  }
+  return c;
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::is_directory(dir)) throw InputError(path, 0, "", "directory does not exist");
+  const std::string tmp = (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()))).string();
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, 0, "", "cannot write (permission denied?)");
+    out << content;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw InputError(path, 0, "", "write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw InputError(path, 0, "", "cannot replace file: " + ec.message());
+  }
+}
+
+}  // namespace lyapcert

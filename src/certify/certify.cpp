@@ -1,0 +1,342 @@
+// Certify: a learner proposes, the verifier decides (DESIGN.md).
+#include "lyapcert/certify.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "lyapcert/error.h"
+
+namespace lyapcert {
+namespace {
+
+// Rate the learner trains at when λ is not given, in scaled time units
+// (1/rate_scale ≈ the loop's oscillation period / 2π): slow enough for
+// lightly damped loops (V decays at ≈ 2ζ in these units). The verdict does
+// not use it: it comes from the best certifiable rate of the learned Q.
+constexpr double kDefaultTrainingRateScaled = 0.1;
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+int ResolveThreads(int threads) {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw > 0 ? static_cast<int>(hw) : 1;
+}
+
+std::string Number(double x) {
+  std::ostringstream s;
+  s.precision(4);
+  s << x;
+  return s.str();
+}
+
+std::vector<std::string> StateNames(const std::vector<std::string>& axes) {
+  std::vector<std::string> names;
+  const bool one = axes.size() == 1;
+  for (const auto& a : axes) names.push_back(one ? "e" : "e_" + a);
+  for (const auto& a : axes) names.push_back(one ? "ė" : "ė_" + a);
+  return names;
+}
+
+// Orders candidates: certified first, then by the figure the user cares about.
+struct Candidate {
+  Eigen::MatrixXd q;
+  int run = -1;
+  double rate = 0;         // best certifiable λ of this Q
+  Verification verification;
+  double final_loss = std::numeric_limits<double>::infinity();
+};
+
+double WorstBoundRatio(const Verification& v) {
+  double worst = 0;
+  for (const auto& a : v.axes) worst = std::max(worst, a.bound_ratio);
+  return worst;
+}
+
+int VerdictRank(Verdict v) {
+  switch (v) {
+    case Verdict::kCertified: return 0;
+    case Verdict::kInconclusive: return 1;
+    case Verdict::kNotCertified: return 2;
+    case Verdict::kNotRun: return 3;
+  }
+  return 3;
+}
+
+}  // namespace
+
+std::string_view to_string(Method method) {
+  switch (method) {
+    case Method::kNeural: return "neural";
+    case Method::kPaper: return "paper";
+    case Method::kConvex: return "convex";
+  }
+  return "neural";
+}
+
+Method MethodFromString(std::string_view name) {
+  for (Method m : {Method::kNeural, Method::kPaper, Method::kConvex}) {
+    if (to_string(m) == name) return m;
+  }
+  throw InputError("", 0, "method",
+                   "unknown method '" + std::string(name) + "' (expected neural, paper or convex)");
+}
+
+void CertifyOptions::Validate() const {
+  const auto fail = [](const std::string& field, const std::string& what) {
+    throw InputError("", 0, field, what);
+  };
+  if (lambda && (!std::isfinite(*lambda) || *lambda < 0)) {
+    fail("lambda", "must be a finite number >= 0, got " + Number(*lambda));
+  }
+  if (threads < 0) fail("threads", "must be >= 0 (0 = all cores), got " + std::to_string(threads));
+  if (neural.epochs < 1) fail("epochs", "must be >= 1, got " + std::to_string(neural.epochs));
+  if (neural.restarts < 1) fail("restarts", "must be >= 1, got " + std::to_string(neural.restarts));
+  if (!(neural.gamma >= 0)) fail("gamma", "must be >= 0, got " + Number(neural.gamma));
+  if (!(neural.learning_rate > 0)) {
+    fail("learning_rate", "must be > 0, got " + Number(neural.learning_rate));
+  }
+  if (neural.hidden.empty()) fail("hidden", "needs at least one hidden layer");
+  for (int w : neural.hidden) {
+    if (w < 1 || w > 4096) fail("hidden", "layer width must be in [1, 4096], got " + std::to_string(w));
+  }
+  if (!(neural.max_condition > 1)) {
+    fail("max_condition", "must be > 1, got " + Number(neural.max_condition));
+  }
+  if (paper.epochs < 1) fail("epochs", "must be >= 1, got " + std::to_string(paper.epochs));
+  if (paper.max_restarts < 1) {
+    fail("restarts", "must be >= 1, got " + std::to_string(paper.max_restarts));
+  }
+  if (!(verify.violation_budget >= 0 && verify.violation_budget < 1)) {
+    fail("violation_budget", "must be in [0, 1), got " + Number(verify.violation_budget));
+  }
+  if (!(verify.confidence > 0 && verify.confidence < 1)) {
+    fail("confidence", "must be in (0, 1), got " + Number(verify.confidence));
+  }
+  if (!(verify.max_bound_ratio > 0)) {
+    fail("max_bound_ratio", "must be > 0, got " + Number(verify.max_bound_ratio));
+  }
+}
+
+std::string FormatQuadratic(const Eigen::MatrixXd& q, const std::vector<std::string>& axes) {
+  const std::vector<std::string> names = StateNames(axes);
+  std::ostringstream s;
+  s.precision(4);
+  s << "V = ";
+  bool first = true;
+  for (Eigen::Index i = 0; i < q.rows(); ++i) {
+    for (Eigen::Index j = i; j < q.cols(); ++j) {
+      const double coeff = (i == j ? 1.0 : 2.0) * q(i, j);
+      if (coeff == 0) continue;
+      s << (first ? (coeff < 0 ? "-" : "") : (coeff < 0 ? " - " : " + ")) << std::abs(coeff) << "·";
+      const auto& a = names[static_cast<std::size_t>(i)];
+      const auto& b = names[static_cast<std::size_t>(j)];
+      if (i == j) {
+        s << a << "²";
+      } else {
+        s << a << "·" << b;
+      }
+      first = false;
+    }
+  }
+  if (first) s << "0";
+  return s.str();
+}
+
+CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
+  options.Validate();
+  const auto t0 = Clock::now();
+  if (data.dimension() == 0 || data.samples() < 4) {
+    throw InputError(data.source, 0, "", "too few samples to certify (" +
+                                             std::to_string(data.samples()) + ")");
+  }
+  CertifyResult result;
+  result.method = options.method;
+  result.timings.threads = ResolveThreads(options.threads);
+  ScaledData scaled = Scale(data);
+  const double lambda_train_scaled =
+      options.lambda ? *options.lambda / scaled.rate_scale : kDefaultTrainingRateScaled;
+
+  std::vector<Candidate> candidates;
+  switch (options.method) {
+    case Method::kNeural: {
+      result.learning = LearnNeural(scaled, lambda_train_scaled, options.neural, options.seed,
+                                    result.timings.threads, options.progress);
+      for (std::size_t r = 0; r < result.learning.runs.size(); ++r) {
+        const TrainingRun& run = result.learning.runs[r];
+        if (run.diverged || !run.q_scaled.allFinite()) continue;
+        Candidate c;
+        c.q = ToPhysical(scaled, run.q_scaled);
+        c.run = static_cast<int>(r);
+        if (!run.loss.empty()) c.final_loss = run.loss.back();
+        candidates.push_back(std::move(c));
+      }
+      break;
+    }
+    case Method::kPaper: {
+      result.learning = LearnPaper(data, options.paper, options.seed, options.progress);
+      // The reference reports the Q of its accepted run (else of its last try).
+      int chosen = -1;
+      for (std::size_t r = 0; r < result.learning.runs.size(); ++r) {
+        if (result.learning.runs[r].accepted) chosen = static_cast<int>(r);
+      }
+      if (chosen < 0) {
+        chosen = static_cast<int>(result.learning.runs.size()) - 1;
+        result.notes.push_back("paper: no restart passed the reference's acceptance test");
+      } else {
+        result.notes.push_back("paper: restart " + std::to_string(chosen + 1) +
+                               " passed the reference's acceptance test");
+      }
+      if (chosen >= 0) {
+        const TrainingRun& run = result.learning.runs[static_cast<std::size_t>(chosen)];
+        if (!run.diverged && run.q_scaled.allFinite()) {
+          Candidate c;
+          c.q = run.q_scaled;  // the paper method stores physical Q
+          c.run = chosen;
+          candidates.push_back(std::move(c));
+        } else {
+          result.notes.push_back("paper: training diverged (NaN/Inf) on the raw data");
+        }
+      }
+      break;
+    }
+    case Method::kConvex: {
+      const ConvexResult convex = SolveConvex(scaled, lambda_train_scaled, options.convex);
+      if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
+        Candidate c;
+        c.q = ToPhysical(scaled, convex.q_scaled);
+        candidates.push_back(std::move(c));
+      }
+      if (convex.status != ConvexStatus::kOptimal) {
+        result.notes.push_back("convex: " + std::string(to_string(convex.status)) + ": " +
+                               convex.message);
+      }
+      break;
+    }
+  }
+  const auto t1 = Clock::now();
+  result.timings.learn_seconds = Seconds(t0, t1);
+
+  if (candidates.empty()) {
+    // Nothing to verify: an honest "not certified" with the reason.
+    result.verdict = Verdict::kNotCertified;
+    result.verification.verdict = Verdict::kNotCertified;
+    result.verification.reason = "the learner produced no usable Q (diverged or failed)";
+    result.lambda = options.lambda.value_or(lambda_train_scaled * scaled.rate_scale);
+    result.q = Eigen::MatrixXd::Zero(data.dimension(), data.dimension());
+    result.l = result.q;
+  } else {
+    // The best verified candidate wins.
+    for (Candidate& c : candidates) {
+      if (options.lambda) {
+        c.verification = Verify(data, c.q, *options.lambda, options.verify);
+        c.rate = c.verification.lambda_max;
+      } else {
+        c.rate = CertifiableRate(data, c.q, options.verify);
+      }
+    }
+    const auto better = [&](const Candidate& a, const Candidate& b) {
+      if (options.lambda) {
+        const int ra = VerdictRank(a.verification.verdict);
+        const int rb = VerdictRank(b.verification.verdict);
+        if (ra != rb) return ra < rb;
+        const double wa = WorstBoundRatio(a.verification);
+        const double wb = WorstBoundRatio(b.verification);
+        if (wa != wb) return wa < wb;
+      } else if (a.rate != b.rate) {
+        return a.rate > b.rate;
+      }
+      return a.final_loss < b.final_loss;
+    };
+    const Candidate* best = &candidates.front();
+    for (const Candidate& c : candidates) {
+      if (better(c, *best)) best = &c;
+    }
+    result.best_run = best->run;
+    result.q = best->q;
+    // Without a given λ the certificate is stated at half the best
+    // certifiable rate: a margin on the rate and a tighter bound (docs/verdict.md).
+    if (options.lambda) {
+      result.lambda = *options.lambda;
+      result.verification = best->verification;
+    } else {
+      result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
+      result.verification = Verify(data, result.q, result.lambda, options.verify);
+    }
+    result.verdict = result.verification.verdict;
+    result.l = result.q.llt().matrixL();
+  }
+  scaled.xi.resize(0, 0);
+  scaled.xi_dot.resize(0, 0);
+  result.scaling = std::move(scaled);
+  const auto t2 = Clock::now();
+  result.timings.verify_seconds = Seconds(t1, t2);
+  result.timings.total_seconds = Seconds(t0, t2);
+  return result;
+}
+
+std::string CertifyResult::BriefReport() const {
+  std::ostringstream s;
+  s.precision(4);
+  s << "verdict: " << to_string(verdict) << "\n";
+  if (verdict == Verdict::kNotRun) return s.str();
+  s << "  why: " << verification.reason << "\n";
+  std::vector<std::string> axes;
+  for (const auto& a : verification.axes) axes.push_back(a.name);
+  if (q.size() > 0 && q.allFinite() && q.norm() > 0) s << "  " << FormatQuadratic(q, axes) << "\n";
+  s << "  decay rate lambda = " << lambda << " /s (best certifiable lambda_max = "
+    << verification.lambda_max << " /s)\n";
+  s << "  outside V <= " << verification.level << ": dV/dt + lambda V <= epsilon = "
+    << verification.epsilon << " (" << verification.violations << " of "
+    << verification.samples_outside << " samples violate, "
+    << 100 * verification.violation_rate << "%)\n";
+  s << "  confidence: violation rate <= " << 100 * verification.violation_rate_upper << "% at "
+    << 100 * verification.confidence << "% (" << verification.effective_samples
+    << " effective samples)\n";
+  for (const auto& a : verification.axes) {
+    s << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
+      << a.max_abs_error << ", " << 100 * a.bound_ratio << "%; " << to_string(a.verdict) << ")\n";
+  }
+  s << "  paper's epsilon (max over all samples) = " << verification.epsilon_max << "\n";
+  for (const auto& n : notes) s << "  note: " << n << "\n";
+  s << "  method " << to_string(method) << ", " << timings.total_seconds << " s on "
+    << timings.threads << " thread" << (timings.threads == 1 ? "" : "s") << "\n";
+  return s.str();
+}
+
+std::string CertifyResult::FullReport() const {
+  std::ostringstream s;
+  s.precision(6);
+  s << BriefReport();
+  s << "  samples " << verification.samples << ", V max " << verification.v_max
+    << ", cond(Q) scaled " << verification.condition_scaled << "\n";
+  s << "  dV/dt + lambda V quantiles: q50 " << verification.epsilon_q50 << ", q90 "
+    << verification.epsilon_q90 << ", q99 " << verification.epsilon_q99 << ", max "
+    << verification.epsilon_max << "\n";
+  if (!verification.worst.empty()) {
+    s << "  worst violations (time, V, excess):\n";
+    for (const auto& w : verification.worst) {
+      s << "    t = " << w.time << "  V = " << w.V << "  excess = " << w.excess << "\n";
+    }
+  }
+  if (!learning.runs.empty()) {
+    s << "  training runs:\n";
+    for (std::size_t r = 0; r < learning.runs.size(); ++r) {
+      const auto& run = learning.runs[r];
+      s << "    run " << r << (static_cast<int>(r) == best_run ? " (best)" : "") << ": final loss "
+        << (run.loss.empty() ? std::numeric_limits<double>::quiet_NaN() : run.loss.back())
+        << (run.diverged ? " diverged" : "") << (run.accepted ? "" : " not accepted") << "\n";
+    }
+  }
+  return s.str();
+}
+
+}  // namespace lyapcert
