@@ -19,17 +19,19 @@ enum class Optimizer { kGradientDescent, kAdam };
 ///   Q̃ = (1−δ)·n·LLᵀ/tr(LLᵀ) + δI,  δ = n/max_condition,
 /// so tr Q̃ = n and cond(Q̃) ≤ max_condition by construction (traps 2, 6).
 struct NeuralOptions {
-  std::vector<int> hidden = {32, 32};  ///< widths of the ReLU hidden layers
-  int epochs = 300;                    ///< full-batch epochs per restart
-  Optimizer optimizer = Optimizer::kAdam;  ///< Adam: see docs/method.md
+  std::vector<int> hidden = {32, 32};      ///< widths of the ReLU hidden layers
+  int epochs = 300;                        ///< full-batch epochs per restart
+  Optimizer optimizer = Optimizer::kAdam;  ///< Adam: see docs/learner.md
   double learning_rate = 1e-2;
   /// Hinge margin γ in max(0, c̃_i + γ), in scaled units.
   double gamma = 1e-2;
-  int restarts = 4;                    ///< independent initialisations
+  int restarts = 4;  ///< independent initialisations
   /// Most samples fed through the network per epoch (an even stride of the
   /// log); the loss always uses every sample.
-  int network_samples = 2048;
-  double max_condition = 100;          ///< bound on cond(Q̃) in scaled coordinates
+  /// The network only defines the mean L̄, so a few hundred evenly spread
+  /// inputs suffice; the cost per epoch is O(network_samples·width²).
+  int network_samples = 256;
+  double max_condition = 100;  ///< bound on cond(Q̃) in scaled coordinates
 };
 
 /// Options of the reference method (`--method paper`), DESIGN.md: MLP
@@ -46,11 +48,19 @@ struct PaperOptions {
 
 /// One training run (one restart).
 struct TrainingRun {
-  std::uint64_t seed = 0;
-  std::vector<double> loss;      ///< per epoch
-  Eigen::MatrixXd q_scaled;      ///< the run's constant Q̃ (learning coordinates)
-  bool accepted = true;          ///< paper: its acceptance test; neural: finite loss
-  bool diverged = false;         ///< NaN/Inf appeared
+  std::uint64_t seed = 0;  ///< the run's sub-seed (SplitMix64 of the seed and the run index)
+  /// Neural: epochs + 1 values, loss[e] after e updates (loss[0] at the
+  /// initialisation). Paper: one value per epoch, at that epoch's forward
+  /// pass. A diverged run's curve stops at the first non-finite value.
+  std::vector<double> loss;
+  /// Neural: the run's constant Q̃ (learning coordinates), the one with the
+  /// lowest loss along the run. Paper: the *physical* Q of the last sample in
+  /// the last epoch (the reference's choice). NaN-filled if the run diverged.
+  Eigen::MatrixXd q_scaled;
+  /// The same Q in physical units, for both methods (neural: ToPhysical(q_scaled)).
+  Eigen::MatrixXd q_physical;
+  bool accepted = true;   ///< paper: its acceptance test; neural: finite loss
+  bool diverged = false;  ///< NaN/Inf appeared
 };
 
 struct LearnResult {
@@ -64,8 +74,8 @@ using ProgressFn = std::function<void(double)>;
 /// (0 = all cores); the result does not depend on the thread count.
 /// `lambda_scaled` is λ̃ = λ / rate_scale.
 [[nodiscard]] LearnResult LearnNeural(const ScaledData& data, double lambda_scaled,
-                                      const NeuralOptions& options, std::uint64_t seed,
-                                      int threads, const ProgressFn& progress = {});
+                                      const NeuralOptions& options, std::uint64_t seed, int threads,
+                                      const ProgressFn& progress = {});
 
 /// The reference method on the physical (unscaled) data, with the correct
 /// Softplus derivative. Runs end at the first accepted restart; each run's

@@ -1,1 +1,5 @@
-# sources of this component are added by its owner
+target_sources(lyapcert PRIVATE
+  scaling.cpp
+  mlp.cpp
+  objectives.cpp
+  learn.cpp)
