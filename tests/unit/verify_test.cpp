@@ -1,0 +1,186 @@
+// The verifier against known answers: linear loops with their Lyapunov
+// equation, unstable loops, invariance under units and time scale.
+#include "lyapcert/verify.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "lyapcert/error.h"
+#include "support/linear_loop.h"
+#include "verify/statistics.h"
+
+namespace lyapcert {
+namespace {
+
+using testing::ClosedLoop;
+using testing::ExactLog;
+using testing::SolveLyapunov;
+
+Dataset DampedOscillator(double wn, double zeta, double dt, int steps) {
+  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, wn * wn),
+                                       Eigen::MatrixXd::Constant(1, 1, 2 * zeta * wn));
+  return ExactLog(a, {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, wn), Eigen::Vector2d(-0.5, 0.3 * wn)}, dt,
+                  steps, {"x"});
+}
+
+TEST(Verify, LyapunovEquationSolutionIsCertifiedWithoutViolations) {
+  const double wn = 2.0, zeta = 0.5;
+  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, wn * wn),
+                                       Eigen::MatrixXd::Constant(1, 1, 2 * zeta * wn));
+  const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
+  // V̇ = −ξᵀξ ≤ −V/λ_max(Q): every rate below 1/λ_max(Q) holds on every sample.
+  const double rate = 1.0 / Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(q).eigenvalues().maxCoeff();
+  const Dataset data = DampedOscillator(wn, zeta, 0.01, 800);
+  const Verification v = Verify(data, q, 0.9 * rate);
+  EXPECT_EQ(v.verdict, Verdict::kCertified) << v.reason;
+  EXPECT_EQ(v.violations, 0);
+  EXPECT_EQ(v.level, 0.0);
+  EXPECT_LE(v.epsilon_max, 0.0);
+  EXPECT_GE(v.lambda_max, 0.9 * rate);
+  ASSERT_EQ(v.axes.size(), 1u);
+  EXPECT_EQ(v.axes[0].ultimate_bound, 0.0);
+}
+
+TEST(Verify, BestRateOfTheLyapunovSolutionIsAtLeastItsWorstSampleRate) {
+  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 2.0));
+  const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
+  const Dataset data = DampedOscillator(2.0, 0.5, 0.01, 800);
+  const Eigen::MatrixXd vd = EvaluateCertificate(data, q, 0.0);
+  double strict = 1e300;
+  for (Eigen::Index i = 0; i < vd.rows(); ++i) strict = std::min(strict, -vd(i, 1) / vd(i, 0));
+  const double best = CertifiableRate(data, q);
+  EXPECT_GE(best, strict * (1 - 1e-3));
+  // The rule is monotone in λ: certified just below, not far above.
+  EXPECT_EQ(Verify(data, q, 0.99 * best).verdict, Verdict::kCertified);
+  EXPECT_NE(Verify(data, q, 1.05 * best).verdict, Verdict::kCertified);
+}
+
+TEST(Verify, GrowingOscillationIsNotCertifiedByAnyReasonableQ) {
+  const double wn = 1.0, zeta = -0.02;  // slow growth
+  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, wn * wn),
+                                       Eigen::MatrixXd::Constant(1, 1, 2 * zeta * wn));
+  const Dataset data = ExactLog(a, {Eigen::Vector2d(0.1, 0.0)}, 0.01, 20000, {"x"});
+  // The "mirror" loop's Lyapunov solution: the best guess for a mirrored A.
+  const Eigen::MatrixXd mirror = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, wn * wn),
+                                            Eigen::MatrixXd::Constant(1, 1, -2 * zeta * wn));
+  for (const Eigen::MatrixXd& q : {Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2)),
+                                   SolveLyapunov(mirror, Eigen::MatrixXd::Identity(2, 2))}) {
+    const Verification v = Verify(data, q, 0.0);
+    EXPECT_EQ(v.verdict, Verdict::kNotCertified) << v.reason;
+    EXPECT_EQ(CertifiableRate(data, q), 0.0);
+  }
+}
+
+TEST(Verify, UndampedOscillationIsNotCertified) {
+  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 9.0), Eigen::MatrixXd::Zero(1, 1));
+  const Dataset data = ExactLog(a, {Eigen::Vector2d(1.0, 0.0)}, 0.01, 3000, {"x"});
+  // The energy Q = diag(ω², 1) is constant along the orbit: V̇ = 0, no decay.
+  const Eigen::Matrix2d energy = Eigen::Vector2d(9.0, 1.0).asDiagonal();
+  EXPECT_NE(Verify(data, energy, 0.1).verdict, Verdict::kCertified);
+  EXPECT_EQ(CertifiableRate(data, energy), 0.0);
+}
+
+TEST(Verify, VerdictAndRatiosDoNotDependOnUnitsOrTimeUnit) {
+  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 0.8));
+  const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
+  const Dataset base = DampedOscillator(2.0, 0.2, 0.01, 1500);
+  const double lambda = 0.5;
+  const Verification vb = Verify(base, q, lambda);
+
+  // Feet instead of metres: ξ → 1000ξ, Q → Q/10⁶.
+  Dataset feet = base;
+  feet.xi *= 1000;
+  feet.xi_dot *= 1000;
+  const Verification vf = Verify(feet, q / 1e6, lambda);
+  EXPECT_EQ(vf.verdict, vb.verdict);
+  EXPECT_NEAR(vf.level, vb.level, 1e-9 * std::max(1.0, vb.level));
+  ASSERT_EQ(vf.axes.size(), 1u);
+  EXPECT_NEAR(vf.axes[0].ultimate_bound, 1000 * vb.axes[0].ultimate_bound, 1e-6 * (1 + vf.axes[0].ultimate_bound));
+  EXPECT_NEAR(vf.axes[0].bound_ratio, vb.axes[0].bound_ratio, 1e-9);
+
+  // Minutes instead of seconds: t → t/60, ė → 60ė, ë → 3600ë, λ → 60λ;
+  // with S = diag(1, 1/60), Q → S Q S keeps V.
+  Dataset minutes = base;
+  minutes.time /= 60;
+  minutes.xi.col(1) *= 60;
+  minutes.xi_dot.col(0) *= 60;
+  minutes.xi_dot.col(1) *= 3600;
+  const Eigen::Matrix2d s = Eigen::Vector2d(1.0, 1.0 / 60).asDiagonal();
+  const Verification vm = Verify(minutes, s * q * s, 60 * lambda);
+  EXPECT_EQ(vm.verdict, vb.verdict);
+  EXPECT_NEAR(vm.level, vb.level, 1e-9 * std::max(1.0, vb.level));
+  EXPECT_NEAR(vm.lambda_max, 60 * vb.lambda_max, 1e-2 * 60 * vb.lambda_max);
+}
+
+TEST(Verify, HiddenUnstableAxisIsCaughtPerAxis) {
+  // Axis x stable, axis y slowly growing; a Q that almost ignores y.
+  Eigen::MatrixXd k = Eigen::Vector2d(4.0, 1.0).asDiagonal();
+  Eigen::MatrixXd d = Eigen::Vector2d(2.0, -0.05).asDiagonal();
+  const Eigen::MatrixXd a = ClosedLoop(k, d);
+  Eigen::VectorXd x0(4);
+  x0 << 1.0, 0.2, 0.0, 0.0;
+  const Dataset data = ExactLog(a, {x0}, 0.01, 6000, {"x", "y"});
+  Eigen::MatrixXd q = Eigen::MatrixXd::Identity(4, 4);
+  q(1, 1) = q(3, 3) = 1e-6;
+  const Verification v = Verify(data, q, 0.1);
+  EXPECT_NE(v.verdict, Verdict::kCertified) << v.reason;
+}
+
+TEST(Verify, NoiseFloorOnlyIsInconclusive) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  Dataset d;
+  d.axes = {"x"};
+  const int n = 2000;
+  d.time.resize(n);
+  d.xi.resize(n, 2);
+  d.xi_dot.resize(n, 2);
+  for (int i = 0; i < n; ++i) {
+    d.time[i] = 0.01 * i;
+    for (int j = 0; j < 2; ++j) {
+      d.xi(i, j) = 0.01 * noise(rng);
+      d.xi_dot(i, j) = 0.1 * noise(rng);
+    }
+  }
+  d.segments = {{0, n}};
+  d.noise_std = Eigen::VectorXd::Constant(1, 0.01);
+  const Verification v = Verify(d, Eigen::MatrixXd::Identity(2, 2), 0.1);
+  EXPECT_EQ(v.verdict, Verdict::kInconclusive) << v.reason;
+  EXPECT_NE(v.reason.find("noise floor"), std::string::npos);
+}
+
+TEST(Verify, RejectsBadQ) {
+  const Dataset data = DampedOscillator(1.0, 0.5, 0.01, 100);
+  EXPECT_THROW((void)Verify(data, Eigen::MatrixXd::Identity(3, 3), 0.1), InputError);
+  Eigen::Matrix2d indefinite;
+  indefinite << 1, 0, 0, -1;
+  try {
+    (void)Verify(data, indefinite, 0.1);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("positive definite"), std::string::npos);
+  }
+  EXPECT_THROW((void)Verify(data, Eigen::MatrixXd::Identity(2, 2), -1.0), InputError);
+}
+
+TEST(Statistics, ClopperPearsonKnownValues) {
+  // No failures in n trials: 1 − α^{1/n}.
+  EXPECT_NEAR(ClopperPearsonUpper(0, 10, 0.95), 1 - std::pow(0.05, 0.1), 1e-9);
+  // 1 of 10 at 95 % one-sided: Beta(0.95; 2, 9) quantile = 0.39416.
+  EXPECT_NEAR(ClopperPearsonUpper(1, 10, 0.95), 0.39416, 1e-4);
+  EXPECT_EQ(ClopperPearsonUpper(0, 0, 0.95), 1.0);
+  EXPECT_EQ(ClopperPearsonUpper(5, 5, 0.95), 1.0);
+}
+
+TEST(Statistics, QuantileInterpolates) {
+  std::vector<double> v = {4, 1, 3, 2, 5};
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.5), 3.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 1.0), 5.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.125), 1.5);
+}
+
+}  // namespace
+}  // namespace lyapcert
