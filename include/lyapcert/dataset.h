@@ -22,22 +22,25 @@ struct Segment {
 /// convention; every rate is reported in 1/(time unit)).
 /// Column layout of `xi`: e_1..e_m, ė_1..ė_m; of `xi_dot`: ė_1..ė_m, ë_1..ë_m.
 struct Dataset {
-  std::string source;              ///< file name (or a label) for messages
-  std::vector<std::string> axes;   ///< one name per axis (m)
-  Eigen::VectorXd time;            ///< N strictly increasing time stamps
-  Eigen::MatrixXd xi;              ///< N x n
-  Eigen::MatrixXd xi_dot;          ///< N x n
-  Eigen::MatrixXd reference;       ///< N x m in positions mode, else 0 x 0
-  Eigen::MatrixXd state;           ///< N x m in positions mode, else 0 x 0
+  std::string source;             ///< file name (or a label) for messages
+  std::vector<std::string> axes;  ///< one name per axis (m)
+  Eigen::VectorXd time;           ///< N strictly increasing time stamps
+  Eigen::MatrixXd xi;             ///< N x n
+  Eigen::MatrixXd xi_dot;         ///< N x n
+  Eigen::MatrixXd reference;      ///< N x m in positions mode, else 0 x 0
+  Eigen::MatrixXd state;          ///< N x m in positions mode, else 0 x 0
   /// Per axis: standard deviation of the error about its local polynomial
   /// fit, an estimate of the measurement noise floor (same unit as e).
   Eigen::VectorXd noise_std;
   std::vector<Segment> segments;
-  double smoothing_window = 0;     ///< differentiator window actually used (time unit)
-  std::string input_sha256;        ///< hex SHA-256 of the input bytes (empty if in memory)
-  std::size_t rows_read = 0;       ///< data rows read from the file
-  std::size_t rows_skipped = 0;    ///< rows dropped by skip_bad_rows
+  double smoothing_window = 0;          ///< differentiator window actually used (time unit)
+  std::string input_sha256;             ///< hex SHA-256 of the input bytes (empty if in memory)
+  std::size_t rows_read = 0;            ///< data rows read from the file
+  std::size_t rows_skipped = 0;         ///< rows dropped by skip_bad_rows
   std::size_t rows_outside_window = 0;  ///< rows dropped by from/to
+  /// Samples dropped because they lie in a segment (between time gaps) too
+  /// short for a local fit: fewer than 2·degree + 2 = 8 samples.
+  std::size_t samples_dropped_short_segments = 0;
 
   Eigen::Index samples() const { return time.size(); }
   int axis_count() const { return static_cast<int>(axes.size()); }
@@ -62,7 +65,7 @@ struct LoadOptions {
   /// Field separator; '\0' sniffs it from the header (comma, semicolon, tab).
   char delimiter = '\0';
   /// Local-polynomial (Savitzky–Golay) window in time units; unset means
-  /// derived from the sampling rate (see docs/method.md).
+  /// derived from the data (see docs/data.md).
   std::optional<double> smooth_seconds;
   /// Keep rows with t in [from, to].
   std::optional<double> from;

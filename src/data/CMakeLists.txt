@@ -1,2 +1,6 @@
 target_sources(lyapcert PRIVATE
-  error.cpp)
+  error.cpp
+  csv.cpp
+  dataset.cpp
+  differentiate.cpp
+  sha256.cpp)

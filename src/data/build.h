@@ -1,0 +1,26 @@
+// lyapcert — the path shared by LoadCsv and MakeDataset: validation,
+// segmentation, differentiation, noise estimate.
+#pragma once
+
+#include <string>
+
+#include "lyapcert/dataset.h"
+
+namespace lyapcert::data {
+
+/// Degree of the local polynomial fits (documented in docs/data.md).
+inline constexpr int kFitDegree = 3;
+
+/// Throws InputError (naming `source`) for invalid options.
+void CheckOptions(const LoadOptions& options, const std::string& source);
+
+/// Validates, windows and segments the series, then estimates the missing
+/// derivatives and the noise floor. Rows are named "row k" (1-based) in
+/// messages. rows_read counts the input rows; LoadCsv adds its own counts.
+Dataset BuildDataset(RawSeries series, const LoadOptions& options);
+
+/// Smallest step q such that (almost) every change between consecutive
+/// samples is a whole multiple of q; 0 when the series is not quantised.
+double QuantisationStep(const Eigen::VectorXd& x);
+
+}  // namespace lyapcert::data

@@ -1,0 +1,557 @@
+// Streaming CSV reader: one pass over the bytes (hashed as they are read),
+// keeping only the cells of the columns in use.
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "data/build.h"
+#include "data/sha256.h"
+#include "lyapcert/error.h"
+
+namespace lyapcert {
+namespace data {
+namespace {
+
+constexpr std::size_t kBlockBytes = 1 << 20;
+constexpr std::size_t kShownValueChars = 40;
+
+// Names recognised as the time column, compared after lower-casing and
+// removing blanks.
+constexpr std::string_view kTimeNames[] = {
+    "time",      "t",         "timestamp",  "time(s)",      "time[s]",
+    "time_s",    "times",     "t(s)",       "t[s]",         "t_s",
+    "seconds",   "second",    "secs",       "sec",          "time_sec",
+    "time_secs", "timesec",   "time_sec.",  "timestamp_s",  "timestamp(s)",
+    "elapsed",   "elapsed_s", "elapsed(s)", "elapsed_time", "time_elapsed",
+    "sim_time",  "simtime"};
+
+bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view Trim(std::string_view v) {
+  while (!v.empty() && (IsBlank(v.front()) || v.front() == '\r')) v.remove_prefix(1);
+  while (!v.empty() && (IsBlank(v.back()) || v.back() == '\r')) v.remove_suffix(1);
+  return v;
+}
+
+std::string Lower(std::string_view v) {
+  std::string out(v);
+  for (char& c : out) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  return out;
+}
+
+std::string NormalisedName(std::string_view v) {
+  std::string out;
+  for (char c : Lower(v)) {
+    if (!IsBlank(c)) out.push_back(c);
+  }
+  return out;
+}
+
+std::string Shown(std::string_view cell) {
+  std::string out(cell.substr(0, kShownValueChars));
+  if (cell.size() > kShownValueChars) out += "...";
+  return out;
+}
+
+// Reads lines from a file in large blocks, hashing every byte.
+class LineReader {
+ public:
+  LineReader(const std::string& path, Sha256* hash)
+      : file_(std::fopen(path.c_str(), "rb"), &std::fclose), hash_(hash), buffer_(kBlockBytes) {
+    if (!file_)
+      throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
+    path_ = path;
+  }
+
+  // Next physical line without its line break; false at the end.
+  bool Next(std::string_view* line) {
+    for (;;) {
+      const char* start = buffer_.data() + pos_;
+      const void* newline = std::memchr(start, '\n', end_ - pos_);
+      if (newline != nullptr) {
+        const auto len = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
+        *line = std::string_view(start, len);
+        pos_ += len + 1;
+        ++line_number_;
+        return Strip(line);
+      }
+      if (eof_) {
+        if (pos_ == end_) return false;
+        *line = std::string_view(start, end_ - pos_);
+        pos_ = end_;
+        ++line_number_;
+        return Strip(line);
+      }
+      Refill();
+    }
+  }
+
+  std::size_t line_number() const { return line_number_; }
+
+ private:
+  static bool Strip(std::string_view* line) {
+    if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
+    return true;
+  }
+
+  void Refill() {
+    // Keep the partial line, then read behind it (growing for long lines).
+    const std::size_t rest = end_ - pos_;
+    std::memmove(buffer_.data(), buffer_.data() + pos_, rest);
+    pos_ = 0;
+    end_ = rest;
+    if (buffer_.size() - end_ < kBlockBytes / 2) buffer_.resize(buffer_.size() * 2);
+    const std::size_t got =
+        std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
+    if (got > 0) hash_->Update(buffer_.data() + end_, got);
+    end_ += got;
+    if (got == 0) {
+      if (std::ferror(file_.get())) throw InputError(path_, line_number_, "", "read error");
+      eof_ = true;
+    }
+  }
+
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
+  std::string path_;
+  Sha256* hash_;
+  std::vector<char> buffer_;
+  std::size_t pos_ = 0;
+  std::size_t end_ = 0;
+  bool eof_ = false;
+  std::size_t line_number_ = 0;
+};
+
+// Splits a header line honouring double quotes ("a ""b""" -> a "b").
+std::vector<std::string> SplitHeader(std::string_view line, char delimiter) {
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted = false;
+  bool was_quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        field.push_back('"');
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field.push_back(c);
+      }
+    } else if (c == '"' && Trim(field).empty()) {
+      quoted = true;
+      was_quoted = true;
+      field.clear();
+    } else if (c == delimiter) {
+      fields.push_back(was_quoted ? field : std::string(Trim(field)));
+      field.clear();
+      was_quoted = false;
+    } else if (!(was_quoted && IsBlank(c))) {
+      field.push_back(c);
+    }
+  }
+  fields.push_back(was_quoted ? field : std::string(Trim(field)));
+  return fields;
+}
+
+char SniffDelimiter(std::string_view header) {
+  std::size_t comma = 0, semicolon = 0, tab = 0;
+  bool quoted = false;
+  for (char c : header) {
+    if (c == '"') quoted = !quoted;
+    if (quoted) continue;
+    comma += c == ',';
+    semicolon += c == ';';
+    tab += c == '\t';
+  }
+  if (tab > comma && tab >= semicolon) return '\t';
+  if (semicolon > comma) return ';';
+  return ',';
+}
+
+std::string AvailableColumns(const std::vector<std::string>& header) {
+  std::string out;
+  for (const std::string& name : header) out += (out.empty() ? "'" : ", '") + name + "'";
+  return out;
+}
+
+enum class Cell { kOk, kEmpty, kNotNumber, kNaN, kInfinite };
+
+// Parses one cell as a double; accepts surrounding blanks and quotes, a
+// leading '+', and a decimal comma when the delimiter is not a comma.
+Cell ParseCell(std::string_view cell, char delimiter, double* value) {
+  cell = Trim(cell);
+  if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') {
+    cell = Trim(cell.substr(1, cell.size() - 2));
+  }
+  if (cell.empty()) return Cell::kEmpty;
+  if (cell.front() == '+') cell.remove_prefix(1);
+  const char* first = cell.data();
+  const char* last = first + cell.size();
+  auto [ptr, ec] = std::from_chars(first, last, *value);
+  char copy[64];
+  if (ptr != last && ec == std::errc() && delimiter != ',' && *ptr == ',' &&
+      cell.size() < sizeof(copy)) {
+    std::memcpy(copy, first, cell.size());
+    std::replace(copy, copy + cell.size(), ',', '.');
+    auto retry = std::from_chars(copy, copy + cell.size(), *value);
+    ptr = first + (retry.ptr - copy);
+    ec = retry.ec;
+  }
+  if (ec == std::errc::result_out_of_range && cell.size() < sizeof(copy)) {
+    // Overflow becomes ±HUGE_VAL (rejected below), underflow 0 or subnormal.
+    std::memcpy(copy, first, cell.size());
+    copy[cell.size()] = '\0';
+    char* end = nullptr;
+    *value = std::strtod(copy, &end);
+    ptr = first + (end - copy);
+    ec = std::errc();
+  }
+  if (ec != std::errc() || ptr != last) return Cell::kNotNumber;
+  if (std::isnan(*value)) return Cell::kNaN;
+  if (std::isinf(*value)) return Cell::kInfinite;
+  return Cell::kOk;
+}
+
+std::string CellMessage(Cell kind, std::string_view cell) {
+  switch (kind) {
+    case Cell::kEmpty:
+      return "empty cell";
+    case Cell::kNotNumber:
+      return "not a number: '" + Shown(Trim(cell)) + "'";
+    case Cell::kNaN:
+      return "NaN value: '" + Shown(Trim(cell)) + "'";
+    case Cell::kInfinite:
+      return "infinite value: '" + Shown(Trim(cell)) + "'";
+    case Cell::kOk:
+      break;
+  }
+  return "";
+}
+
+// One column of the file that is read: its field index and values.
+struct Slot {
+  std::size_t field = 0;
+  std::string name;
+  std::vector<double> values;
+};
+
+// Where an axis quantity comes from: a slot or a constant.
+struct Source {
+  int slot = -1;
+  double constant = 0;
+};
+
+class Resolver {
+ public:
+  Resolver(const std::string& path, std::size_t header_line, std::vector<std::string> header)
+      : path_(path), line_(header_line), header_(std::move(header)) {}
+
+  // Field index of `name` (exact, else unique case-insensitive match), or -1.
+  int Find(const std::string& name) const {
+    const std::string_view wanted = Trim(name);
+    int found = -1;
+    for (std::size_t f = 0; f < header_.size(); ++f) {
+      if (header_[f] != wanted) continue;
+      if (found >= 0) {
+        throw InputError(path_, line_, std::string(wanted),
+                         "column name appears twice in the header (fields " +
+                             std::to_string(found + 1) + " and " + std::to_string(f + 1) + ")");
+      }
+      found = static_cast<int>(f);
+    }
+    if (found >= 0) return found;
+    const std::string lower = Lower(wanted);
+    int matches = 0;
+    for (std::size_t f = 0; f < header_.size(); ++f) {
+      if (Lower(header_[f]) == lower) {
+        found = static_cast<int>(f);
+        ++matches;
+      }
+    }
+    return matches == 1 ? found : -1;
+  }
+
+  int Require(const std::string& name, const char* role) {
+    const int field = Find(name);
+    if (field < 0) {
+      throw InputError(path_, line_, name,
+                       std::string("no such ") + role +
+                           " column; available columns: " + AvailableColumns(header_));
+    }
+    return SlotFor(static_cast<std::size_t>(field));
+  }
+
+  int TimeSlot(const std::string& name) {
+    if (!name.empty()) return Require(name, "time");
+    for (std::string_view candidate : kTimeNames) {
+      for (std::size_t f = 0; f < header_.size(); ++f) {
+        if (NormalisedName(header_[f]) == candidate) return SlotFor(f);
+      }
+    }
+    throw InputError(path_, line_, "",
+                     "no time column found (looked for time, t, timestamp, 'Time (s)', time_s, "
+                     "seconds, ...; name it explicitly); available columns: " +
+                         AvailableColumns(header_));
+  }
+
+  // A reference entry: a column, or else a number literal (constant setpoint).
+  Source Reference(const std::string& name) {
+    if (Find(name) < 0) {
+      double value = 0;
+      if (ParseCell(name, ',', &value) == Cell::kOk) return {-1, value};
+    }
+    return {Require(name, "reference"), 0};
+  }
+
+  std::vector<Slot>& slots() { return slots_; }
+
+ private:
+  int SlotFor(std::size_t field) {
+    for (std::size_t s = 0; s < slots_.size(); ++s) {
+      if (slots_[s].field == field) return static_cast<int>(s);
+    }
+    slots_.push_back({field, header_[field], {}});
+    return static_cast<int>(slots_.size()) - 1;
+  }
+
+  std::string path_;
+  std::size_t line_;
+  std::vector<std::string> header_;
+  std::vector<Slot> slots_;
+};
+
+void CheckSpec(const std::string& path, const ColumnSpec& c) {
+  const bool positions = !c.reference.empty() || !c.state.empty();
+  if (positions && !c.error.empty()) {
+    throw InputError(path, 0, "",
+                     "give either reference + state columns or error columns, not both");
+  }
+  if (!positions && c.error.empty()) {
+    throw InputError(path, 0, "", "no axes: give reference + state columns or error columns");
+  }
+  auto same = [&](const std::vector<std::string>& a, const char* an,
+                  const std::vector<std::string>& b, const char* bn) {
+    if (a.size() != b.size()) {
+      throw InputError(path, 0, "",
+                       std::to_string(a.size()) + " " + an + " column(s) but " +
+                           std::to_string(b.size()) + " " + bn + " column(s); give one per axis");
+    }
+  };
+  if (positions) {
+    same(c.reference, "reference", c.state, "state");
+    if (!c.error_rate.empty() || !c.error_accel.empty()) {
+      throw InputError(path, 0, "", "error_rate / error_accel columns need error columns");
+    }
+  } else {
+    if (!c.error_rate.empty()) same(c.error, "error", c.error_rate, "error_rate");
+    if (!c.error_accel.empty()) same(c.error, "error", c.error_accel, "error_accel");
+  }
+}
+
+}  // namespace
+}  // namespace data
+
+Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOptions& options) {
+  using data::Cell;
+  data::CheckOptions(options, path);
+  data::CheckSpec(path, columns);
+  data::Sha256 hash;
+  data::LineReader reader(path, &hash);
+
+  // Header: the first non-blank line.
+  std::string_view line;
+  bool have_header = false;
+  bool first_line = true;
+  while (reader.Next(&line)) {
+    if (first_line) {
+      first_line = false;
+      if (line.size() >= 2 &&
+          ((line[0] == '\xff' && line[1] == '\xfe') || (line[0] == '\xfe' && line[1] == '\xff'))) {
+        throw InputError(path, 1, "", "UTF-16 text is not supported; save the file as UTF-8");
+      }
+      if (line.substr(0, 3) == "\xef\xbb\xbf") line.remove_prefix(3);
+    }
+    if (!data::Trim(line).empty()) {
+      have_header = true;
+      break;
+    }
+  }
+  if (!have_header) throw InputError(path, 0, "", "empty file: no header line");
+  const std::size_t header_line = reader.line_number();
+  const char delimiter = options.delimiter != '\0' ? options.delimiter : data::SniffDelimiter(line);
+  data::Resolver resolver(path, header_line, data::SplitHeader(line, delimiter));
+
+  const int time_slot = resolver.TimeSlot(columns.time);
+  const bool positions = !columns.state.empty();
+  std::vector<data::Source> reference, state, error, rate, accel;
+  for (std::size_t k = 0; k < columns.reference.size(); ++k) {
+    reference.push_back(resolver.Reference(columns.reference[k]));
+    state.push_back({resolver.Require(columns.state[k], "state"), 0});
+  }
+  for (const auto& name : columns.error) error.push_back({resolver.Require(name, "error"), 0});
+  for (const auto& name : columns.error_rate)
+    rate.push_back({resolver.Require(name, "error_rate"), 0});
+  for (const auto& name : columns.error_accel)
+    accel.push_back({resolver.Require(name, "error_accel"), 0});
+
+  // Field index -> slot (or -1), and the last field needed on each row.
+  std::vector<data::Slot>& slots = resolver.slots();
+  std::size_t last_field = 0;
+  for (const auto& s : slots) last_field = std::max(last_field, s.field);
+  std::vector<int> slot_of_field(last_field + 1, -1);
+  for (std::size_t s = 0; s < slots.size(); ++s)
+    slot_of_field[slots[s].field] = static_cast<int>(s);
+  std::vector<std::string_view> cells(slots.size());
+  std::vector<double> row(slots.size());
+
+  std::size_t rows_read = 0, rows_skipped = 0, rows_outside = 0;
+  bool have_time = false;
+  double last_time = 0;
+  std::size_t last_time_line = 0;
+  while (reader.Next(&line)) {
+    if (data::Trim(line).empty()) continue;
+    ++rows_read;
+    const std::size_t line_no = reader.line_number();
+    // Split up to the last needed field; quoted fields may hold delimiters.
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    std::size_t field = 0;
+    bool ragged = false;
+    for (; field <= last_field; ++field) {
+      if (p > end) {
+        ragged = true;
+        break;
+      }
+      const char* cell_end;
+      if (p < end && *p == '"') {
+        const char* q = p + 1;
+        while (q < end && !(*q == '"' && (q + 1 == end || q[1] != '"'))) q += (*q == '"') ? 2 : 1;
+        const void* d =
+            q < end ? std::memchr(q, delimiter, static_cast<std::size_t>(end - q)) : nullptr;
+        cell_end = d ? static_cast<const char*>(d) : end;
+      } else {
+        const void* d = std::memchr(p, delimiter, static_cast<std::size_t>(end - p));
+        cell_end = d ? static_cast<const char*>(d) : end;
+      }
+      const int slot = slot_of_field[field];
+      if (slot >= 0)
+        cells[static_cast<std::size_t>(slot)] =
+            std::string_view(p, static_cast<std::size_t>(cell_end - p));
+      p = cell_end + 1;  // one past `end` marks the end of the line
+    }
+    if (ragged) {
+      if (options.skip_bad_rows) {
+        ++rows_skipped;
+        continue;
+      }
+      std::string missing;
+      for (const auto& s : slots) {
+        if (s.field >= field) missing += (missing.empty() ? "'" : ", '") + s.name + "'";
+      }
+      throw InputError(path, line_no, "",
+                       "ragged row: " + std::to_string(field) + " field" + (field == 1 ? "" : "s") +
+                           ", need at least " + std::to_string(last_field + 1) + " (missing " +
+                           missing + ")");
+    }
+    // Time first: ordering is checked on every row, the window before the
+    // other cells are parsed.
+    double t = 0;
+    const Cell time_cell =
+        data::ParseCell(cells[static_cast<std::size_t>(time_slot)], delimiter, &t);
+    if (time_cell != Cell::kOk) {
+      if (options.skip_bad_rows) {
+        ++rows_skipped;
+        continue;
+      }
+      throw InputError(path, line_no, slots[static_cast<std::size_t>(time_slot)].name,
+                       data::CellMessage(time_cell, cells[static_cast<std::size_t>(time_slot)]));
+    }
+    if (have_time && !(t > last_time)) {
+      throw InputError(path, line_no, slots[static_cast<std::size_t>(time_slot)].name,
+                       std::string(t == last_time ? "repeated time stamp" : "time goes backwards") +
+                           ": '" +
+                           data::Shown(data::Trim(cells[static_cast<std::size_t>(time_slot)])) +
+                           "' after line " + std::to_string(last_time_line) +
+                           " (time must be strictly increasing)");
+    }
+    have_time = true;
+    last_time = t;
+    last_time_line = line_no;
+    if ((options.from && t < *options.from) || (options.to && t > *options.to)) {
+      ++rows_outside;
+      continue;
+    }
+    bool bad = false;
+    for (std::size_t s = 0; s < slots.size() && !bad; ++s) {
+      if (static_cast<int>(s) == time_slot) {
+        row[s] = t;
+        continue;
+      }
+      const Cell kind = data::ParseCell(cells[s], delimiter, &row[s]);
+      if (kind == Cell::kOk) continue;
+      if (!options.skip_bad_rows) {
+        throw InputError(path, line_no, slots[s].name, data::CellMessage(kind, cells[s]));
+      }
+      bad = true;
+    }
+    if (bad) {
+      ++rows_skipped;
+      continue;
+    }
+    for (std::size_t s = 0; s < slots.size(); ++s) slots[s].values.push_back(row[s]);
+  }
+  if (rows_read == 0) {
+    throw InputError(path, header_line, "", "header only: no data rows after the header");
+  }
+
+  // Hand the columns over to the shared path.
+  const auto n =
+      static_cast<Eigen::Index>(slots[static_cast<std::size_t>(time_slot)].values.size());
+  auto column = [&](const data::Source& src) {
+    if (src.slot < 0) return Eigen::VectorXd::Constant(n, src.constant).eval();
+    const auto& v = slots[static_cast<std::size_t>(src.slot)].values;
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), n).eval();
+  };
+  auto matrix = [&](const std::vector<data::Source>& sources) {
+    Eigen::MatrixXd out(n, static_cast<Eigen::Index>(sources.size()));
+    for (std::size_t k = 0; k < sources.size(); ++k)
+      out.col(static_cast<Eigen::Index>(k)) = column(sources[k]);
+    return out;
+  };
+  RawSeries series;
+  series.source = path;
+  series.axes = positions ? columns.state : columns.error;
+  series.time = column({time_slot, 0});
+  if (positions) {
+    series.reference = matrix(reference);
+    series.state = matrix(state);
+  } else {
+    series.error = matrix(error);
+    if (!rate.empty()) series.error_rate = matrix(rate);
+    if (!accel.empty()) series.error_accel = matrix(accel);
+  }
+  for (auto& s : slots) std::vector<double>().swap(s.values);
+
+  // Rows were windowed and validated above; the shared path finds nothing
+  // more to drop and keeps its counts at zero.
+  Dataset out = data::BuildDataset(std::move(series), options);
+  out.input_sha256 = hash.HexDigest();
+  out.rows_read = rows_read;
+  out.rows_skipped += rows_skipped;
+  out.rows_outside_window += rows_outside;
+  return out;
+}
+
+}  // namespace lyapcert

@@ -1,0 +1,338 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "data/build.h"
+#include "data/differentiate.h"
+#include "lyapcert/error.h"
+
+namespace lyapcert {
+namespace data {
+namespace {
+
+// 1.4826 · MAD is the standard deviation of a normal distribution.
+constexpr double kMadToStd = 1.4826;
+// A series is quantised when this share of its non-zero steps are whole
+// multiples of the smallest step (within kQuantumTolerance of the ratio).
+constexpr double kQuantisedShare = 0.99;
+constexpr double kQuantumTolerance = 1e-6;
+
+std::string Number(double x) {
+  std::ostringstream out;
+  out.precision(17);
+  out << x;
+  return out.str();
+}
+
+[[noreturn]] void RowError(const std::string& source, Eigen::Index row, const std::string& column,
+                           const std::string& message) {
+  throw InputError(source, 0, column, "row " + std::to_string(row + 1) + ": " + message);
+}
+
+std::string AxisColumn(const RawSeries& s, const char* kind, Eigen::Index k) {
+  const std::string axis = k < static_cast<Eigen::Index>(s.axes.size())
+                               ? s.axes[static_cast<std::size_t>(k)]
+                               : "axis " + std::to_string(k + 1);
+  return std::string(kind) + " " + axis;
+}
+
+void CheckShapes(const RawSeries& s, Eigen::Index n, Eigen::Index m) {
+  auto check = [&](const Eigen::MatrixXd& x, const char* name, bool required) {
+    if (x.size() == 0 && !required) return;
+    if (x.rows() != n || x.cols() != m) {
+      throw InputError(s.source, 0, "",
+                       std::string(name) + " is " + std::to_string(x.rows()) + " x " +
+                           std::to_string(x.cols()) + ", expected " + std::to_string(n) + " x " +
+                           std::to_string(m) + " (time stamps x axes)");
+    }
+  };
+  const bool positions = s.reference.size() > 0 || s.state.size() > 0;
+  if (positions && s.error.size() > 0) {
+    throw InputError(s.source, 0, "", "give either reference + state or error, not both");
+  }
+  if (positions) {
+    check(s.reference, "reference", true);
+    check(s.state, "state", true);
+    if (s.error_rate.size() > 0 || s.error_accel.size() > 0) {
+      throw InputError(s.source, 0, "",
+                       "error_rate / error_accel need error, not reference + state");
+    }
+  } else {
+    check(s.error, "error", true);
+    check(s.error_rate, "error_rate", false);
+    check(s.error_accel, "error_accel", false);
+  }
+  if (!s.axes.empty() && static_cast<Eigen::Index>(s.axes.size()) != m) {
+    throw InputError(
+        s.source, 0, "",
+        std::to_string(s.axes.size()) + " axis names for " + std::to_string(m) + " axes");
+  }
+}
+
+// Keeps rows `keep` (sorted) of every non-empty matrix.
+void KeepRows(const std::vector<Eigen::Index>& keep, RawSeries* s) {
+  const auto n = static_cast<Eigen::Index>(keep.size());
+  auto compact_vector = [&](Eigen::VectorXd* v) {
+    Eigen::VectorXd out(n);
+    for (Eigen::Index i = 0; i < n; ++i) out[i] = (*v)[keep[static_cast<std::size_t>(i)]];
+    *v = std::move(out);
+  };
+  auto compact = [&](Eigen::MatrixXd* x) {
+    if (x->size() == 0) return;
+    Eigen::MatrixXd out(n, x->cols());
+    for (Eigen::Index i = 0; i < n; ++i) out.row(i) = x->row(keep[static_cast<std::size_t>(i)]);
+    *x = std::move(out);
+  };
+  compact_vector(&s->time);
+  compact(&s->reference);
+  compact(&s->state);
+  compact(&s->error);
+  compact(&s->error_rate);
+  compact(&s->error_accel);
+}
+
+double Median(std::vector<double> v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Robust standard deviation of the leverage-corrected residuals of one column.
+double RobustResidualStd(const Eigen::VectorXd& y, const LocalFit& fit, Eigen::Index k) {
+  std::vector<double> r(static_cast<std::size_t>(y.size()));
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const double dof = std::max(1.0 - fit.leverage[i], 1e-3);
+    r[static_cast<std::size_t>(i)] = (y[i] - fit.value(i, k)) / std::sqrt(dof);
+  }
+  const double centre = Median(r);
+  for (double& x : r) x = std::abs(x - centre);
+  return kMadToStd * Median(std::move(r));
+}
+
+}  // namespace
+
+double QuantisationStep(const Eigen::VectorXd& x) {
+  double q = std::numeric_limits<double>::infinity();
+  Eigen::Index changes = 0;
+  for (Eigen::Index i = 1; i < x.size(); ++i) {
+    const double d = std::abs(x[i] - x[i - 1]);
+    if (d > 0) {
+      q = std::min(q, d);
+      ++changes;
+    }
+  }
+  if (changes == 0) return 0;
+  Eigen::Index multiples = 0;
+  for (Eigen::Index i = 1; i < x.size(); ++i) {
+    const double ratio = std::abs(x[i] - x[i - 1]) / q;
+    if (ratio > 0 && ratio < 1e6 &&
+        std::abs(ratio - std::round(ratio)) <= kQuantumTolerance * ratio) {
+      ++multiples;
+    }
+  }
+  return multiples >= kQuantisedShare * static_cast<double>(changes) ? q : 0.0;
+}
+
+void CheckOptions(const LoadOptions& o, const std::string& source) {
+  if (o.smooth_seconds && !(*o.smooth_seconds > 0 && std::isfinite(*o.smooth_seconds))) {
+    throw InputError(source, 0, "",
+                     "smooth_seconds must be a positive time, got " + Number(*o.smooth_seconds));
+  }
+  if ((o.from && std::isnan(*o.from)) || (o.to && std::isnan(*o.to))) {
+    throw InputError(source, 0, "", "from/to must be numbers");
+  }
+  if (o.from && o.to && !(*o.from < *o.to)) {
+    throw InputError(
+        source, 0, "",
+        "empty time window: from = " + Number(*o.from) + " is not before to = " + Number(*o.to));
+  }
+  if (!(o.gap_factor > 1)) {
+    throw InputError(
+        source, 0, "",
+        "gap_factor must be > 1 (a multiple of the median time step), got " + Number(o.gap_factor));
+  }
+  if (o.min_samples < 1) {
+    throw InputError(source, 0, "",
+                     "min_samples must be >= 1, got " + std::to_string(o.min_samples));
+  }
+}
+
+Dataset BuildDataset(RawSeries s, const LoadOptions& options) {
+  CheckOptions(options, s.source);
+  const bool positions = s.reference.size() > 0 || s.state.size() > 0;
+  const Eigen::Index n_in = s.time.size();
+  const Eigen::Index m = positions ? s.state.cols() : s.error.cols();
+  if (m == 0) {
+    throw InputError(s.source, 0, "", "no axes: give reference + state or error columns");
+  }
+  CheckShapes(s, n_in, m);
+  if (s.axes.empty()) {
+    for (Eigen::Index k = 0; k < m; ++k) s.axes.push_back("axis" + std::to_string(k + 1));
+  }
+
+  Dataset out;
+  out.source = s.source;
+  out.rows_read = static_cast<std::size_t>(n_in);
+
+  // Rows: time window, then bad cells (skipped or fatal), then ordering.
+  const std::pair<const Eigen::MatrixXd*, const char*> value_matrices[] = {
+      {&s.reference, "reference"},
+      {&s.state, "state"},
+      {&s.error, "error"},
+      {&s.error_rate, "error_rate"},
+      {&s.error_accel, "error_accel"}};
+  std::vector<Eigen::Index> keep;
+  keep.reserve(static_cast<std::size_t>(n_in));
+  for (Eigen::Index i = 0; i < n_in; ++i) {
+    const double t = s.time[i];
+    if (!std::isfinite(t)) {
+      if (options.skip_bad_rows) {
+        ++out.rows_skipped;
+        continue;
+      }
+      RowError(s.source, i, "time", "not a finite time: " + Number(t));
+    }
+    if ((options.from && t < *options.from) || (options.to && t > *options.to)) {
+      ++out.rows_outside_window;
+      continue;
+    }
+    bool bad = false;
+    for (const auto& [matrix, kind] : value_matrices) {
+      if (matrix->size() == 0 || bad) continue;
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double v = (*matrix)(i, k);
+        if (std::isfinite(v)) continue;
+        if (!options.skip_bad_rows) {
+          RowError(s.source, i, AxisColumn(s, kind, k),
+                   std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
+        }
+        bad = true;
+        break;
+      }
+    }
+    if (bad) {
+      ++out.rows_skipped;
+      continue;
+    }
+    if (!keep.empty() && !(t > s.time[keep.back()])) {
+      RowError(
+          s.source, i, "time",
+          std::string(t == s.time[keep.back()] ? "repeated time stamp" : "time goes backwards") +
+              ": " + Number(t) + " after " + Number(s.time[keep.back()]) +
+              " (time must be strictly increasing)");
+    }
+    keep.push_back(i);
+  }
+  if (static_cast<Eigen::Index>(keep.size()) < n_in) KeepRows(keep, &s);
+  Eigen::Index n = s.time.size();
+  auto too_few = [&](const std::string& why) {
+    throw InputError(s.source, 0, "",
+                     "too few samples: " + std::to_string(n) + why + ", need at least " +
+                         std::to_string(std::max<Eigen::Index>(options.min_samples,
+                                                               MinSegmentSamples(kFitDegree))) +
+                         " (min_samples = " + std::to_string(options.min_samples) + ")");
+  };
+  if (n < options.min_samples || n < MinSegmentSamples(kFitDegree)) {
+    std::string why =
+        n == n_in ? " row" + std::string(n == 1 ? "" : "s")
+                  : " row" + std::string(n == 1 ? "" : "s") + " left of " + std::to_string(n_in);
+    if (out.rows_outside_window > 0) why += " after the from/to window";
+    if (out.rows_skipped > 0) why += ", " + std::to_string(out.rows_skipped) + " bad rows skipped";
+    too_few(why);
+  }
+
+  // Segments: a step longer than gap_factor x the median step is a gap.
+  std::vector<double> steps(static_cast<std::size_t>(n - 1));
+  for (Eigen::Index i = 1; i < n; ++i)
+    steps[static_cast<std::size_t>(i - 1)] = s.time[i] - s.time[i - 1];
+  const double median_step = Median(steps);
+  const double gap = options.gap_factor * median_step;
+  std::vector<Segment> raw_segments;
+  Eigen::Index begin = 0;
+  for (Eigen::Index i = 1; i <= n; ++i) {
+    if (i == n || s.time[i] - s.time[i - 1] > gap) {
+      raw_segments.push_back({begin, i});
+      begin = i;
+    }
+  }
+  // Drop segments too short for a fit.
+  std::vector<Eigen::Index> keep_segments;
+  for (const Segment& seg : raw_segments) {
+    if (seg.end - seg.begin < MinSegmentSamples(kFitDegree)) {
+      out.samples_dropped_short_segments += static_cast<std::size_t>(seg.end - seg.begin);
+      continue;
+    }
+    for (Eigen::Index i = seg.begin; i < seg.end; ++i) keep_segments.push_back(i);
+    out.segments.push_back({static_cast<Eigen::Index>(keep_segments.size()) - (seg.end - seg.begin),
+                            static_cast<Eigen::Index>(keep_segments.size())});
+  }
+  if (out.samples_dropped_short_segments > 0) {
+    KeepRows(keep_segments, &s);
+    n = s.time.size();
+    if (n < options.min_samples || out.segments.empty()) {
+      too_few(" in segments of at least " + std::to_string(MinSegmentSamples(kFitDegree)) +
+              " samples (" + std::to_string(out.samples_dropped_short_segments) +
+              " samples in shorter pieces between time gaps > " + Number(gap) + " dropped)");
+    }
+  }
+
+  // Errors and what must be differentiated.
+  Eigen::MatrixXd error = positions ? Eigen::MatrixXd(s.reference - s.state) : s.error;
+  const double window = options.smooth_seconds
+                            ? *options.smooth_seconds
+                            : SelectWindow(s.time, error, out.segments, kFitDegree, median_step);
+  const LocalFit fit = FitLocalPolynomial(s.time, error, out.segments, window, kFitDegree);
+  out.smoothing_window = window;
+
+  Eigen::MatrixXd rate = s.error_rate.size() > 0 ? s.error_rate : fit.first;
+  Eigen::MatrixXd accel;
+  if (s.error_accel.size() > 0) {
+    accel = s.error_accel;
+  } else if (s.error_rate.size() > 0) {
+    // ë is the derivative of the given ė, fitted on its own window.
+    const double rate_window =
+        options.smooth_seconds
+            ? *options.smooth_seconds
+            : SelectWindow(s.time, s.error_rate, out.segments, kFitDegree, median_step);
+    accel = FitLocalPolynomial(s.time, s.error_rate, out.segments, rate_window, kFitDegree).first;
+  } else {
+    accel = fit.second;
+  }
+
+  // Noise floor per axis: robust spread of the residuals about the local
+  // fit, never below the quantisation noise q/sqrt(12) of the inputs.
+  out.noise_std.resize(m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    double q = 0;
+    if (positions) {
+      q = std::hypot(QuantisationStep(s.reference.col(k)), QuantisationStep(s.state.col(k)));
+    } else {
+      q = QuantisationStep(s.error.col(k));
+    }
+    out.noise_std[k] = std::max(RobustResidualStd(error.col(k), fit, k), q / std::sqrt(12.0));
+  }
+
+  out.axes = std::move(s.axes);
+  out.xi.resize(n, 2 * m);
+  out.xi << error, rate;
+  out.xi_dot.resize(n, 2 * m);
+  out.xi_dot << rate, accel;
+  out.time = std::move(s.time);
+  if (positions) {
+    out.reference = std::move(s.reference);
+    out.state = std::move(s.state);
+  }
+  return out;
+}
+
+}  // namespace data
+
+Dataset MakeDataset(const RawSeries& series, const LoadOptions& options) {
+  return data::BuildDataset(series, options);
+}
+
+}  // namespace lyapcert

@@ -1,0 +1,41 @@
+// lyapcert — local polynomial (Savitzky–Golay-type) fits on uneven time
+// stamps, shared by LoadCsv and MakeDataset.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "lyapcert/dataset.h"
+
+namespace lyapcert::data {
+
+/// Result of fitting every column of `values` (N x k) locally around each
+/// sample: value, first and second derivative of the local polynomial at the
+/// sample, and the leverage h_ii (weight of the sample itself in its own fit).
+struct LocalFit {
+  Eigen::MatrixXd value;     // N x k
+  Eigen::MatrixXd first;     // N x k
+  Eigen::MatrixXd second;    // N x k
+  Eigen::VectorXd leverage;  // N
+};
+
+/// Fewest samples in one local fit: 2·degree + 1.
+int MinFitSamples(int degree);
+/// Shortest segment that is kept: 2·degree + 2 samples.
+Eigen::Index MinSegmentSamples(int degree);
+
+/// Fits all columns at every sample (or only at `centres`, when given; the
+/// other rows of the result are then left zero). Throws InputError for an
+/// invalid window, degree or segment list.
+LocalFit FitLocalPolynomial(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                            const std::vector<Segment>& segments, double window, int degree,
+                            const std::vector<Eigen::Index>* centres = nullptr);
+
+/// Default window (time units) for `values`: the widest window on a
+/// geometric ladder from 2·degree·median_dt whose leverage-corrected residual
+/// RMS stays within kResidualGrowth of the narrowest one on every axis that
+/// carries noise (see docs/data.md).
+double SelectWindow(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                    const std::vector<Segment>& segments, int degree, double median_dt);
+
+}  // namespace lyapcert::data
