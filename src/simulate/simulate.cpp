@@ -1,14 +1,11 @@
 #include "lyapcert/simulate.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <system_error>
-#include <utility>
 #include <vector>
 
 #include "lyapcert/error.h"
@@ -144,15 +141,13 @@ void Validate(const SimulationSpec& spec) {
   }
 }
 
-// Spectral radius of the linear closed loop [0 I; −K −D]: its fastest mode.
+// An upper bound on the spectral radius of the linear closed loop
+// [0 I; −K −D], its fastest mode: an eigenpair (λ, v), ‖v‖ = 1, solves
+// λ² v + λ D v + K v = 0, so |λ|² ≤ |λ|‖D‖ + ‖K‖. (The Frobenius norm bounds
+// the 2-norm; no eigen-solver needed, and the bound is within a factor ~2.)
 double FastestRate(const MatrixXd& stiffness, const MatrixXd& damping) {
-  const Index m = stiffness.rows();
-  MatrixXd a = MatrixXd::Zero(2 * m, 2 * m);
-  a.topRightCorner(m, m).setIdentity();
-  a.bottomLeftCorner(m, m) = -stiffness;
-  a.bottomRightCorner(m, m) = -damping;
-  Eigen::EigenSolver<MatrixXd> solver(a, /*computeEigenvectors=*/false);
-  return solver.eigenvalues().cwiseAbs().maxCoeff();
+  const double d = damping.norm(), k = stiffness.norm();
+  return 0.5 * (d + std::sqrt(d * d + 4 * k));
 }
 
 // Right-hand side of the error dynamics, ë = sat(−K e − D ė) + f_nl(e, ė) − w.

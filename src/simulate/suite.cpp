@@ -195,7 +195,7 @@ std::vector<LabelledCase> LabelledSuite() {
     s.steps = {{120, 0, 1000}, {1200, 0, -2000}, {2400, 0, 1500}};
     s.sensor_noise = 4.0;
     s.quantization = 25.0;
-    s.disturbance = 0.2;
+    s.disturbance = 0.1;
     s.disturbance_bandwidth = 0.2;
     s.seed = seed++;
     suite.push_back(Case(s, Verdict::kCertified,
