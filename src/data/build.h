@@ -14,10 +14,17 @@ inline constexpr int kFitDegree = 3;
 /// Throws InputError (naming `source`) for invalid options.
 void CheckOptions(const LoadOptions& options, const std::string& source);
 
+/// Rows already read and dropped by a caller that filters while streaming.
+struct RowCounts {
+  std::size_t rows_read = 0;  // 0: the series' own length
+  std::size_t rows_skipped = 0;
+  std::size_t rows_outside_window = 0;
+};
+
 /// Validates, windows and segments the series, then estimates the missing
 /// derivatives and the noise floor. Rows are named "row k" (1-based) in
-/// messages. rows_read counts the input rows; LoadCsv adds its own counts.
-Dataset BuildDataset(RawSeries series, const LoadOptions& options);
+/// messages. `earlier` counts rows a streaming caller already dropped.
+Dataset BuildDataset(RawSeries series, const LoadOptions& options, const RowCounts& earlier = {});
 
 /// Smallest step q such that (almost) every change between consecutive
 /// samples is a whole multiple of q; 0 when the series is not quantised.

@@ -545,12 +545,10 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   for (auto& s : slots) std::vector<double>().swap(s.values);
 
   // Rows were windowed and validated above; the shared path finds nothing
-  // more to drop and keeps its counts at zero.
-  Dataset out = data::BuildDataset(std::move(series), options);
+  // more to drop.
+  Dataset out =
+      data::BuildDataset(std::move(series), options, {rows_read, rows_skipped, rows_outside});
   out.input_sha256 = hash.HexDigest();
-  out.rows_read = rows_read;
-  out.rows_skipped += rows_skipped;
-  out.rows_outside_window += rows_outside;
   return out;
 }
 

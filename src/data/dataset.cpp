@@ -28,6 +28,9 @@ std::string Number(double x) {
   return out.str();
 }
 
+// A matrix is given when it has a shape, even with zero rows.
+bool Given(const Eigen::MatrixXd& x) { return x.rows() > 0 || x.cols() > 0; }
+
 [[noreturn]] void RowError(const std::string& source, Eigen::Index row, const std::string& column,
                            const std::string& message) {
   throw InputError(source, 0, column, "row " + std::to_string(row + 1) + ": " + message);
@@ -42,7 +45,7 @@ std::string AxisColumn(const RawSeries& s, const char* kind, Eigen::Index k) {
 
 void CheckShapes(const RawSeries& s, Eigen::Index n, Eigen::Index m) {
   auto check = [&](const Eigen::MatrixXd& x, const char* name, bool required) {
-    if (x.size() == 0 && !required) return;
+    if (!Given(x) && !required) return;
     if (x.rows() != n || x.cols() != m) {
       throw InputError(s.source, 0, "",
                        std::string(name) + " is " + std::to_string(x.rows()) + " x " +
@@ -50,14 +53,14 @@ void CheckShapes(const RawSeries& s, Eigen::Index n, Eigen::Index m) {
                            std::to_string(m) + " (time stamps x axes)");
     }
   };
-  const bool positions = s.reference.size() > 0 || s.state.size() > 0;
-  if (positions && s.error.size() > 0) {
+  const bool positions = Given(s.reference) || Given(s.state);
+  if (positions && Given(s.error)) {
     throw InputError(s.source, 0, "", "give either reference + state or error, not both");
   }
   if (positions) {
     check(s.reference, "reference", true);
     check(s.state, "state", true);
-    if (s.error_rate.size() > 0 || s.error_accel.size() > 0) {
+    if (Given(s.error_rate) || Given(s.error_accel)) {
       throw InputError(s.source, 0, "",
                        "error_rate / error_accel need error, not reference + state");
     }
@@ -82,7 +85,7 @@ void KeepRows(const std::vector<Eigen::Index>& keep, RawSeries* s) {
     *v = std::move(out);
   };
   auto compact = [&](Eigen::MatrixXd* x) {
-    if (x->size() == 0) return;
+    if (!Given(*x)) return;
     Eigen::MatrixXd out(n, x->cols());
     for (Eigen::Index i = 0; i < n; ++i) out.row(i) = x->row(keep[static_cast<std::size_t>(i)]);
     *x = std::move(out);
@@ -161,11 +164,14 @@ void CheckOptions(const LoadOptions& o, const std::string& source) {
   }
 }
 
-Dataset BuildDataset(RawSeries s, const LoadOptions& options) {
+Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& earlier) {
   CheckOptions(options, s.source);
-  const bool positions = s.reference.size() > 0 || s.state.size() > 0;
+  const bool positions = Given(s.reference) || Given(s.state);
   const Eigen::Index n_in = s.time.size();
-  const Eigen::Index m = positions ? s.state.cols() : s.error.cols();
+  if (positions && Given(s.error)) {
+    throw InputError(s.source, 0, "", "give either reference + state or error, not both");
+  }
+  const Eigen::Index m = positions ? std::max(s.reference.cols(), s.state.cols()) : s.error.cols();
   if (m == 0) {
     throw InputError(s.source, 0, "", "no axes: give reference + state or error columns");
   }
@@ -176,7 +182,9 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options) {
 
   Dataset out;
   out.source = s.source;
-  out.rows_read = static_cast<std::size_t>(n_in);
+  out.rows_read = earlier.rows_read > 0 ? earlier.rows_read : static_cast<std::size_t>(n_in);
+  out.rows_skipped = earlier.rows_skipped;
+  out.rows_outside_window = earlier.rows_outside_window;
 
   // Rows: time window, then bad cells (skipped or fatal), then ordering.
   const std::pair<const Eigen::MatrixXd*, const char*> value_matrices[] = {
@@ -202,7 +210,7 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options) {
     }
     bool bad = false;
     for (const auto& [matrix, kind] : value_matrices) {
-      if (matrix->size() == 0 || bad) continue;
+      if (!Given(*matrix) || bad) continue;
       for (Eigen::Index k = 0; k < m; ++k) {
         const double v = (*matrix)(i, k);
         if (std::isfinite(v)) continue;
@@ -237,9 +245,10 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options) {
                          " (min_samples = " + std::to_string(options.min_samples) + ")");
   };
   if (n < options.min_samples || n < MinSegmentSamples(kFitDegree)) {
-    std::string why =
-        n == n_in ? " row" + std::string(n == 1 ? "" : "s")
-                  : " row" + std::string(n == 1 ? "" : "s") + " left of " + std::to_string(n_in);
+    std::string why = " row" + std::string(n == 1 ? "" : "s");
+    if (static_cast<std::size_t>(n) < out.rows_read) {
+      why += " left of " + std::to_string(out.rows_read);
+    }
     if (out.rows_outside_window > 0) why += " after the from/to window";
     if (out.rows_skipped > 0) why += ", " + std::to_string(out.rows_skipped) + " bad rows skipped";
     too_few(why);
@@ -288,11 +297,11 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options) {
   const LocalFit fit = FitLocalPolynomial(s.time, error, out.segments, window, kFitDegree);
   out.smoothing_window = window;
 
-  Eigen::MatrixXd rate = s.error_rate.size() > 0 ? s.error_rate : fit.first;
+  Eigen::MatrixXd rate = Given(s.error_rate) ? s.error_rate : fit.first;
   Eigen::MatrixXd accel;
-  if (s.error_accel.size() > 0) {
+  if (Given(s.error_accel)) {
     accel = s.error_accel;
-  } else if (s.error_rate.size() > 0) {
+  } else if (Given(s.error_rate)) {
     // ë is the derivative of the given ė, fitted on its own window.
     const double rate_window =
         options.smooth_seconds

@@ -1,0 +1,215 @@
+// MakeDataset: the in-memory path shares validation, segmentation,
+// differentiation and the noise estimate with LoadCsv.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "data/build.h"
+#include "lyapcert/dataset.h"
+#include "lyapcert/error.h"
+
+namespace lyapcert {
+namespace {
+
+#define EXPECT_HAS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
+
+RawSeries Cubic(Eigen::Index n) {
+  RawSeries s;
+  s.source = "sim";
+  s.axes = {"q"};
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.01 * static_cast<double>(n - 1));
+  s.error = (s.time.array().cube() - s.time.array()).matrix();
+  return s;
+}
+
+std::string ErrorOf(const RawSeries& s, const LoadOptions& o = {}) {
+  try {
+    (void)MakeDataset(s, o);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return "";
+}
+
+TEST(MakeDataset, ErrorModeLayout) {
+  const Dataset d = MakeDataset(Cubic(50));
+  ASSERT_EQ(d.samples(), 50);
+  ASSERT_EQ(d.dimension(), 2);
+  EXPECT_EQ(d.source, "sim");
+  EXPECT_EQ(d.rows_read, 50u);
+  for (Eigen::Index i = 0; i < 50; ++i) {
+    const double t = d.time[i];
+    EXPECT_EQ(d.xi(i, 0), t * t * t - t);
+    EXPECT_NEAR(d.xi(i, 1), 3 * t * t - 1, 1e-8);
+    EXPECT_EQ(d.xi_dot(i, 0), d.xi(i, 1));
+    EXPECT_NEAR(d.xi_dot(i, 1), 6 * t, 1e-6);
+  }
+  EXPECT_EQ(d.reference.size(), 0);
+  EXPECT_TRUE(d.input_sha256.empty());
+}
+
+TEST(MakeDataset, PositionsModeKeepsReferenceAndState) {
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(30, 0, 2.9);
+  s.reference = Eigen::MatrixXd::Constant(30, 2, 2.0);
+  s.state.resize(30, 2);
+  s.state.col(0) = s.time;
+  s.state.col(1) = s.time.array().square().matrix();
+  s.axes = {"a", "b"};
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.xi.cols(), 4);
+  EXPECT_EQ(d.reference, s.reference);
+  EXPECT_EQ(d.state, s.state);
+  EXPECT_NEAR(d.xi(10, 1), 1.0, 1e-9);       // e_b = 2 - t^2 at t = 1
+  EXPECT_NEAR(d.xi(10, 3), -2.0, 1e-9);      // ė_b = -2t
+  EXPECT_NEAR(d.xi_dot(10, 3), -2.0, 1e-8);  // ë_b
+  EXPECT_NEAR(d.xi_dot(10, 2), 0.0, 1e-8);   // ë_a
+}
+
+TEST(MakeDataset, RowMessagesNameTheRow) {
+  RawSeries s = Cubic(20);
+  s.error(6, 0) = std::nan("");
+  EXPECT_HAS(ErrorOf(s), "sim, column 'error q': row 7: NaN");
+  s.error(6, 0) = INFINITY;
+  EXPECT_HAS(ErrorOf(s), "sim, column 'error q': row 7: infinite value");
+  s = Cubic(20);
+  s.time[9] = s.time[8];
+  EXPECT_HAS(ErrorOf(s), "sim, column 'time': row 10: repeated time stamp");
+  s.time[9] = s.time[8] - 1;
+  EXPECT_HAS(ErrorOf(s), "row 10: time goes backwards");
+}
+
+TEST(MakeDataset, ShapeMismatches) {
+  RawSeries s = Cubic(20);
+  s.error_rate = Eigen::MatrixXd::Zero(19, 1);
+  EXPECT_HAS(ErrorOf(s), "error_rate is 19 x 1, expected 20 x 1");
+  s = Cubic(20);
+  s.reference = Eigen::MatrixXd::Zero(20, 1);
+  EXPECT_HAS(ErrorOf(s), "not both");
+  s = Cubic(20);
+  s.axes = {"a", "b"};
+  EXPECT_HAS(ErrorOf(s), "2 axis names for 1 axes");
+  s = Cubic(20);
+  s.error.resize(0, 0);
+  EXPECT_HAS(ErrorOf(s), "no axes");
+}
+
+TEST(MakeDataset, BadOptions) {
+  LoadOptions o;
+  o.gap_factor = 1.0;
+  EXPECT_HAS(ErrorOf(Cubic(20), o), "gap_factor must be > 1");
+  o = {};
+  o.smooth_seconds = -1;
+  EXPECT_HAS(ErrorOf(Cubic(20), o), "smooth_seconds must be a positive time");
+  o = {};
+  o.from = 2;
+  o.to = 1;
+  EXPECT_HAS(ErrorOf(Cubic(20), o), "empty time window");
+}
+
+TEST(MakeDataset, SkipBadRowsAndWindow) {
+  RawSeries s = Cubic(100);
+  s.error(3, 0) = std::nan("");
+  s.time[5] = INFINITY;
+  LoadOptions o;
+  o.skip_bad_rows = true;
+  o.from = 0.02;
+  o.to = 0.9;
+  const Dataset d = MakeDataset(s, o);
+  EXPECT_EQ(d.rows_read, 100u);
+  EXPECT_EQ(d.rows_skipped, 2u);
+  EXPECT_EQ(d.rows_outside_window, 11u);  // rows 0, 1 and 91..99
+  EXPECT_EQ(d.samples(), 87);
+}
+
+TEST(MakeDataset, SmoothSecondsOverrides) {
+  LoadOptions o;
+  o.smooth_seconds = 0.25;
+  EXPECT_EQ(MakeDataset(Cubic(100), o).smoothing_window, 0.25);
+}
+
+TEST(MakeDataset, GivenRateDifferentiatedForAccel) {
+  RawSeries s = Cubic(60);
+  s.error_rate = (3 * s.time.array().square() - 1).matrix();
+  const Dataset d = MakeDataset(s);
+  EXPECT_EQ(d.xi.col(1), s.error_rate.col(0));
+  EXPECT_NEAR((d.xi_dot.col(1) - 6 * d.time).cwiseAbs().maxCoeff(), 0.0, 1e-7);
+  s.error_accel = Eigen::MatrixXd::Constant(60, 1, 42.0);
+  EXPECT_EQ(MakeDataset(s).xi_dot(5, 1), 42.0);
+}
+
+TEST(MakeDataset, NoiseStdEstimatesWhiteNoise) {
+  const Eigen::Index n = 5000;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 50);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0, 0.02);
+  s.error.resize(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = s.time[i];
+    s.error(i, 0) = std::exp(-0.2 * t) * std::cos(2 * t) + gauss(rng);
+    s.error(i, 1) = 0.5 * std::sin(0.3 * t) + 0.1 * gauss(rng);
+  }
+  const Dataset d = MakeDataset(s);
+  EXPECT_NEAR(d.noise_std[0], 0.02, 0.002);
+  EXPECT_NEAR(d.noise_std[1], 0.002, 0.0002);
+  EXPECT_GT(d.smoothing_window, 10 * 6 * 0.01);  // noise widens the window
+}
+
+TEST(MakeDataset, QuantisedDataHasANoiseFloor) {
+  // Altitude in 25 ft steps around a constant setpoint, mostly level.
+  const Eigen::Index n = 600;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 6000);
+  s.reference = Eigen::MatrixXd::Constant(n, 1, 35000);
+  s.state.resize(n, 1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double alt = 35000 + 300 * std::exp(-s.time[i] / 600) * std::cos(s.time[i] / 200);
+    s.state(i, 0) = 25 * std::round(alt / 25);
+  }
+  EXPECT_EQ(data::QuantisationStep(s.state.col(0)), 25.0);
+  const Dataset d = MakeDataset(s);
+  EXPECT_GE(d.noise_std[0], 25 / std::sqrt(12.0) * (1 - 1e-12));
+  EXPECT_LT(d.noise_std[0], 25.0);
+}
+
+TEST(QuantisationStep, ContinuousDataIsNotQuantised) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> gauss(0, 1);
+  Eigen::VectorXd x(1000);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = gauss(rng);
+  EXPECT_EQ(data::QuantisationStep(x), 0.0);
+  EXPECT_EQ(data::QuantisationStep(Eigen::VectorXd::Constant(10, 3.0)), 0.0);
+}
+
+TEST(MakeDataset, GapsSplitAndShortSegmentsAreDropped) {
+  RawSeries s = Cubic(60);
+  // Gaps after rows 19 and 24: the 5-sample piece between them is dropped.
+  for (Eigen::Index i = 20; i < 60; ++i) s.time[i] += 1.0;
+  for (Eigen::Index i = 25; i < 60; ++i) s.time[i] += 1.0;
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.segments.size(), 2u);
+  EXPECT_EQ(d.segments[0].end, 20);
+  EXPECT_EQ(d.segments[1].begin, 20);
+  EXPECT_EQ(d.segments[1].end, 55);
+  EXPECT_EQ(d.samples_dropped_short_segments, 5u);
+  // No fit spans a gap: e = t^3 - t sampled on the shifted times is not a
+  // cubic of the new time, but each piece is exact for its own stamps only
+  // if no fit mixes pieces; check ė against the values on each side.
+  const Eigen::Index last = d.segments[0].end - 1;
+  EXPECT_NEAR(d.xi(last, 1), 3 * d.time[last] * d.time[last] - 1, 1e-7);
+}
+
+TEST(MakeDataset, TooFewAfterDroppingShortSegments) {
+  RawSeries s = Cubic(21);
+  for (Eigen::Index i = 7; i < 21; ++i) s.time[i] += 1.0;
+  for (Eigen::Index i = 14; i < 21; ++i) s.time[i] += 1.0;
+  EXPECT_HAS(ErrorOf(s), "too few samples: 0 in segments of at least 8 samples");
+}
+
+}  // namespace
+}  // namespace lyapcert
