@@ -316,7 +316,9 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   if (!fs::is_directory(dir)) throw InputError(path, 0, "", "directory does not exist");
-  const std::string tmp = (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()))).string();
+  fs::path tmp_name = target.filename();
+  tmp_name += ".tmp." + std::to_string(::getpid());
+  const std::string tmp = (dir / tmp_name).string();
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path, 0, "", "cannot write (permission denied?)");
