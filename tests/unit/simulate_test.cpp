@@ -122,6 +122,14 @@ Csv ReadCsv(const std::string& path) {
   return csv;
 }
 
+SimulationSpec SuiteSpec(const std::string& name) {
+  for (const LabelledCase& c : LabelledSuite()) {
+    if (c.spec.name == name) return c.spec;
+  }
+  ADD_FAILURE() << "no suite case " << name;
+  return SimulationSpec{};
+}
+
 std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
           ("lyapcert_simulate_test_" + std::to_string(::getpid()) + "_" + name))
@@ -336,7 +344,7 @@ TEST(SimulateTest, JitterKeepsTimeStrictlyIncreasing) {
 }
 
 TEST(SimulateTest, SameSeedSameLogOtherSeedOtherLog) {
-  SimulationSpec spec = LabelledSuite().front().spec;
+  SimulationSpec spec = SuiteSpec("well_damped");
   spec.sample_jitter = 0.2;
   const RawSeries a = Simulate(spec), b = Simulate(spec);
   EXPECT_EQ(a.time, b.time);
@@ -456,7 +464,7 @@ TEST(SimulateTest, BadSpecsAreInputErrors) {
 // ---- CSV and error series ----------------------------------------------------
 
 TEST(SimulateTest, WriteCsvRoundTripsPositions) {
-  SimulationSpec spec = LabelledSuite()[6].spec;  // two axes
+  SimulationSpec spec = SuiteSpec("coupled_2axis");
   spec.duration = 2;
   const RawSeries series = Simulate(spec);
   const std::string path = TempPath("positions.csv");
