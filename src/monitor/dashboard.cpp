@@ -1,0 +1,140 @@
+#include "monitor/dashboard.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "lyapcert/error.h"
+#include "monitor/assets.h"
+#include "monitor/source.h"
+
+namespace lyapcert::monitor {
+namespace {
+
+// Evaluations a newly connected page receives as its history.
+constexpr std::size_t kHistory = 900;
+// An SSE comment this often keeps proxies and the browser from timing out.
+constexpr auto kKeepAlive = std::chrono::seconds(10);
+
+}  // namespace
+
+struct Dashboard::Impl {
+  std::string host;
+  int port = 0;
+  httplib::Server server;
+  std::thread thread;
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<std::string> history;  // brief events
+  std::string latest;               // full event
+  std::uint64_t sequence = 0;       // events published so far
+  bool stopping = false;
+
+  // One event stream: first the history (as one "history" event) and the
+  // latest full event, then each new full event as it is published.
+  bool Stream(std::uint64_t* seen, httplib::DataSink& sink) {
+    std::string out;
+    {
+      std::unique_lock lock(mutex);
+      if (*seen == sequence && !stopping) {
+        changed.wait_for(lock, kKeepAlive, [&] { return stopping || *seen != sequence; });
+      }
+      if (stopping) return false;
+      if (*seen == sequence) {
+        out = ": keep-alive\n\n";
+      } else {
+        if (*seen == 0 || sequence - *seen > 1) {
+          out = "event: history\ndata: [";
+          for (std::size_t i = 0; i < history.size(); ++i) {
+            if (i > 0) out += ',';
+            out += history[i];
+          }
+          out += "]\n\n";
+        }
+        out += "event: evaluation\ndata: " + latest + "\n\n";
+        *seen = sequence;
+      }
+    }
+    return sink.write(out.data(), out.size());
+  }
+};
+
+Dashboard::Dashboard(const std::string& address) : impl_(std::make_unique<Impl>()) {
+  int port = 0;
+  ParseAddress(address, "--serve", &impl_->host, &port);
+  Impl* impl = impl_.get();
+  // The page may talk to this server only (no other network requests).
+  impl->server.set_default_headers(
+      {{"Content-Security-Policy",
+        "default-src 'self'; connect-src 'self'; img-src 'self' data:; style-src 'self'"},
+       {"X-Content-Type-Options", "nosniff"},
+       {"Cache-Control", "no-store"}});
+  for (std::size_t i = 0; i < kEmbeddedAssetCount; ++i) {
+    const EmbeddedAsset asset = kEmbeddedAssets[i];
+    auto handler = [asset](const httplib::Request&, httplib::Response& response) {
+      response.set_content(reinterpret_cast<const char*>(asset.data), asset.size, asset.mime);
+    };
+    impl->server.Get(asset.path, handler);
+    if (std::string(asset.path) == "/index.html") impl->server.Get("/", handler);
+  }
+  impl->server.Get("/state", [impl](const httplib::Request&, httplib::Response& response) {
+    std::lock_guard lock(impl->mutex);
+    response.set_content(impl->latest.empty() ? "{}" : impl->latest, "application/json");
+  });
+  impl->server.Get("/events", [impl](const httplib::Request&, httplib::Response& response) {
+    auto seen = std::make_shared<std::uint64_t>(0);
+    response.set_header("Cache-Control", "no-cache");
+    response.set_chunked_content_provider("text/event-stream",
+                                          [impl, seen](std::size_t, httplib::DataSink& sink) {
+                                            return impl->Stream(seen.get(), sink);
+                                          });
+  });
+
+  bool bound = false;
+  if (port == 0) {
+    port = impl->server.bind_to_any_port(impl->host);
+    bound = port > 0;
+  } else {
+    bound = impl->server.bind_to_port(impl->host, port);
+  }
+  if (!bound) {
+    throw InputError("", 0, "--serve", "cannot serve the dashboard on '" + address + "'");
+  }
+  impl->port = port;
+  impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
+}
+
+Dashboard::~Dashboard() { Stop(); }
+
+const std::string& Dashboard::host() const { return impl_->host; }
+int Dashboard::port() const { return impl_->port; }
+
+void Dashboard::Publish(const std::string& full, const std::string& brief) {
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->latest = full;
+    impl_->history.push_back(brief);
+    if (impl_->history.size() > kHistory) impl_->history.pop_front();
+    ++impl_->sequence;
+  }
+  impl_->changed.notify_all();
+}
+
+void Dashboard::Stop() {
+  if (!impl_->thread.joinable()) return;
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->stopping = true;
+  }
+  impl_->changed.notify_all();
+  impl_->server.stop();
+  impl_->thread.join();
+}
+
+}  // namespace lyapcert::monitor

@@ -1,0 +1,70 @@
+#include "monitor/window.h"
+
+#include <cstdlib>
+
+namespace lyapcert::monitor {
+
+RingWindow::RingWindow(int width, std::size_t capacity)
+    : width_(width), capacity_(capacity), times_(capacity), values_(capacity * width) {
+  if (width < 1 || capacity < 1) std::abort();
+}
+
+bool RingWindow::Push(double time, const std::vector<double>& values) {
+  if (static_cast<int>(values.size()) != width_) std::abort();
+  bool overwrote = false;
+  if (size_ == capacity_) {
+    head_ = (head_ + 1) % capacity_;
+    --size_;
+    overwrote = true;
+  }
+  const std::size_t slot = Slot(size_);
+  times_[slot] = time;
+  for (int k = 0; k < width_; ++k) values_[slot * width_ + k] = values[k];
+  ++size_;
+  return overwrote;
+}
+
+void RingWindow::DropBefore(double oldest) {
+  while (size_ > 0 && times_[head_] < oldest) {
+    head_ = (head_ + 1) % capacity_;
+    --size_;
+  }
+}
+
+double RingWindow::front_time() const { return times_[head_]; }
+double RingWindow::back_time() const { return times_[Slot(size_ - 1)]; }
+double RingWindow::time(std::size_t i) const { return times_[Slot(i)]; }
+double RingWindow::value(std::size_t i, int k) const { return values_[Slot(i) * width_ + k]; }
+
+RawSeries RingWindow::ToSeries(const RowLayout& layout, const std::string& source) const {
+  if (layout.width() != width_) std::abort();
+  RawSeries series;
+  series.source = source;
+  series.axes = layout.axis_names;
+  const auto n = static_cast<Eigen::Index>(size_);
+  const int m = layout.axes;
+  series.time.resize(n);
+  auto fill = [&](Eigen::MatrixXd* target, int first) {
+    target->resize(n, m);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const std::size_t slot = Slot(static_cast<std::size_t>(i));
+      for (int k = 0; k < m; ++k) (*target)(i, k) = values_[slot * width_ + first + k];
+    }
+  };
+  for (Eigen::Index i = 0; i < n; ++i) series.time(i) = times_[Slot(static_cast<std::size_t>(i))];
+  if (layout.positions) {
+    fill(&series.reference, 0);
+    fill(&series.state, m);
+  } else {
+    fill(&series.error, 0);
+    int next = m;
+    if (layout.has_rate) {
+      fill(&series.error_rate, next);
+      next += m;
+    }
+    if (layout.has_accel) fill(&series.error_accel, next);
+  }
+  return series;
+}
+
+}  // namespace lyapcert::monitor

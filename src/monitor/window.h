@@ -1,0 +1,48 @@
+// The sliding window: a ring buffer of rows with a fixed capacity, so memory
+// stays bounded over days of input.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "lyapcert/dataset.h"
+#include "monitor/row_parser.h"
+
+namespace lyapcert::monitor {
+
+class RingWindow {
+ public:
+  /// `width` values per row; at most `capacity` rows (≥ 1).
+  RingWindow(int width, std::size_t capacity);
+
+  /// Appends a row (time strictly after back_time()). When full, the oldest
+  /// row is overwritten; returns true then.
+  bool Push(double time, const std::vector<double>& values);
+  /// Drops rows with time < `oldest`.
+  void DropBefore(double oldest);
+  void Clear() { head_ = size_ = 0; }
+
+  [[nodiscard]] std::size_t size() const { return size_; }
+  [[nodiscard]] std::size_t capacity() const { return capacity_; }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
+  [[nodiscard]] double front_time() const;
+  [[nodiscard]] double back_time() const;
+  [[nodiscard]] double time(std::size_t i) const;  ///< i-th oldest
+  [[nodiscard]] double value(std::size_t i, int k) const;
+
+  /// The window as raw series for MakeDataset, in `layout`.
+  [[nodiscard]] RawSeries ToSeries(const RowLayout& layout, const std::string& source) const;
+
+ private:
+  [[nodiscard]] std::size_t Slot(std::size_t i) const { return (head_ + i) % capacity_; }
+
+  int width_;
+  std::size_t capacity_;
+  std::vector<double> times_;
+  std::vector<double> values_;  // capacity x width, row-major
+  std::size_t head_ = 0;        // slot of the oldest row
+  std::size_t size_ = 0;
+};
+
+}  // namespace lyapcert::monitor
