@@ -1,0 +1,620 @@
+// The HTML report and the static figures (docs/report.md).
+//
+// The page is web/src/template.html with the chart library, the page's own
+// JS/CSS (all embedded in the binary, report/assets.h), the certificate JSON
+// (verbatim) and the plotted series (decimated here) pasted in. The figures
+// are drawn by web/src/charts.js in the browser, and by the same file under
+// Node.js for `WritePlots`.
+#include "lyapcert/report.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+#include <string_view>
+
+#include "lyapcert/certificate.h"
+#include "lyapcert/error.h"
+#include "lyapcert/verify.h"
+#include "lyapcert/version.h"
+#include "report/assets.h"
+#include "report/decimate.h"
+
+extern char** environ;  // POSIX, for posix_spawn
+
+namespace lyapcert {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kCertificateLabel = "<certificate>";
+
+// The numbers of the certificate the plotted series depend on.
+struct CertificateView {
+  Eigen::MatrixXd q;
+  double lambda = 0;
+  double level = 0;
+  double epsilon = 0;
+};
+
+double NumberField(const json& doc, const char* name) {
+  if (!doc.contains(name) || !doc[name].is_number()) {
+    throw InputError(kCertificateLabel, 0, name, "missing or not a number");
+  }
+  return doc[name].get<double>();
+}
+
+CertificateView ParseCertificate(const std::string& text, const Dataset& data) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(kCertificateLabel, 0, "", std::string("malformed JSON: ") + e.what());
+  }
+  if (!doc.is_object()) throw InputError(kCertificateLabel, 0, "", "not a JSON object");
+  CertificateView c;
+  c.lambda = NumberField(doc, "lambda");
+  c.level = NumberField(doc, "level");
+  c.epsilon = NumberField(doc, "epsilon");
+  const int n = data.dimension();
+  if (!doc.contains("Q") || !doc["Q"].is_array())
+    throw InputError(kCertificateLabel, 0, "Q", "missing or not an array");
+  const json& q = doc["Q"];
+  if (static_cast<int>(q.size()) != n) {
+    throw InputError(
+        kCertificateLabel, 0, "Q",
+        std::to_string(q.size()) + " rows, but the data has dimension " + std::to_string(n));
+  }
+  c.q.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    if (!q[i].is_array() || static_cast<int>(q[i].size()) != n) {
+      throw InputError(kCertificateLabel, 0, "Q",
+                       "row " + std::to_string(i) + " is not " + std::to_string(n) + " numbers");
+    }
+    for (int j = 0; j < n; ++j) {
+      if (!q[i][j].is_number()) {
+        throw InputError(
+            kCertificateLabel, 0, "Q",
+            "entry (" + std::to_string(i) + ", " + std::to_string(j) + ") is " + q[i][j].dump());
+      }
+      c.q(i, j) = q[i][j].get<double>();
+    }
+  }
+  if (!doc.contains("axes") || !doc["axes"].is_array())
+    throw InputError(kCertificateLabel, 0, "axes", "missing or not an array");
+  std::vector<std::string> axes;
+  for (const json& a : doc["axes"]) {
+    if (!a.is_string())
+      throw InputError(kCertificateLabel, 0, "axes", "entry " + a.dump() + " is not a string");
+    axes.push_back(a.get<std::string>());
+  }
+  if (axes != data.axes) {
+    std::string got, want;
+    for (const auto& a : axes) got += (got.empty() ? "" : ",") + a;
+    for (const auto& a : data.axes) want += (want.empty() ? "" : ",") + a;
+    throw InputError(kCertificateLabel, 0, "axes",
+                     "certificate axes [" + got + "] differ from the data's [" + want + "]");
+  }
+  return c;
+}
+
+// --- a compact JSON writer for the plotted series ------------------------
+
+class Writer {
+ public:
+  void Raw(std::string_view s) { out_ += s; }
+  void Number(double x, int precision) {
+    if (!std::isfinite(x)) {
+      out_ += "null";
+      return;
+    }
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::general, precision);
+    out_.append(buf, r.ptr);
+  }
+  void Integer(long long x) { out_ += std::to_string(x); }
+  void String(const std::string& s) { out_ += json(s).dump(); }
+  void Key(const char* k) {
+    out_ += '"';
+    out_ += k;
+    out_ += "\":";
+  }
+  // Values at the given sample indexes: [v_i0, v_i1, ...].
+  template <typename F>
+  void Array(const std::vector<Eigen::Index>& idx, F value, int precision) {
+    out_ += '[';
+    for (std::size_t j = 0; j < idx.size(); ++j) {
+      if (j) out_ += ',';
+      Number(value(idx[j]), precision);
+    }
+    out_ += ']';
+  }
+  std::string Take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+// Time stamps need more digits than values: a 1e6-sample log at 1 kHz has
+// t ≈ 1000.000 with 1e-3 steps.
+constexpr int kTimeDigits = 10;
+constexpr int kValueDigits = 6;
+
+std::string PlotPayload(const Dataset& data, const CertificateView& cert,
+                        const ReportOptions& options, const std::string& title) {
+  const Eigen::Index n = data.samples();
+  const int m = data.axis_count();
+  const Eigen::MatrixXd vc = EvaluateCertificate(data, cert.q, cert.lambda);  // N x 2: V, c
+  const Eigen::VectorXd v = vc.col(0);
+  const Eigen::VectorXd c = vc.col(1);
+  const Eigen::VectorXd& t = data.time;
+
+  // Violations exactly as the verifier counts them: V > level and c > ε.
+  std::vector<Eigen::Index> violations;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (v(i) > cert.level && c(i) > cert.epsilon) violations.push_back(i);
+  }
+  const std::size_t violation_count = violations.size();
+  const auto cap = static_cast<std::size_t>(std::max(0, options.max_violation_points));
+  if (violations.size() > cap) {
+    std::nth_element(violations.begin(), violations.begin() + static_cast<std::ptrdiff_t>(cap),
+                     violations.end(), [&](Eigen::Index a, Eigen::Index b) { return c(a) > c(b); });
+    violations.resize(cap);
+    std::sort(violations.begin(), violations.end());
+  }
+
+  const bool positions = data.reference.rows() == n && data.state.rows() == n && n > 0;
+  bool decimated = false;
+  const auto decimate = [&](const Eigen::MatrixXd& series) {
+    auto idx = report::DecimateMinMax(t, series, options.time_buckets);
+    if (static_cast<Eigen::Index>(idx.size()) < n) decimated = true;
+    return idx;
+  };
+
+  Writer w;
+  w.Raw("{");
+  w.Key("title");
+  w.String(title);
+  w.Raw(",");
+  w.Key("source");
+  w.String(data.source);
+  w.Raw(",");
+  w.Key("time_unit");
+  w.String(options.time_unit);
+  w.Raw(",");
+  w.Key("samples");
+  w.Integer(n);
+  w.Raw(",");
+  w.Key("axes");
+  w.Raw("[");
+  for (int k = 0; k < m; ++k) {
+    if (k) w.Raw(",");
+    w.Raw("{");
+    w.Key("name");
+    w.String(data.axes[static_cast<std::size_t>(k)]);
+    w.Raw(",");
+    w.Key("unit");
+    w.String(static_cast<std::size_t>(k) < options.units.size()
+                 ? options.units[static_cast<std::size_t>(k)]
+                 : "");
+    w.Raw(",");
+    w.Key("signals");
+    if (positions) {
+      Eigen::MatrixXd s(n, 2);
+      s << data.reference.col(k), data.state.col(k);
+      const auto idx = decimate(s);
+      w.Raw("{");
+      w.Key("t");
+      w.Array(
+          idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
+      w.Raw(",");
+      w.Key("r");
+      w.Array(
+          idx, [&](Eigen::Index i) { return data.reference(i, k); }, kValueDigits);
+      w.Raw(",");
+      w.Key("x");
+      w.Array(
+          idx, [&](Eigen::Index i) { return data.state(i, k); }, kValueDigits);
+      w.Raw("}");
+    } else {
+      w.Raw("null");
+    }
+    w.Raw(",");
+    {
+      Eigen::MatrixXd s(n, 3);
+      s << data.xi.col(k), data.xi.col(m + k), data.xi_dot.col(m + k);
+      const auto idx = decimate(s);
+      w.Key("error");
+      w.Raw("{");
+      w.Key("t");
+      w.Array(
+          idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
+      w.Raw(",");
+      w.Key("e");
+      w.Array(
+          idx, [&](Eigen::Index i) { return data.xi(i, k); }, kValueDigits);
+      w.Raw(",");
+      w.Key("de");
+      w.Array(
+          idx, [&](Eigen::Index i) { return data.xi(i, m + k); }, kValueDigits);
+      w.Raw(",");
+      w.Key("dde");
+      w.Array(
+          idx, [&](Eigen::Index i) { return data.xi_dot(i, m + k); }, kValueDigits);
+      w.Raw("}");
+    }
+    w.Raw(",");
+    {
+      const Eigen::VectorXd e = data.xi.col(k);
+      const Eigen::VectorXd de = data.xi.col(m + k);
+      const auto idx = report::DecimateGrid(e, de, c, options.phase_cells);
+      if (static_cast<Eigen::Index>(idx.size()) < n) decimated = true;
+      w.Key("phase");
+      w.Raw("{");
+      w.Key("t");
+      w.Array(
+          idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
+      w.Raw(",");
+      w.Key("e");
+      w.Array(
+          idx, [&](Eigen::Index i) { return e(i); }, kValueDigits);
+      w.Raw(",");
+      w.Key("de");
+      w.Array(
+          idx, [&](Eigen::Index i) { return de(i); }, kValueDigits);
+      w.Raw(",");
+      w.Key("c");
+      w.Array(
+          idx, [&](Eigen::Index i) { return c(i); }, kValueDigits);
+      w.Raw("}");
+    }
+    w.Raw("}");
+  }
+  w.Raw("],");
+  {
+    // V spans decades: decimate log V so the small end keeps its shape.
+    Eigen::MatrixXd s(n, 2);
+    s.col(0) = c;
+    s.col(1) = v.array().max(std::numeric_limits<double>::min()).log();
+    const auto idx = decimate(s);
+    w.Key("decrease");
+    w.Raw("{");
+    w.Key("t");
+    w.Array(
+        idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
+    w.Raw(",");
+    w.Key("c");
+    w.Array(
+        idx, [&](Eigen::Index i) { return c(i); }, kValueDigits);
+    w.Raw(",");
+    w.Key("V");
+    w.Array(
+        idx, [&](Eigen::Index i) { return v(i); }, kValueDigits);
+    w.Raw("},");
+  }
+  w.Key("violations");
+  w.Raw("{");
+  w.Key("count");
+  w.Integer(static_cast<long long>(violation_count));
+  w.Raw(",");
+  w.Key("shown");
+  w.Integer(static_cast<long long>(violations.size()));
+  w.Raw(",");
+  w.Key("t");
+  w.Array(
+      violations, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
+  w.Raw(",");
+  w.Key("c");
+  w.Array(
+      violations, [&](Eigen::Index i) { return c(i); }, kValueDigits);
+  w.Raw(",");
+  w.Key("V");
+  w.Array(
+      violations, [&](Eigen::Index i) { return v(i); }, kValueDigits);
+  for (const char* part : {"e", "de"}) {
+    const int offset = part[0] == 'd' ? m : 0;
+    w.Raw(",");
+    w.Key(part);
+    w.Raw("[");
+    for (int k = 0; k < m; ++k) {
+      if (k) w.Raw(",");
+      w.Array(
+          violations, [&](Eigen::Index i) { return data.xi(i, offset + k); }, kValueDigits);
+    }
+    w.Raw("]");
+  }
+  w.Raw("},");
+  w.Key("segments");
+  w.Raw("[");
+  for (std::size_t s = 0; s < data.segments.size(); ++s) {
+    const Segment& seg = data.segments[s];
+    if (s) w.Raw(",");
+    w.Raw("[");
+    w.Number(seg.begin < n ? t(seg.begin) : NAN, kTimeDigits);
+    w.Raw(",");
+    w.Number(seg.end > 0 && seg.end <= n ? t(seg.end - 1) : NAN, kTimeDigits);
+    w.Raw("]");
+  }
+  w.Raw("],");
+  w.Key("decimated");
+  w.Raw(decimated ? "true" : "false");
+  w.Raw("}");
+  return w.Take();
+}
+
+// JSON inside <script type="application/json">: "</script" or "<!--" in a
+// string would end or confuse the element. '<' can only occur inside JSON
+// strings, where "\u003c" is the same character.
+std::string ScriptSafe(const std::string& json_text) {
+  if (json_text.find('<') == std::string::npos) return json_text;
+  std::string out;
+  out.reserve(json_text.size() + 64);
+  for (char ch : json_text) {
+    if (ch == '<') {
+      out += "\\u003c";
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+std::string HtmlEscape(std::string_view s) {
+  std::string out;
+  for (char ch : s) {
+    switch (ch) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += ch;
+    }
+  }
+  return out;
+}
+
+std::string_view RequireAsset(std::string_view name) {
+  const std::string_view a = report::Asset(name);
+  if (a.empty()) {
+    std::fprintf(stderr, "lyapcert: report asset %.*s missing from the build\n",
+                 static_cast<int>(name.size()), name.data());
+    std::abort();  // a build defect, not bad input
+  }
+  return a;
+}
+
+std::string Title(const Dataset& data, const ReportOptions& options) {
+  if (!options.title.empty()) return options.title;
+  return "lyapcert report — " + (data.source.empty() ? std::string("log") : data.source);
+}
+
+void ValidateOptions(const ReportOptions& options, const Dataset& data) {
+  if (!options.units.empty() && static_cast<int>(options.units.size()) != data.axis_count()) {
+    throw InputError("", 0, "units",
+                     std::to_string(options.units.size()) + " units given for " +
+                         std::to_string(data.axis_count()) + " axes");
+  }
+  if (options.time_buckets < 1)
+    throw InputError("", 0, "time_buckets", std::to_string(options.time_buckets) + " < 1");
+  if (options.phase_cells < 1)
+    throw InputError("", 0, "phase_cells", std::to_string(options.phase_cells) + " < 1");
+  if (options.plot_width < 100 || options.plot_height < 100) {
+    throw InputError("", 0, "plot_width/plot_height",
+                     std::to_string(options.plot_width) + "x" +
+                         std::to_string(options.plot_height) + " is smaller than 100x100");
+  }
+  if (data.samples() < 1) throw InputError(data.source, 0, "", "no samples to plot");
+}
+
+// Substitutes @@NAME@@ markers of the template, scanning the template only
+// (the pasted content is never searched again).
+std::string FillTemplate(std::string_view tpl,
+                         const std::vector<std::pair<std::string, std::string_view>>& values) {
+  std::string out;
+  std::size_t total = tpl.size();
+  for (const auto& [k, v] : values) total += v.size();
+  out.reserve(total);
+  std::size_t pos = 0;
+  while (pos < tpl.size()) {
+    const std::size_t open = tpl.find("@@", pos);
+    if (open == std::string_view::npos) break;
+    const std::size_t close = tpl.find("@@", open + 2);
+    if (close == std::string_view::npos) break;
+    const std::string_view key = tpl.substr(open + 2, close - open - 2);
+    const auto it =
+        std::find_if(values.begin(), values.end(), [&](const auto& kv) { return kv.first == key; });
+    if (it == values.end()) {
+      out.append(tpl.substr(pos, open + 2 - pos));
+      pos = open + 2;
+      continue;
+    }
+    out.append(tpl.substr(pos, open - pos));
+    out.append(it->second);
+    pos = close + 2;
+  }
+  out.append(tpl.substr(std::min(pos, tpl.size())));
+  return out;
+}
+
+std::string FindNode(const ReportOptions& options) {
+  if (!options.node_executable.empty()) {
+    if (::access(options.node_executable.c_str(), X_OK) != 0) {
+      throw InputError(options.node_executable, 0, "",
+                       "Node.js executable not found or not executable");
+    }
+    return options.node_executable;
+  }
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/local/bin:/usr/bin:/bin");
+  std::vector<std::string> entries;
+  for (std::string d; std::getline(dirs, d, ':');) entries.push_back(d.empty() ? "." : d);
+  for (const char* name : {"node", "nodejs"}) {
+    for (const auto& d : entries) {
+      const std::string candidate = (fs::path(d) / name).string();
+      if (::access(candidate.c_str(), X_OK) == 0 && !fs::is_directory(candidate)) return candidate;
+    }
+  }
+  throw InputError(
+      "", 0, "--plots",
+      "Node.js is needed to render the figures and was not found on PATH (Debian package nodejs)");
+}
+
+void WriteFile(const fs::path& path, std::string_view content) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  out.close();
+  if (!out) throw InputError(path.string(), 0, "", "cannot write");
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A private temporary directory, removed on scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tpl = (fs::temp_directory_path() / "lyapcert-plots-XXXXXX").string();
+    if (::mkdtemp(tpl.data()) == nullptr)
+      throw InputError(tpl, 0, "", "cannot create a temporary directory");
+    path_ = tpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// Runs argv without a shell (posix_spawn: safe in a threaded process);
+// stdout and stderr go to files. Returns the exit status, 128 + signal, or
+// -1 if it could not start.
+int Run(const std::vector<std::string>& argv, const fs::path& out, const fs::path& err) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  pid_t pid = 0;
+  const int rc = ::posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+}  // namespace
+
+void WriteHtmlReport(const std::string& path, const std::string& certificate_json,
+                     const Dataset& data, const ReportOptions& options) {
+  ValidateOptions(options, data);
+  const CertificateView cert = ParseCertificate(certificate_json, data);
+  const std::string title = Title(data, options);
+  const std::string payload = ScriptSafe(PlotPayload(data, cert, options, title));
+  const std::string embedded = ScriptSafe(certificate_json);
+  const std::string html =
+      FillTemplate(RequireAsset("template.html"), {
+                                                      {"VERSION", kVersion},
+                                                      {"TITLE", HtmlEscape(title)},
+                                                      {"STYLE", RequireAsset("report.css")},
+                                                      {"CERTIFICATE", embedded},
+                                                      {"DATA", payload},
+                                                      {"ECHARTS", RequireAsset("echarts.js")},
+                                                      {"CHARTS", RequireAsset("charts.js")},
+                                                      {"PAGE", RequireAsset("page.js")},
+                                                  });
+  WriteFileAtomically(path, html);
+}
+
+std::vector<std::string> WritePlots(const std::string& dir, const std::string& certificate_json,
+                                    const Dataset& data, const ReportOptions& options) {
+  ValidateOptions(options, data);
+  const CertificateView cert = ParseCertificate(certificate_json, data);
+  const std::string node = FindNode(options);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir))
+    throw InputError(dir, 0, "",
+                     "cannot create the plot directory" + (ec ? ": " + ec.message() : ""));
+
+  TempDir tmp;
+  WriteFile(tmp.path() / "echarts.js", RequireAsset("echarts.js"));
+  WriteFile(tmp.path() / "charts.js", RequireAsset("charts.js"));
+  WriteFile(tmp.path() / "plots.cjs", RequireAsset("plots.cjs"));
+  {
+    std::string payload = "{\"width\":" + std::to_string(options.plot_width) +
+                          ",\"height\":" + std::to_string(options.plot_height) +
+                          ",\"certificate\":" + certificate_json +
+                          ",\"data\":" + PlotPayload(data, cert, options, Title(data, options)) +
+                          "}";
+    WriteFile(tmp.path() / "payload.json", payload);
+  }
+  // Render into the temporary directory, then move each file into place.
+  const fs::path rendered = tmp.path() / "out";
+  fs::create_directory(rendered);
+  const int status = Run({node, (tmp.path() / "plots.cjs").string(),
+                          (tmp.path() / "payload.json").string(), rendered.string()},
+                         tmp.path() / "stdout.txt", tmp.path() / "stderr.txt");
+  if (status != 0) {
+    std::string err = ReadFile(tmp.path() / "stderr.txt");
+    if (err.size() > 2000) err.resize(2000);
+    throw InputError(
+        node, 0, "--plots",
+        "rendering the figures failed (exit status " + std::to_string(status) + "): " + err);
+  }
+  std::vector<std::string> written;
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(rendered)) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) {
+    const fs::path target = fs::path(dir) / f.filename();
+    WriteFileAtomically(target.string(), ReadFile(f));
+    written.push_back(target.string());
+  }
+  if (written.empty()) throw InputError(node, 0, "--plots", "the renderer wrote no figure");
+  return written;
+}
+
+}  // namespace lyapcert

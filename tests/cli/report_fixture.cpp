@@ -1,0 +1,80 @@
+// Writes the reports the browser test opens: a certified one-axis log (the
+// demo loop, neural learner) and a three-axis log with one growing axis
+// (convex learner, not certified), each as certificate JSON + HTML report;
+// with --plots also the SVG figures of the first.
+//   report_fixture OUT_DIR [--plots]
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "lyapcert/certificate.h"
+#include "lyapcert/certify.h"
+#include "lyapcert/report.h"
+#include "lyapcert/simulate.h"
+
+namespace {
+
+void Write(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string Report(const std::string& dir, const std::string& name,
+                   const lyapcert::SimulationSpec& spec, lyapcert::CertifyOptions options,
+                   const std::vector<std::string>& units) {
+  lyapcert::RawSeries series = lyapcert::Simulate(spec);
+  series.source = name + ".csv";
+  const lyapcert::Dataset data = lyapcert::MakeDataset(series);
+  const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
+  const std::string json = lyapcert::CertificateJson(result, data, options);
+  Write(dir + "/" + name + ".json", json);
+  lyapcert::ReportOptions report;
+  report.units = units;
+  lyapcert::WriteHtmlReport(dir + "/" + name + ".html", json, data, report);
+  std::printf("%s: %s\n", name.c_str(), std::string(lyapcert::to_string(result.verdict)).c_str());
+  return json;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: report_fixture OUT_DIR [--plots]\n");
+    return 2;
+  }
+  const std::string dir = argv[1];
+  const bool plots = argc > 2 && std::strcmp(argv[2], "--plots") == 0;
+  try {
+    std::filesystem::create_directories(dir);
+    lyapcert::CertifyOptions neural;
+    neural.threads = 1;
+    const lyapcert::SimulationSpec demo = lyapcert::DemoSpec();
+    Report(dir, "demo", demo, neural, {"m"});
+
+    lyapcert::CertifyOptions convex;
+    convex.method = lyapcert::Method::kConvex;
+    convex.threads = 1;
+    for (const auto& c : lyapcert::LabelledSuite()) {
+      if (c.spec.name == "one_unstable_axis") Report(dir, "multi", c.spec, convex, {});
+    }
+    if (plots) {
+      lyapcert::RawSeries series = lyapcert::Simulate(demo);
+      series.source = "demo.csv";
+      const lyapcert::Dataset data = lyapcert::MakeDataset(series);
+      std::ifstream in(dir + "/demo.json");
+      const std::string json((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      lyapcert::ReportOptions report;
+      report.units = {"m"};
+      for (const auto& f : lyapcert::WritePlots(dir + "/plots", json, data, report))
+        std::printf("%s\n", f.c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "report_fixture: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
