@@ -1,0 +1,606 @@
+// lyapcert — the exact convex learner (docs/convex.md).
+#include "lyapcert/convex.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "learn/convex/epigraph_sdp.h"
+#include "lyapcert/error.h"
+
+namespace lyapcert {
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Rows per block when evaluating all samples: keeps the temporaries in cache
+// instead of allocating N x n.
+constexpr Index kChunk = 2048;
+// Samples added per constraint-generation round, per unknown: a round costs
+// one O(N n²) pass, so several constraints per pass pay off.
+constexpr int kAddPerUnknown = 2;
+// Slack between the working-set optimum and a sample before it counts as
+// violated, in multiples of the solver's tolerance: the solver's own error is
+// about tolerance·(1 + |ε|), and samples within it must not trigger rounds.
+constexpr double kViolationSlack = 0.5;
+// The interior-point solver is asked for this fraction of the tolerance, so
+// that the certified gap (solver + constraint generation) stays within it.
+constexpr double kSolverShare = 0.1;
+
+std::string Format(const char* format, double a, double b = 0, double c = 0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, format, a, b, c);
+  return buffer;
+}
+
+void Validate(const ScaledData& data, double lambda, const ConvexOptions& options) {
+  const Index n = data.xi.cols();
+  if (data.xi.rows() == 0 || n == 0) throw InputError("convex: the dataset holds no samples");
+  if (data.xi_dot.rows() != data.xi.rows() || data.xi_dot.cols() != n) {
+    throw InputError("convex: xi_dot is " + std::to_string(data.xi_dot.rows()) + " x " +
+                     std::to_string(data.xi_dot.cols()) + " but xi is " +
+                     std::to_string(data.xi.rows()) + " x " + std::to_string(n));
+  }
+  if (!data.xi.allFinite() || !data.xi_dot.allFinite()) {
+    throw InputError("convex: the dataset holds NaN or Inf values");
+  }
+  if (!std::isfinite(lambda)) throw InputError(Format("convex: lambda = %g is not finite", lambda));
+  if (!(options.max_condition > static_cast<double>(n)) || !std::isfinite(options.max_condition)) {
+    throw InputError(
+        Format("convex: max_condition = %g must be finite and exceed the dimension "
+               "n = %g (tr Q = n, Q >= (n/max_condition) I)",
+               options.max_condition, static_cast<double>(n)));
+  }
+  if (!(options.tolerance > 0 && options.tolerance <= 1e-2)) {
+    throw InputError(Format("convex: tolerance = %g must be in (0, 1e-2]", options.tolerance));
+  }
+  if (options.max_iterations < 1) {
+    throw InputError(Format("convex: max_iterations = %g must be at least 1",
+                            static_cast<double>(options.max_iterations)));
+  }
+  if (options.max_rounds < 1) {
+    throw InputError(Format("convex: max_rounds = %g must be at least 1",
+                            static_cast<double>(options.max_rounds)));
+  }
+  if (!(options.cvar_beta > 0 && options.cvar_beta <= 1)) {
+    throw InputError(Format("convex: cvar_beta = %g must be in (0, 1]", options.cvar_beta));
+  }
+}
+
+internal::SdpParams Params(int n, const ConvexOptions& options) {
+  internal::SdpParams params;
+  params.n = n;
+  params.delta = n / options.max_condition;
+  params.tolerance = kSolverShare * options.tolerance;
+  params.max_iterations = options.max_iterations;
+  return params;
+}
+
+// c_i = ⟨M_i, Q⟩ for every sample, times weight_i if weights are given.
+VectorXd Evaluate(const ScaledData& data, const MatrixXd& q, double lambda,
+                  const VectorXd* weights = nullptr) {
+  const Index count = data.xi.rows();
+  VectorXd c(count);
+  MatrixXd w;
+  for (Index begin = 0; begin < count; begin += kChunk) {
+    const Index rows = std::min(kChunk, count - begin);
+    const auto xi = data.xi.middleRows(begin, rows);
+    w.noalias() = xi * q;
+    c.segment(begin, rows) =
+        (w.cwiseProduct(2 * data.xi_dot.middleRows(begin, rows) + lambda * xi)).rowwise().sum();
+  }
+  if (weights != nullptr) {
+    // A zero weight removes the sample from the programme.
+    for (Index i = 0; i < count; ++i) {
+      c(i) = (*weights)(i) > 0 ? c(i) * (*weights)(i) : -std::numeric_limits<double>::infinity();
+    }
+  }
+  return c;
+}
+
+// V_i = ξᵢᵀQξᵢ and V̇_i = 2ξᵢᵀQξ̇ᵢ.
+void EvaluateV(const ScaledData& data, const MatrixXd& q, VectorXd& v, VectorXd& v_dot) {
+  const Index count = data.xi.rows();
+  v.resize(count);
+  v_dot.resize(count);
+  MatrixXd w;
+  for (Index begin = 0; begin < count; begin += kChunk) {
+    const Index rows = std::min(kChunk, count - begin);
+    const auto xi = data.xi.middleRows(begin, rows);
+    w.noalias() = xi * q;
+    v.segment(begin, rows) = w.cwiseProduct(xi).rowwise().sum();
+    v_dot.segment(begin, rows) =
+        2 * w.cwiseProduct(data.xi_dot.middleRows(begin, rows)).rowwise().sum();
+  }
+}
+
+// Packed M_i = sym(ξ yᵀ), y = 2ξ̇ + λξ: (ξ_j y_j; ξ_j y_k + ξ_k y_j).
+void PackRow(const ScaledData& data, Index i, double lambda, double weight,
+             Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> a) {
+  const int n = static_cast<int>(data.xi.cols());
+  const auto xi = data.xi.row(i);
+  const Eigen::RowVectorXd y = 2 * data.xi_dot.row(i) + lambda * xi;
+  for (int j = 0; j < n; ++j) {
+    a(j) = weight * xi(j) * y(j);
+    for (int k = j + 1; k < n; ++k) {
+      a(internal::PackedIndex(n, j, k)) = weight * (xi(j) * y(k) + xi(k) * y(j));
+    }
+  }
+}
+
+// Packed row (M_jj; 2M_jk) to the symmetric M.
+MatrixXd RowToMatrix(const Eigen::RowVectorXd& a, int n) {
+  MatrixXd m(n, n);
+  for (int j = 0; j < n; ++j) {
+    m(j, j) = a(j);
+    for (int k = j + 1; k < n; ++k) m(j, k) = m(k, j) = 0.5 * a(internal::PackedIndex(n, j, k));
+  }
+  return m;
+}
+
+// DSDP's "short steps" near the optimum still give a usable point: the
+// certified gap (JudgeGap) decides.
+bool Usable(ConvexStatus status) {
+  return status == ConvexStatus::kOptimal || status == ConvexStatus::kInaccurate;
+}
+
+// kOptimal iff objective − proven lower bound ≤ tolerance·(1 + |objective|).
+void JudgeGap(const ConvexOptions& options, const std::string& solver_message,
+              ConvexResult& result) {
+  if (!Usable(result.status)) return;
+  const double gap = result.objective_scaled - result.lower_bound;
+  const double allowed = options.tolerance * (1 + std::abs(result.objective_scaled));
+  if (gap <= allowed) {
+    result.status = ConvexStatus::kOptimal;
+    result.message.clear();
+  } else {
+    result.status = ConvexStatus::kInaccurate;
+    result.message = Format("certified gap %.3g exceeds the tolerance %.3g (objective %.9g)", gap,
+                            allowed, result.objective_scaled) +
+                     (solver_message.empty() ? "" : "; " + solver_message);
+  }
+}
+
+struct WorkingSet {
+  std::vector<Index> samples;
+  std::vector<char> member;
+  void Add(Index i) {
+    if (member[i]) return;
+    member[i] = 1;
+    samples.push_back(i);
+  }
+};
+
+// The indices of the `count` largest entries of c among `candidates`.
+std::vector<Index> Largest(const VectorXd& c, std::vector<Index> candidates, std::size_t count) {
+  count = std::min(count, candidates.size());
+  std::nth_element(candidates.begin(), candidates.begin() + count, candidates.end(),
+                   [&](Index a, Index b) { return c(a) > c(b); });
+  candidates.resize(count);
+  return candidates;
+}
+
+// The samples do not determine Q̃ when they span fewer than n directions or
+// give fewer constraints than unknowns: the optimum is then not unique.
+std::string Degeneracy(const ScaledData& data) {
+  const Index n = data.xi.cols();
+  const Index unknowns = n * (n + 1) / 2 + 1;
+  if (data.xi.rows() < unknowns) {
+    return "degenerate data: " + std::to_string(data.xi.rows()) + " samples for " +
+           std::to_string(unknowns) + " unknowns; Q is not determined by the data";
+  }
+  const MatrixXd gram = data.xi.transpose() * data.xi;
+  const VectorXd eig =
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(gram, Eigen::EigenvaluesOnly).eigenvalues();
+  // Relative to the largest eigenvalue, beyond what rounding in the Gram
+  // matrix can produce.
+  const double floor = eig(n - 1) * 1e3 * std::numeric_limits<double>::epsilon() * n;
+  const Index rank = (eig.array() > floor).count();
+  if (rank < n) {
+    return "degenerate data: the samples of xi span " + std::to_string(rank) + " of " +
+           std::to_string(n) +
+           " directions (e.g. identical or proportional samples); Q is not determined in the "
+           "others";
+  }
+  return {};
+}
+
+void WitnessFromDual(const ScaledData& data, double lambda, const internal::SdpParams& params,
+                     const VectorXd* weights, ConvexResult& result) {
+  const int n = params.n;
+  const Index count = data.xi.rows();
+  // Clip the solver's tiny negative weights, renormalise to the simplex.
+  double total = 0;
+  for (double& mu : result.dual_weights) total += (mu = std::max(mu, 0.0));
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(n * (n + 1) / 2);
+  Eigen::RowVectorXd a(n * (n + 1) / 2);
+  if (total > 0) {
+    for (Index i = 0; i < count; ++i) {
+      double& mu = result.dual_weights[i];
+      mu /= total;
+      if (mu == 0) continue;
+      PackRow(data, i, lambda, weights ? (*weights)(i) : 1.0, a);
+      g += mu * a;
+    }
+  }
+  const MatrixXd gm = RowToMatrix(g, n);
+  const VectorXd eig =
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(gm, Eigen::EigenvaluesOnly).eigenvalues();
+  const double norm = std::max(std::abs(eig(0)), std::abs(eig(n - 1)));
+  result.witness_bound = params.delta * gm.trace() + n * (1 - params.delta) * eig(0);
+  result.witness_min_eigenvalue = norm > 0 ? eig(0) / norm : 0;
+  result.lower_bound = result.witness_bound;
+}
+
+// min_Q max_i w_i c_i(Q) on F by constraint generation (or one full solve).
+ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions& options,
+                      WorkingSet& set, const VectorXd* weights) {
+  const int n = static_cast<int>(data.xi.cols());
+  const Index count = data.xi.rows();
+  const int packed = n * (n + 1) / 2;
+  const internal::SdpParams params = Params(n, options);
+  ConvexResult result;
+  if (set.member.empty()) set.member.assign(count, 0);
+
+  if (!options.constraint_generation) {
+    for (Index i = 0; i < count; ++i) {
+      if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
+    }
+  } else if (set.samples.empty()) {
+    // Start from the samples worst for Q = I, and an even spread of the log.
+    const VectorXd c = Evaluate(data, MatrixXd::Identity(n, n), lambda, weights);
+    std::vector<Index> all(count);
+    std::iota(all.begin(), all.end(), Index{0});
+    const std::size_t initial = static_cast<std::size_t>(kAddPerUnknown * packed + 16);
+    for (Index i : Largest(c, all, initial)) {
+      if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
+    }
+    const Index stride = std::max<Index>(1, count / static_cast<Index>(initial));
+    for (Index i = 0; i < count; i += stride) {
+      if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
+    }
+  }
+
+  Eigen::MatrixXd rows;
+  Index rows_built = 0;
+  VectorXd c;
+  internal::SdpSolution solution;
+  for (int round = 1;; ++round) {
+    // Rows are appended: samples only ever join the working set.
+    const Index k = static_cast<Index>(set.samples.size());
+    rows.conservativeResize(k, packed);
+    for (Index r = rows_built; r < k; ++r) {
+      const Index i = set.samples[r];
+      PackRow(data, i, lambda, weights ? (*weights)(i) : 1.0, rows.row(r));
+    }
+    rows_built = k;
+    solution = internal::SolveEpigraph(rows, params);
+    result.rounds = round;
+    result.iterations += solution.iterations;
+    result.working_set = k;
+    if (!Usable(solution.status)) break;
+
+    c = Evaluate(data, solution.q, lambda, weights);
+    const double threshold =
+        solution.primal + kViolationSlack * options.tolerance * (1 + std::abs(solution.primal));
+    std::vector<Index> violated;
+    for (Index i = 0; i < count; ++i) {
+      if (!set.member[i] && c(i) > threshold) violated.push_back(i);
+    }
+    if (violated.empty()) break;
+    if (round >= options.max_rounds) {
+      solution.status = ConvexStatus::kIterationLimit;
+      solution.message =
+          "constraint generation: " + std::to_string(violated.size()) +
+          " samples still violated after max_rounds = " + std::to_string(options.max_rounds) +
+          " rounds";
+      break;
+    }
+    for (Index i : Largest(c, violated, static_cast<std::size_t>(kAddPerUnknown * packed))) {
+      set.Add(i);
+    }
+  }
+
+  result.status = solution.status;
+  result.message = solution.message;
+  if (solution.q.size() == 0 || !solution.q.allFinite()) {
+    result.status = ConvexStatus::kNumericalError;
+    if (result.message.empty()) result.message = "SDPA returned no finite solution";
+    return result;
+  }
+  result.q_scaled = solution.q;
+  if (c.size() != count) c = Evaluate(data, solution.q, lambda, weights);
+  result.epsilon_scaled = c.maxCoeff();
+  result.objective_scaled = result.epsilon_scaled;
+  result.dual_weights.assign(count, 0.0);
+  for (Index r = 0; r < static_cast<Index>(set.samples.size()) && r < solution.mu.size(); ++r) {
+    result.dual_weights[set.samples[r]] = solution.mu(r);
+  }
+  WitnessFromDual(data, lambda, params, weights, result);
+  JudgeGap(options, solution.message, result);
+  return result;
+}
+
+// CVaR_β of c and its weights (1/(βN) on the ⌊βN⌋ largest, the rest of the
+// unit mass on the next one).
+double Cvar(const VectorXd& c, double beta, std::vector<std::pair<Index, double>>* weights) {
+  const Index count = c.size();
+  const double mass = beta * static_cast<double>(count);
+  const Index whole = std::min<Index>(count, static_cast<Index>(std::floor(mass)));
+  std::vector<Index> order(count);
+  std::iota(order.begin(), order.end(), Index{0});
+  const Index keep = std::min<Index>(count, whole + 1);
+  std::nth_element(order.begin(), order.begin() + (keep - 1), order.end(),
+                   [&](Index a, Index b) { return c(a) > c(b); });
+  if (weights) weights->clear();
+  double sum = 0;
+  if (whole == 0) {  // βN < 1: CVaR is the maximum
+    const Index i = *std::max_element(order.begin(), order.end(),
+                                      [&](Index a, Index b) { return c(a) < c(b); });
+    if (weights) weights->push_back({i, 1.0});
+    return c(i);
+  }
+  for (Index r = 0; r < whole; ++r) {
+    sum += c(order[r]);
+    if (weights) weights->push_back({order[r], 1.0 / mass});
+  }
+  const double rest = mass - static_cast<double>(whole);
+  if (rest > 0 && keep > whole) {
+    sum += rest * c(order[whole]);
+    if (weights) weights->push_back({order[whole], rest / mass});
+  }
+  return sum / mass;
+}
+
+// min_Q CVaR_β(c(Q)) on F by Kelley's cutting planes: CVaR_β(c(Q)) is convex,
+// piecewise linear and positively homogeneous in Q, so the cut at Q_k,
+// ⟨Σ w_i M_i, Q⟩, is exact at Q_k and below everywhere: the model is again
+// an epigraph SDP, on the cuts instead of the samples.
+ConvexResult SolveCvarCuts(const ScaledData& data, double lambda, const ConvexOptions& options) {
+  const int n = static_cast<int>(data.xi.cols());
+  const int packed = n * (n + 1) / 2;
+  const internal::SdpParams params = Params(n, options);
+  ConvexResult result;
+  MatrixXd q = MatrixXd::Identity(n, n);
+  MatrixXd best_q = q;
+  double best = std::numeric_limits<double>::infinity();
+  double lower = -std::numeric_limits<double>::infinity();
+  MatrixXd cuts(0, packed);
+  Eigen::RowVectorXd a(packed);
+  std::vector<std::pair<Index, double>> weights;
+  internal::SdpSolution solution;
+  for (int round = 1;; ++round) {
+    const double value = Cvar(Evaluate(data, q, lambda), options.cvar_beta, &weights);
+    if (value < best) {
+      best = value;
+      best_q = q;
+    }
+    if (best - lower <= kViolationSlack * options.tolerance * (1 + std::abs(best))) {
+      result.status = ConvexStatus::kOptimal;
+      break;
+    }
+    if (round > options.max_rounds) {
+      result.status = ConvexStatus::kIterationLimit;
+      result.message = Format("cutting planes: gap %.3g (CVaR %.9g, bound %.9g) after max_rounds",
+                              best - lower, best, lower);
+      break;
+    }
+    Eigen::RowVectorXd cut = Eigen::RowVectorXd::Zero(packed);
+    for (const auto& [i, w] : weights) {
+      PackRow(data, i, lambda, 1.0, a);
+      cut += w * a;
+    }
+    cuts.conservativeResize(cuts.rows() + 1, packed);
+    cuts.row(cuts.rows() - 1) = cut;
+    solution = internal::SolveEpigraph(cuts, params);
+    result.rounds = round;
+    result.iterations += solution.iterations;
+    result.working_set = cuts.rows();
+    if (!Usable(solution.status) || !solution.q.allFinite()) {
+      result.status = Usable(solution.status) ? ConvexStatus::kNumericalError : solution.status;
+      result.message = "cutting plane " + std::to_string(round) + ": " + solution.message;
+      break;
+    }
+    lower = std::max(lower, solution.dual);
+    q = solution.q;
+  }
+  result.q_scaled = best_q;
+  result.epsilon_scaled = Evaluate(data, best_q, lambda).maxCoeff();
+  result.objective_scaled = best;
+  result.lower_bound = lower;
+  return result;
+}
+
+ConvexResult SolveCvarFull(const ScaledData& data, double lambda, const ConvexOptions& options) {
+  const int n = static_cast<int>(data.xi.cols());
+  const Index count = data.xi.rows();
+  const int packed = n * (n + 1) / 2;
+  MatrixXd rows(count, packed);
+  for (Index i = 0; i < count; ++i) PackRow(data, i, lambda, 1.0, rows.row(i));
+  const internal::SdpSolution solution = internal::SolveCvarExact(
+      rows, options.cvar_beta, static_cast<double>(count), Params(n, options));
+  ConvexResult result;
+  result.status = solution.status;
+  result.message = solution.message;
+  result.rounds = 1;
+  result.iterations = solution.iterations;
+  result.working_set = count;
+  if (solution.q.size() == 0 || !solution.q.allFinite()) {
+    result.status = ConvexStatus::kNumericalError;
+    return result;
+  }
+  result.q_scaled = solution.q;
+  const VectorXd c = Evaluate(data, solution.q, lambda);
+  result.epsilon_scaled = c.maxCoeff();
+  result.objective_scaled = Cvar(c, options.cvar_beta, nullptr);
+  result.lower_bound = solution.dual;
+  JudgeGap(options, solution.message, result);
+  return result;
+}
+
+void MarkDegenerate(const ScaledData& data, ConvexStatus& status, std::string& message) {
+  if (status != ConvexStatus::kOptimal) return;
+  std::string degenerate = Degeneracy(data);
+  if (degenerate.empty()) return;
+  status = ConvexStatus::kDegenerate;
+  message = std::move(degenerate);
+}
+
+// min_i (−V̇_i/V_i) over samples that carry a direction.
+double Rate(const ScaledData& data, const MatrixXd& q, VectorXd* inverse_v = nullptr) {
+  VectorXd v, v_dot;
+  EvaluateV(data, q, v, v_dot);
+  // Exact logs decay over many time constants: only V below the range of
+  // doubles is uninformative.
+  const double floor = v.maxCoeff() * 1e-200;
+  double rate = std::numeric_limits<double>::infinity();
+  if (inverse_v) inverse_v->resize(v.size());
+  for (Index i = 0; i < v.size(); ++i) {
+    const bool informative = v(i) > floor;
+    if (informative) rate = std::min(rate, -v_dot(i) / v(i));
+    if (inverse_v) (*inverse_v)(i) = informative ? 1 / v(i) : 0.0;
+  }
+  return rate;
+}
+
+}  // namespace
+
+std::string_view to_string(ConvexStatus status) {
+  switch (status) {
+    case ConvexStatus::kNotRun:
+      return "not run";
+    case ConvexStatus::kOptimal:
+      return "optimal";
+    case ConvexStatus::kDegenerate:
+      return "degenerate";
+    case ConvexStatus::kInfeasible:
+      return "infeasible";
+    case ConvexStatus::kInaccurate:
+      return "inaccurate";
+    case ConvexStatus::kIterationLimit:
+      return "iteration limit";
+    case ConvexStatus::kNumericalError:
+      return "numerical error";
+  }
+  std::abort();
+}
+
+ConvexResult SolveConvex(const ScaledData& data, double lambda_scaled,
+                         const ConvexOptions& options) {
+  Validate(data, lambda_scaled, options);
+  ConvexResult result;
+  if (options.objective == ConvexObjective::kCvar) {
+    result = options.constraint_generation ? SolveCvarCuts(data, lambda_scaled, options)
+                                           : SolveCvarFull(data, lambda_scaled, options);
+  } else {
+    WorkingSet set;
+    result = SolveMax(data, lambda_scaled, options, set, nullptr);
+  }
+  MarkDegenerate(data, result.status, result.message);
+  return result;
+}
+
+ConvexResult SolveConvex(const ScaledData& data, const Eigen::VectorXd& time, double lambda_scaled,
+                         const ConvexOptions& options) {
+  if (time.size() != data.xi.rows()) {
+    throw InputError("convex: " + std::to_string(time.size()) + " time stamps for " +
+                     std::to_string(data.xi.rows()) + " samples");
+  }
+  ConvexResult result = SolveConvex(data, lambda_scaled, options);
+  if (!result.dual_weights.empty()) result.witness = WitnessSpans(time, result.dual_weights);
+  return result;
+}
+
+std::vector<WitnessSpan> WitnessSpans(const Eigen::VectorXd& time,
+                                      const std::vector<double>& weights, double relative_threshold,
+                                      double max_gap) {
+  if (static_cast<Index>(weights.size()) != time.size()) {
+    throw InputError("convex: " + std::to_string(weights.size()) + " weights for " +
+                     std::to_string(time.size()) + " time stamps");
+  }
+  std::vector<WitnessSpan> spans;
+  if (weights.empty()) return spans;
+  const double largest = *std::max_element(weights.begin(), weights.end());
+  if (!(largest > 0)) return spans;
+  const double threshold = relative_threshold * largest;
+  for (Index i = 0; i < time.size(); ++i) {
+    if (!(weights[i] > threshold)) continue;
+    const bool extend = !spans.empty() && spans.back().last + 1 == i &&
+                        (max_gap <= 0 || time(i) - time(i - 1) <= max_gap);
+    if (extend) {
+      spans.back().last = i;
+      spans.back().end = time(i);
+      spans.back().weight += weights[i];
+    } else {
+      spans.push_back({time(i), time(i), weights[i], i, i});
+    }
+  }
+  std::stable_sort(spans.begin(), spans.end(),
+                   [](const WitnessSpan& a, const WitnessSpan& b) { return a.weight > b.weight; });
+  return spans;
+}
+
+ConvexRate SolveConvexRate(const ScaledData& data, const ConvexOptions& options) {
+  Validate(data, 0.0, options);
+  const int n = static_cast<int>(data.xi.cols());
+  ConvexOptions max_options = options;
+  max_options.objective = ConvexObjective::kMax;
+  ConvexRate rate;
+  rate.q_scaled = MatrixXd::Identity(n, n);
+  VectorXd inverse_v;
+  rate.lambda_scaled = Rate(data, rate.q_scaled, &inverse_v);
+  if (!std::isfinite(rate.lambda_scaled)) {
+    rate.status = ConvexStatus::kDegenerate;
+    rate.message = "degenerate data: every sample has xi = 0";
+    rate.lambda_scaled = 0;
+    return rate;
+  }
+  // Dinkelbach with the normalised rows (Crouzeix–Ferland–Schaible): at
+  // λ_k minimise max_i (V̇_i + λ_k V_i)/V_i(Q_{k−1}); the optimum is 0 at λ*,
+  // and λ_{k+1} = min_i −V̇_i/V_i at the new Q is again a rate certified by a
+  // feasible Q, so λ_k increases to λ*. Samples join the working set once
+  // (the set carries over between steps: the warm start).
+  WorkingSet set;
+  constexpr int kMaxSteps = 100;
+  for (int step = 1; step <= kMaxSteps; ++step) {
+    ConvexResult result = SolveMax(data, rate.lambda_scaled, max_options, set, &inverse_v);
+    rate.steps = step;
+    // A step short of the requested gap still yields a Q̃ whose rate is
+    // measured exactly below; only a failed solve ends the iteration.
+    if (!Usable(result.status) || result.q_scaled.size() == 0) {
+      rate.status = result.status;
+      rate.message = "step " + std::to_string(step) + ": " + result.message;
+      return rate;
+    }
+    VectorXd next_inverse_v;
+    const double next = Rate(data, result.q_scaled, &next_inverse_v);
+    const double tolerance =
+        kViolationSlack * options.tolerance * (1 + std::abs(rate.lambda_scaled));
+    const double improvement = next - rate.lambda_scaled;
+    if (improvement > 0) {
+      rate.lambda_scaled = next;
+      rate.q_scaled = result.q_scaled;
+      inverse_v = std::move(next_inverse_v);
+    }
+    if (!(improvement > tolerance) || result.epsilon_scaled >= -tolerance) {
+      rate.status = ConvexStatus::kOptimal;
+      MarkDegenerate(data, rate.status, rate.message);
+      return rate;
+    }
+  }
+  rate.status = ConvexStatus::kIterationLimit;
+  rate.message = "lambda_max: no convergence in " + std::to_string(kMaxSteps) + " Dinkelbach steps";
+  return rate;
+}
+
+double ConvexLambdaMax(const ScaledData& data, const ConvexOptions& options) {
+  return SolveConvexRate(data, options).lambda_scaled;
+}
+
+}  // namespace lyapcert

@@ -1,0 +1,58 @@
+// lyapcert — internal: the small SDPs of the convex learner, solved by SDPA.
+//
+// A constraint row is a packed symmetric matrix a (length n(n+1)/2):
+// a = (M_11..M_nn, 2M_12, 2M_13, .., 2M_(n-1)n), so ⟨M, Q⟩ = a·q with
+// q = (Q_11..Q_nn, Q_12, Q_13, ..). The feasible set is
+// F = {Q : tr Q = n, Q ≽ δI}, parametrised as Q = δI + P(x), P ≽ 0, with
+// P_nn eliminated by the trace (no equality constraint, so SDPA keeps an
+// interior).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+
+#include "lyapcert/convex.h"
+
+namespace lyapcert::internal {
+
+/// Index of Q_jk (j ≤ k) in the packed vector.
+inline int PackedIndex(int n, int j, int k) {
+  if (j == k) return j;
+  if (j > k) std::swap(j, k);
+  // Off-diagonals row by row after the n diagonal entries.
+  return n + j * (2 * n - j - 1) / 2 + (k - j - 1);
+}
+
+/// Packed matrix back to a full symmetric one (inverse of Pack of Q, not of a row).
+Eigen::MatrixXd UnpackSymmetric(const Eigen::VectorXd& q, int n);
+/// q = (Q_jj; Q_jk, j < k).
+Eigen::VectorXd PackSymmetric(const Eigen::MatrixXd& q);
+
+struct SdpParams {
+  int n = 0;
+  double delta = 0;  ///< Q ≽ δI
+  double tolerance = 1e-8;
+  int max_iterations = 200;
+};
+
+struct SdpSolution {
+  ConvexStatus status = ConvexStatus::kNotRun;
+  std::string message;
+  Eigen::MatrixXd q;   ///< n x n
+  double primal = 0;   ///< primal objective (upper bound on the working set)
+  double dual = 0;     ///< dual objective (lower bound)
+  Eigen::VectorXd mu;  ///< dual weight per row (epigraph) or per sample (cvar)
+  double t = 0;        ///< CVaR threshold (cvar only)
+  int iterations = 0;
+};
+
+/// min ε s.t. rows·q(Q) ≤ ε, Q ∈ F. rows: K x n(n+1)/2.
+SdpSolution SolveEpigraph(const Eigen::MatrixXd& rows, const SdpParams& params);
+
+/// min t + 1/(β·total) Σ_r max(0, rows_r·q(Q) − t), Q ∈ F, with one slack
+/// variable per row (the exact Rockafellar–Uryasev LP; for small K only).
+SdpSolution SolveCvarExact(const Eigen::MatrixXd& rows, double beta, double total,
+                           const SdpParams& params);
+
+}  // namespace lyapcert::internal
