@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -23,6 +25,7 @@ namespace {
 
 constexpr std::size_t kBlockBytes = 1 << 20;
 constexpr std::size_t kShownValueChars = 40;
+constexpr std::size_t kRowsForEstimate = 1024;
 
 // Names recognised as the time column, compared after lower-casing and
 // removing blanks.
@@ -72,6 +75,9 @@ class LineReader {
     if (!file_)
       throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
     path_ = path;
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    file_bytes_ = ec ? 0 : static_cast<std::size_t>(size);
   }
 
   // Next physical line without its line break; false at the end.
@@ -98,6 +104,9 @@ class LineReader {
   }
 
   std::size_t line_number() const { return line_number_; }
+  // Bytes of the file consumed so far, and its size (0 if unknown).
+  std::size_t consumed() const { return read_before_ + pos_; }
+  std::size_t file_bytes() const { return file_bytes_; }
 
  private:
   static bool Strip(std::string_view* line) {
@@ -109,6 +118,7 @@ class LineReader {
     // Keep the partial line, then read behind it (growing for long lines).
     const std::size_t rest = end_ - pos_;
     std::memmove(buffer_.data(), buffer_.data() + pos_, rest);
+    read_before_ += pos_;
     pos_ = 0;
     end_ = rest;
     if (buffer_.size() - end_ < kBlockBytes / 2) buffer_.resize(buffer_.size() * 2);
@@ -130,6 +140,8 @@ class LineReader {
   std::size_t end_ = 0;
   bool eof_ = false;
   std::size_t line_number_ = 0;
+  std::size_t read_before_ = 0;  // bytes dropped from the front of buffer_
+  std::size_t file_bytes_ = 0;
 };
 
 // Splits a header line honouring double quotes ("a ""b""" -> a "b").
@@ -417,12 +429,21 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   std::vector<double> row(slots.size());
 
   std::size_t rows_read = 0, rows_skipped = 0, rows_outside = 0;
+  const std::size_t data_start = reader.consumed();
   bool have_time = false;
   double last_time = 0;
   std::size_t last_time_line = 0;
   while (reader.Next(&line)) {
     if (data::Trim(line).empty()) continue;
     ++rows_read;
+    if (rows_read == data::kRowsForEstimate && reader.file_bytes() > 0) {
+      // Reserve for the whole file from the mean row length so far.
+      const double per_row =
+          static_cast<double>(reader.consumed() - data_start) / static_cast<double>(rows_read);
+      const auto estimate = static_cast<std::size_t>(
+          1.05 * static_cast<double>(reader.file_bytes() - data_start) / std::max(per_row, 1.0));
+      for (auto& slot : slots) slot.values.reserve(estimate);
+    }
     const std::size_t line_no = reader.line_number();
     // Split up to the last needed field; quoted fields may hold delimiters.
     const char* p = line.data();

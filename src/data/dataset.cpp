@@ -116,6 +116,64 @@ double RobustResidualStd(const Eigen::VectorXd& y, const LocalFit& fit, Eigen::I
   return kMadToStd * Median(std::move(r));
 }
 
+// Jumps: sample-to-sample changes far larger than the series' typical change
+// and than both neighbouring changes (a step, not a fast but smooth motion).
+// For an error series (`noisy`), also larger than ten quantisation steps.
+// Each segment is split at its jumps; a piece too short for a fit stays
+// attached to its neighbour.
+std::vector<Segment> SplitAtJumps(const Eigen::MatrixXd& y, const std::vector<Segment>& segments,
+                                  bool noisy, std::size_t* jump_count) {
+  constexpr double kTypicalMultiple = 20;
+  constexpr double kNeighbourMultiple = 5;
+  constexpr double kQuantumMultiple = 10;
+  const Eigen::Index n = y.rows();
+  std::vector<char> jump(static_cast<std::size_t>(n), 0);
+  for (Eigen::Index k = 0; k < y.cols(); ++k) {
+    std::vector<double> d;
+    d.reserve(static_cast<std::size_t>(n));
+    for (const Segment& seg : segments) {
+      for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i)
+        d.push_back(std::abs(y(i, k) - y(i - 1, k)));
+    }
+    if (d.empty()) continue;
+    const double median = Median(d);
+    std::vector<double> dev(d.size());
+    for (std::size_t j = 0; j < d.size(); ++j) dev[j] = std::abs(d[j] - median);
+    const double typical = median + kMadToStd * Median(std::move(dev));
+    const double quantum = noisy ? QuantisationStep(y.col(k)) : 0.0;
+    const double scale = y.col(k).cwiseAbs().maxCoeff();
+    const double threshold =
+        std::max({kTypicalMultiple * typical, kQuantumMultiple * quantum, 1e-12 * scale});
+    for (const Segment& seg : segments) {
+      for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i) {
+        const double di = std::abs(y(i, k) - y(i - 1, k));
+        if (!(di > threshold) || di == 0) continue;
+        const double before = i - 1 > seg.begin ? std::abs(y(i - 1, k) - y(i - 2, k)) : 0.0;
+        const double after = i + 1 < seg.end ? std::abs(y(i + 1, k) - y(i, k)) : 0.0;
+        if (di > kNeighbourMultiple * std::max(before, after))
+          jump[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+  }
+  std::vector<Segment> pieces;
+  std::size_t count = 0;
+  const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
+  for (const Segment& seg : segments) {
+    Eigen::Index begin = seg.begin;
+    for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i) {
+      if (!jump[static_cast<std::size_t>(i)]) continue;
+      ++count;
+      if (i - begin >= min_piece && seg.end - i >= min_piece) {
+        pieces.push_back({begin, i});
+        begin = i;
+      }
+    }
+    pieces.push_back({begin, seg.end});
+  }
+  if (jump_count) *jump_count = count;
+  return pieces;
+}
+
 }  // namespace
 
 double QuantisationStep(const Eigen::VectorXd& x) {
@@ -290,46 +348,47 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   }
 
   // Errors and what must be differentiated.
-  Eigen::MatrixXd error = positions ? Eigen::MatrixXd(s.reference - s.state) : s.error;
+  Eigen::MatrixXd error = positions ? Eigen::MatrixXd(s.reference - s.state) : std::move(s.error);
+  // Fits never straddle a jump of the reference (a setpoint step makes e
+  // jump while x stays continuous): the derivative there is one-sided.
+  const std::vector<Segment> pieces =
+      SplitAtJumps(positions ? s.reference : error, out.segments, !positions, &out.jumps);
   const double window = options.smooth_seconds
                             ? *options.smooth_seconds
-                            : SelectWindow(s.time, error, out.segments, kFitDegree, median_step);
-  const LocalFit fit = FitLocalPolynomial(s.time, error, out.segments, window, kFitDegree);
+                            : SelectWindow(s.time, error, pieces, kFitDegree, median_step);
+  const LocalFit fit = FitLocalPolynomial(s.time, error, pieces, window, kFitDegree);
   out.smoothing_window = window;
-
-  Eigen::MatrixXd rate = Given(s.error_rate) ? s.error_rate : fit.first;
-  Eigen::MatrixXd accel;
-  if (Given(s.error_accel)) {
-    accel = s.error_accel;
-  } else if (Given(s.error_rate)) {
-    // ë is the derivative of the given ė, fitted on its own window.
-    const double rate_window =
-        options.smooth_seconds
-            ? *options.smooth_seconds
-            : SelectWindow(s.time, s.error_rate, out.segments, kFitDegree, median_step);
-    accel = FitLocalPolynomial(s.time, s.error_rate, out.segments, rate_window, kFitDegree).first;
-  } else {
-    accel = fit.second;
-  }
 
   // Noise floor per axis: robust spread of the residuals about the local
   // fit, never below the quantisation noise q/sqrt(12) of the inputs.
   out.noise_std.resize(m);
   for (Eigen::Index k = 0; k < m; ++k) {
-    double q = 0;
-    if (positions) {
-      q = std::hypot(QuantisationStep(s.reference.col(k)), QuantisationStep(s.state.col(k)));
-    } else {
-      q = QuantisationStep(s.error.col(k));
-    }
+    const double q = positions ? std::hypot(QuantisationStep(s.reference.col(k)),
+                                            QuantisationStep(s.state.col(k)))
+                               : QuantisationStep(error.col(k));
     out.noise_std[k] = std::max(RobustResidualStd(error.col(k), fit, k), q / std::sqrt(12.0));
   }
 
-  out.axes = std::move(s.axes);
+  // ξ = [e; ė], ξ̇ = [ė; ë], written in place.
   out.xi.resize(n, 2 * m);
-  out.xi << error, rate;
+  out.xi.leftCols(m) = error;
+  error.resize(0, 0);
+  out.xi.rightCols(m) = Given(s.error_rate) ? s.error_rate : fit.first;
   out.xi_dot.resize(n, 2 * m);
-  out.xi_dot << rate, accel;
+  out.xi_dot.leftCols(m) = out.xi.rightCols(m);
+  if (Given(s.error_accel)) {
+    out.xi_dot.rightCols(m) = s.error_accel;
+  } else if (Given(s.error_rate)) {
+    // ë is the derivative of the given ė, fitted on its own window.
+    const double rate_window = options.smooth_seconds ? *options.smooth_seconds
+                                                      : SelectWindow(s.time, s.error_rate, pieces,
+                                                                     kFitDegree, median_step);
+    out.xi_dot.rightCols(m) =
+        FitLocalPolynomial(s.time, s.error_rate, pieces, rate_window, kFitDegree).first;
+  } else {
+    out.xi_dot.rightCols(m) = fit.second;
+  }
+  out.axes = std::move(s.axes);
   out.time = std::move(s.time);
   if (positions) {
     out.reference = std::move(s.reference);

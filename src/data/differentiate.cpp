@@ -1,6 +1,7 @@
 #include "data/differentiate.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -14,9 +15,6 @@ namespace data {
 namespace {
 
 constexpr int kMaxDegree = 6;
-using SmallMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDegree + 1, kMaxDegree + 1>;
-using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDegree + 1, 1>;
 
 // Residual RMS may grow by this factor over the narrowest window before the
 // fit is judged biased: a bias RMS of sqrt(1.05^2 - 1) = 0.32 noise std. On
@@ -89,74 +87,104 @@ void FitSet(const Eigen::VectorXd& t, const Segment& s, Eigen::Index i, double w
   *last = b;
 }
 
-// Per-thread scratch buffers for one fit.
+// Scratch buffers for one fit: scaled times and the three weight vectors.
 struct Scratch {
-  Eigen::ArrayXd s, power, w0, w1, w2;
+  std::vector<double> s, w0, w1, w2;
   void Reserve(Eigen::Index n) {
-    if (s.size() < n) {
-      s.resize(n);
-      power.resize(n);
-      w0.resize(n);
-      w1.resize(n);
-      w2.resize(n);
+    const auto size = static_cast<std::size_t>(n);
+    if (s.size() < size) {
+      s.resize(size);
+      w0.resize(size);
+      w1.resize(size);
+      w2.resize(size);
     }
   }
 };
 
-// Horner evaluation of sum_k c[k] s^k on an array.
-void Horner(const SmallVector& c, const Eigen::ArrayXd& s, Eigen::Index n, Eigen::ArrayXd* out) {
-  const int d = static_cast<int>(c.size()) - 1;
-  out->head(n).setConstant(c[d]);
-  for (int k = d - 1; k >= 0; --k) out->head(n) = out->head(n) * s.head(n) + c[k];
-}
-
-// Fits the polynomial around sample i over [a, b); writes row i of `fit`.
+// Fits the degree-D polynomial around sample i over [a, b); writes row i of
+// `fit`. Cost O((b - a) · (D + columns)); fixed sizes let the compiler unroll.
+template <int D>
 void FitOne(const Eigen::VectorXd& t, const Eigen::MatrixXd& values, Eigen::Index i, Eigen::Index a,
-            Eigen::Index b, int degree, Scratch* scratch, LocalFit* fit) {
+            Eigen::Index b, Scratch* scratch, LocalFit* fit) {
   const Eigen::Index n = b - a;
   scratch->Reserve(n);
+  double* s = scratch->s.data();
   // Time origin on the sample, scaled to |s| <= 1 for conditioning.
   const double scale = std::max(t[i] - t[a], t[b - 1] - t[i]);
-  auto s = scratch->s.head(n);
-  s = (t.segment(a, n).array() - t[i]) / scale;
-  // Normal equations A c = e_k with A_jk = sum s^(j+k) (a Hankel matrix).
-  double moment[2 * kMaxDegree + 1];
-  auto power = scratch->power.head(n);
-  power.setOnes();
-  moment[0] = static_cast<double>(n);
-  for (int k = 1; k <= 2 * degree; ++k) {
-    power *= s;
-    moment[k] = power.sum();
+  const double inv_scale = 1.0 / scale;
+  const double ti = t[i];
+  // Normal equations A c = e_k, A_jk = sum s^(j+k) (a Hankel matrix).
+  double moment[2 * D + 1] = {};
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double sj = (t[a + j] - ti) * inv_scale;
+    s[j] = sj;
+    double power = 1;
+    for (int k = 0; k <= 2 * D; ++k) {
+      moment[k] += power;
+      power *= sj;
+    }
   }
-  SmallMatrix a_matrix(degree + 1, degree + 1);
-  for (int r = 0; r <= degree; ++r) {
-    for (int c = 0; c <= degree; ++c) a_matrix(r, c) = moment[r + c];
+  Eigen::Matrix<double, D + 1, D + 1> hankel;
+  for (int r = 0; r <= D; ++r) {
+    for (int c = 0; c <= D; ++c) hankel(r, c) = moment[r + c];
   }
-  const Eigen::LDLT<SmallMatrix> ldlt(a_matrix);
-  SmallVector unit = SmallVector::Zero(degree + 1);
-  unit[0] = 1;
-  const SmallVector c0 = ldlt.solve(unit);
-  unit[0] = 0;
-  unit[1] = 1;
-  const SmallVector c1 = ldlt.solve(unit);
-  unit[1] = 0;
-  unit[2] = 1;
-  const SmallVector c2 = ldlt.solve(unit);
+  // Positive definite: at least D + 1 distinct time stamps.
+  const Eigen::LLT<Eigen::Matrix<double, D + 1, D + 1>> llt(hankel);
+  const Eigen::Matrix<double, D + 1, 3> c =
+      llt.solve(Eigen::Matrix<double, D + 1, D + 1>::Identity().template leftCols<3>());
   // Weights of each sample in the value, slope and curvature at s = 0.
-  Horner(c0, scratch->s, n, &scratch->w0);
-  Horner(c1, scratch->s, n, &scratch->w1);
-  Horner(c2, scratch->s, n, &scratch->w2);
-  const double to_first = 1.0 / scale;
-  const double to_second = 2.0 / (scale * scale);
-  fit->leverage[i] = c0[0];
+  double* w0 = scratch->w0.data();
+  double* w1 = scratch->w1.data();
+  double* w2 = scratch->w2.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double p0 = c(D, 0), p1 = c(D, 1), p2 = c(D, 2);
+    for (int k = D - 1; k >= 0; --k) {
+      p0 = p0 * s[j] + c(k, 0);
+      p1 = p1 * s[j] + c(k, 1);
+      p2 = p2 * s[j] + c(k, 2);
+    }
+    w0[j] = p0;
+    w1[j] = p1;
+    w2[j] = p2;
+  }
+  fit->leverage[i] = c(0, 0);
+  const double to_first = inv_scale;
+  const double to_second = 2.0 * inv_scale * inv_scale;
   for (Eigen::Index k = 0; k < values.cols(); ++k) {
     // The weights reproduce constants (sum w0 = 1, sum w1 = sum w2 = 0), so
     // fitting y - y_i instead of y avoids cancellation on large offsets.
+    const double* y = values.col(k).data() + a;
     const double yi = values(i, k);
-    const auto y = values.col(k).segment(a, n).array() - yi;
-    fit->value(i, k) = yi + (scratch->w0.head(n) * y).sum();
-    fit->first(i, k) = to_first * (scratch->w1.head(n) * y).sum();
-    fit->second(i, k) = to_second * (scratch->w2.head(n) * y).sum();
+    double v = 0, d1 = 0, d2 = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double dy = y[j] - yi;
+      v += w0[j] * dy;
+      d1 += w1[j] * dy;
+      d2 += w2[j] * dy;
+    }
+    fit->value(i, k) = yi + v;
+    fit->first(i, k) = to_first * d1;
+    fit->second(i, k) = to_second * d2;
+  }
+}
+
+using FitFunction = void (*)(const Eigen::VectorXd&, const Eigen::MatrixXd&, Eigen::Index,
+                             Eigen::Index, Eigen::Index, Scratch*, LocalFit*);
+
+FitFunction FitFor(int degree) {
+  switch (degree) {
+    case 2:
+      return &FitOne<2>;
+    case 3:
+      return &FitOne<3>;
+    case 4:
+      return &FitOne<4>;
+    case 5:
+      return &FitOne<5>;
+    case 6:
+      return &FitOne<6>;
+    default:
+      std::abort();  // CheckArguments rejects other degrees
   }
 }
 
@@ -177,10 +205,11 @@ LocalFit FitLocalPolynomial(const Eigen::VectorXd& time, const Eigen::MatrixXd& 
   fit.leverage = Eigen::VectorXd::Zero(n);
   Scratch scratch;
   const int min_samples = MinFitSamples(degree);
+  const FitFunction fit_one = FitFor(degree);
   auto fit_at = [&](const Segment& s, Eigen::Index i) {
     Eigen::Index a = 0, b = 0;
     FitSet(time, s, i, window, min_samples, &a, &b);
-    FitOne(time, values, i, a, b, degree, &scratch, &fit);
+    fit_one(time, values, i, a, b, &scratch, &fit);
   };
   if (centres == nullptr) {
     for (const Segment& s : segments) {
