@@ -1,0 +1,103 @@
+// Benchmarks of the exact convex learner (docs/convex.md): SolveConvex
+// (min-max ε, constraint generation) and SolveConvexRate (lambda_max), over N
+// samples and dimension n. The data come from a seed-free formula shared
+// with bench/reference/cvxopt_baseline.py, so both solve the same programme.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "lyapcert/convex.h"
+
+namespace lyapcert {
+namespace {
+
+// Runs of 1000 samples (dt = 0.01 s) of m damped oscillations with a
+// deterministic "noise"; axis k: e = A·exp(−a t)·cos(w t + φ) + noise.
+// Learning coordinates as lyapcert's Scale (unit RMS, time unit 1/rate_scale).
+ScaledData BenchData(Eigen::Index count, int m) {
+  const int n = 2 * m;
+  Eigen::MatrixXd xi(count, n), xi_dot(count, n);
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const Eigen::Index run = i / 1000;
+    const double t = 0.01 * static_cast<double>(i % 1000);
+    const double amplitude = 1.0 + static_cast<double>(run % 7) / 3.0;
+    for (int k = 0; k < m; ++k) {
+      const double a = 0.3 + 0.1 * k, w = 2.0 + 0.5 * k, phase = 0.7 * static_cast<double>(run + k);
+      const double decay = amplitude * std::exp(-a * t);
+      const double c = std::cos(w * t + phase), s = std::sin(w * t + phase);
+      const double noise = 0.01 * std::sin(0.7071 * static_cast<double>((i + 1) * (k + 1)));
+      const double e = decay * c + noise;
+      const double e_dot = decay * (-a * c - w * s);
+      const double e_ddot = decay * ((a * a - w * w) * c + 2 * a * w * s) + 10 * noise;
+      xi(i, k) = e;
+      xi(i, m + k) = e_dot;
+      xi_dot(i, k) = e_dot;
+      xi_dot(i, m + k) = e_ddot;
+    }
+  }
+  ScaledData data;
+  data.scale = (xi.colwise().squaredNorm() / static_cast<double>(count)).cwiseSqrt().transpose();
+  data.rate_scale = 0;
+  for (int k = 0; k < m; ++k) data.rate_scale += data.scale(m + k) / data.scale(k) / m;
+  data.xi = xi * data.scale.cwiseInverse().asDiagonal();
+  data.xi_dot = xi_dot * data.scale.cwiseInverse().asDiagonal() / data.rate_scale;
+  return data;
+}
+
+void BM_SolveConvex(benchmark::State& state) {
+  const Eigen::Index count = state.range(0);
+  const int n = static_cast<int>(state.range(1));
+  const ScaledData data = BenchData(count, n / 2);
+  const double lambda = 0.5 / data.rate_scale;  // λ = 0.5 1/s
+  ConvexResult result;
+  for (auto _ : state) {
+    result = SolveConvex(data, lambda);
+    benchmark::DoNotOptimize(result.epsilon_scaled);
+  }
+  state.counters["epsilon"] = result.epsilon_scaled;
+  state.counters["gap"] = result.epsilon_scaled - result.lower_bound;
+  state.counters["rounds"] = result.rounds;
+  state.counters["working_set"] = static_cast<double>(result.working_set);
+  state.counters["optimal"] = result.status == ConvexStatus::kOptimal;
+}
+BENCHMARK(BM_SolveConvex)
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {2, 4, 12}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+void BM_SolveConvexCvar(benchmark::State& state) {
+  const ScaledData data = BenchData(state.range(0), static_cast<int>(state.range(1)) / 2);
+  ConvexOptions options;
+  options.objective = ConvexObjective::kCvar;
+  ConvexResult result;
+  for (auto _ : state) {
+    result = SolveConvex(data, 0.5 / data.rate_scale, options);
+    benchmark::DoNotOptimize(result.objective_scaled);
+  }
+  state.counters["rounds"] = result.rounds;
+  state.counters["optimal"] = result.status == ConvexStatus::kOptimal;
+}
+BENCHMARK(BM_SolveConvexCvar)
+    ->ArgsProduct({{10000, 100000}, {2, 4}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+void BM_ConvexLambdaMax(benchmark::State& state) {
+  const ScaledData data = BenchData(state.range(0), static_cast<int>(state.range(1)) / 2);
+  ConvexRate rate;
+  for (auto _ : state) {
+    rate = SolveConvexRate(data);
+    benchmark::DoNotOptimize(rate.lambda_scaled);
+  }
+  state.counters["lambda_max"] = rate.lambda_scaled * data.rate_scale;
+  state.counters["steps"] = rate.steps;
+}
+BENCHMARK(BM_ConvexLambdaMax)
+    ->ArgsProduct({{100000}, {2, 12}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace lyapcert
+
+BENCHMARK_MAIN();

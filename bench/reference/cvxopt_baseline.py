@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""cvxopt baseline for bench/convex_bench.cpp: the same programme on the same data.
+
+    min eps  s.t.  c_i(Q) = xi_i' Q (2 xi_dot_i + lam xi_i) <= eps  (all i),
+                   tr Q = n,  Q >= (n / max_condition) I,
+
+in lyapcert's learning coordinates (unit RMS per component, time unit
+1/rate_scale), lam = 0.5 / rate_scale. The data follow the seed-free formula of
+BenchData() in convex_bench.cpp. Prints the solve time of cvxopt alone.
+
+Usage: cvxopt_baseline.py N n   (e.g. 100000 2)
+"""
+import sys
+import time
+
+import numpy as np
+from cvxopt import matrix, solvers
+
+
+def bench_data(count, m):
+    n = 2 * m
+    i = np.arange(count)
+    run = i // 1000
+    t = 0.01 * (i % 1000)
+    amplitude = 1.0 + (run % 7) / 3.0
+    xi = np.empty((count, n))
+    xi_dot = np.empty((count, n))
+    for k in range(m):
+        a, w = 0.3 + 0.1 * k, 2.0 + 0.5 * k
+        phase = 0.7 * (run + k)
+        decay = amplitude * np.exp(-a * t)
+        c, s = np.cos(w * t + phase), np.sin(w * t + phase)
+        noise = 0.01 * np.sin(0.7071 * ((i + 1) * (k + 1)))
+        xi[:, k] = decay * c + noise
+        xi[:, m + k] = decay * (-a * c - w * s)
+        xi_dot[:, k] = xi[:, m + k]
+        xi_dot[:, m + k] = decay * ((a * a - w * w) * c + 2 * a * w * s) + 10 * noise
+    scale = np.sqrt((xi ** 2).mean(axis=0))
+    rate_scale = np.mean(scale[m:] / scale[:m])
+    return xi / scale, xi_dot / scale / rate_scale, rate_scale
+
+
+def solve(xi, xi_dot, lam, max_condition=100.0):
+    count, n = xi.shape
+    pairs = [(j, k) for j in range(n) for k in range(j, n)]
+    y = 2 * xi_dot + lam * xi
+    # c_i = sum_{j<=k} q_jk * a_ijk with a = xi_j y_k + xi_k y_j (j<k), xi_j y_j (j=k).
+    a = np.empty((count, len(pairs)))
+    for p, (j, k) in enumerate(pairs):
+        a[:, p] = xi[:, j] * y[:, j] if j == k else xi[:, j] * y[:, k] + xi[:, k] * y[:, j]
+    nv = len(pairs) + 1  # q (packed), eps
+    c = matrix(np.r_[np.zeros(len(pairs)), 1.0])
+    g_lin = matrix(np.c_[a, -np.ones(count)])
+    h_lin = matrix(np.zeros(count))
+    # Q - delta I >= 0  <=>  -Q + S = -delta I (column-major vec of n x n).
+    gs = np.zeros((n * n, nv))
+    for p, (j, k) in enumerate(pairs):
+        gs[j * n + k, p] = -1.0
+        gs[k * n + j, p] = -1.0
+    delta = n / max_condition
+    hs = matrix(-delta * np.eye(n))
+    a_eq = np.zeros((1, nv))
+    for p, (j, k) in enumerate(pairs):
+        if j == k:
+            a_eq[0, p] = 1.0
+    solvers.options["show_progress"] = False
+    start = time.perf_counter()
+    result = solvers.sdp(c, Gl=g_lin, hl=h_lin, Gs=[matrix(gs)], hs=[hs], A=matrix(a_eq),
+                         b=matrix([float(n)]))
+    return time.perf_counter() - start, result
+
+
+def main():
+    count = int(sys.argv[1]) if len(sys.argv) > 1 else 100000
+    n = int(sys.argv[2]) if len(sys.argv) > 2 else 2
+    xi, xi_dot, rate_scale = bench_data(count, n // 2)
+    seconds, result = solve(xi, xi_dot, 0.5 / rate_scale)
+    print(f"cvxopt N={count} n={n} status={result['status']} eps={result['primal objective']:.9g} "
+          f"solve_seconds={seconds:.3f}")
+
+
+if __name__ == "__main__":
+    main()
