@@ -186,7 +186,9 @@ double QuantisationStep(const Eigen::VectorXd& x) {
       ++changes;
     }
   }
-  if (changes == 0) return 0;
+  // A handful of changes (setpoint steps of a reference) is not quantisation:
+  // quantisation shows on a good share of the samples.
+  if (changes < std::max<Eigen::Index>(20, x.size() / 10)) return 0;
   Eigen::Index multiples = 0;
   for (Eigen::Index i = 1; i < x.size(); ++i) {
     const double ratio = std::abs(x[i] - x[i - 1]) / q;

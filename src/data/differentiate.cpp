@@ -24,7 +24,7 @@ constexpr double kResidualGrowth = 1.05;
 // Ladder of candidate windows: ratio between rungs and the widest rung in
 // median steps (bounds the cost O(N * window)).
 constexpr double kLadderRatio = 1.25;
-constexpr double kMaxWindowSteps = 512;
+constexpr double kMaxWindowSteps = 1024;
 // Centres used to score a window: enough for a 2 % RMS estimate.
 constexpr Eigen::Index kScoreCentres = 2048;
 
