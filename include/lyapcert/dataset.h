@@ -34,6 +34,8 @@ struct Dataset {
   Eigen::VectorXd noise_std;
   std::vector<Segment> segments;
   double smoothing_window = 0;          ///< differentiator window actually used (time unit)
+  /// Reference (or error) jumps found; no derivative fit straddles one.
+  std::size_t jumps = 0;
   std::string input_sha256;             ///< hex SHA-256 of the input bytes (empty if in memory)
   std::size_t rows_read = 0;            ///< data rows read from the file
   std::size_t rows_skipped = 0;         ///< rows dropped by skip_bad_rows

@@ -25,8 +25,9 @@ struct VerifyOptions {
   /// An axis whose largest |e| is below this many noise standard deviations
   /// never left its noise floor: the log is inconclusive on it.
   double min_signal_to_noise = 8.0;
-  /// Fewest effective (decorrelated) samples outside the claimed set.
-  double min_effective_samples = 10.0;
+  /// Fewest effective (decorrelated) samples outside the claimed set: one
+  /// smoothing window counts once, so a few transients suffice.
+  double min_effective_samples = 4.0;
   /// How many worst violations to list.
   int worst_count = 10;
 };

@@ -25,6 +25,10 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The violation budget of the level scan applies to at least this many
+// effective samples (docs/verdict.md, eq. 4).
+constexpr double kScanFloorEffectiveSamples = 10;
+
 // Violations allowed among `outside` samples outside the claimed set: the
 // budget applies to at least `min_outside` samples, so a handful of isolated
 // outliers at the very top of the V range is tolerated but a sustained
@@ -202,7 +206,7 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     out.epsilon_q99 = Quantile(cs, 0.99);
   }
 
-  const double min_outside = options.min_effective_samples * ev.correlation;
+  const double min_outside = kScanFloorEffectiveSamples * ev.correlation;
   const Eigen::VectorXd u = ThresholdLevels(ev.vd, lambda);
   const LevelScan scan = ScanLevel(ev.vd.col(0), ev.v_sorted, u, options.violation_budget, min_outside);
   out.level = scan.level;

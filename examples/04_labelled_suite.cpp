@@ -1,0 +1,29 @@
+// Example 4: the labelled suite as a table — each simulated log, the verdict
+// it must get and the verdicts lyapcert gives from positions and from errors.
+#include <cstdio>
+
+#include "lyapcert/certify.h"
+#include "lyapcert/simulate.h"
+
+int main() {
+  int wrong = 0;
+  std::printf("%-28s %-14s %-14s %-14s %10s %8s\n", "case", "expected", "positions", "errors",
+              "lambda_max", "ratio");
+  for (const lyapcert::LabelledCase& c : lyapcert::LabelledSuite()) {
+    const lyapcert::RawSeries raw = lyapcert::Simulate(c.spec);
+    const lyapcert::CertifyResult p = lyapcert::Certify(lyapcert::MakeDataset(raw));
+    const lyapcert::CertifyResult e = lyapcert::Certify(lyapcert::MakeDataset(lyapcert::ToErrorSeries(raw)));
+    double ratio = 0;
+    for (const auto& a : p.verification.axes) ratio = std::max(ratio, a.bound_ratio);
+    wrong += (p.verdict != c.expected) + (e.verdict != c.expected);
+    std::printf("%-28s %-14s %-14s %-14s %10.4g %8.3f\n", c.spec.name.c_str(),
+                std::string(lyapcert::to_string(c.expected)).c_str(),
+                std::string(lyapcert::to_string(p.verdict)).c_str(),
+                std::string(lyapcert::to_string(e.verdict)).c_str(), p.verification.lambda_max, ratio);
+    for (const lyapcert::CertifyResult* r : {&p, &e}) {
+      if (r->verdict != c.expected) std::printf("    why: %s\n", r->verification.reason.c_str());
+    }
+  }
+  std::printf("%d wrong verdicts\n", wrong);
+  return wrong == 0 ? 0 : 1;
+}
