@@ -1,0 +1,107 @@
+// lyapcert benchmarks — data ingestion: CSV parse throughput of LoadCsv
+// (rows/s, bytes/s) on generated files, with precomputed derivatives (parse
+// only) and from positions (parse + local-polynomial differentiation), and
+// MakeDataset on in-memory positions (differentiation alone). They report;
+// they never gate a test.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+#include "lyapcert/dataset.h"
+#include "lyapcert/simulate.h"
+#include "synthetic.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The synthetic loop as positions (r = 0 steps, x = r − e) or errors.
+lyapcert::RawSeries Series(Eigen::Index samples, int axes, bool positions) {
+  const lyapcert::Dataset d = lyapcert::bench::LinearLoopDataset(samples, axes);
+  lyapcert::RawSeries s;
+  s.source = "synthetic";
+  s.axes = d.axes;
+  s.time = d.time;
+  const Eigen::MatrixXd e = d.xi.leftCols(axes);
+  if (positions) {
+    s.reference = Eigen::MatrixXd::Constant(samples, axes, 10.0);
+    s.state = s.reference - e;
+  } else {
+    s.error = e;
+    s.error_rate = d.xi.rightCols(axes);
+    s.error_accel = d.xi_dot.rightCols(axes);
+  }
+  return s;
+}
+
+lyapcert::ColumnSpec Columns(const std::vector<std::string>& axes, bool positions) {
+  lyapcert::ColumnSpec c;
+  c.time = "time";
+  for (const std::string& a : axes) {
+    if (positions) {
+      c.reference.push_back(a + "_ref");
+      c.state.push_back(a);
+    } else {
+      c.error.push_back(a + "_err");
+      c.error_rate.push_back(a + "_err_rate");
+      c.error_accel.push_back(a + "_err_accel");
+    }
+  }
+  return c;
+}
+
+// Args: rows, axes, positions (0: e, ė, ë columns given; 1: r and x only).
+void BM_LoadCsv(benchmark::State& state) {
+  const Eigen::Index rows = state.range(0);
+  const int axes = static_cast<int>(state.range(1));
+  const bool positions = state.range(2) != 0;
+  const lyapcert::RawSeries series = Series(rows, axes, positions);
+  const fs::path path =
+      fs::temp_directory_path() / ("lyapcert_data_bench_" + std::to_string(rows) + "_" +
+                                   std::to_string(axes) + (positions ? "_pos" : "_err") + ".csv");
+  lyapcert::WriteCsv(series, path.string());
+  const auto bytes = static_cast<double>(fs::file_size(path));
+  const lyapcert::ColumnSpec columns = Columns(series.axes, positions);
+  for (auto _ : state) {
+    const lyapcert::Dataset d = lyapcert::LoadCsv(path.string(), columns);
+    benchmark::DoNotOptimize(d.xi.data());
+  }
+  const auto iterations = static_cast<double>(state.iterations());
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(rows) * iterations, benchmark::Counter::kIsRate);
+  state.counters["MB/s"] =
+      benchmark::Counter(bytes * iterations / 1e6, benchmark::Counter::kIsRate);
+  state.counters["file_MB"] = bytes / 1e6;
+  std::error_code ec;
+  fs::remove(path, ec);
+}
+
+// Differentiation and segmentation of in-memory positions. Args: rows, axes.
+void BM_MakeDataset(benchmark::State& state) {
+  const Eigen::Index rows = state.range(0);
+  const int axes = static_cast<int>(state.range(1));
+  const lyapcert::RawSeries series = Series(rows, axes, true);
+  for (auto _ : state) {
+    const lyapcert::Dataset d = lyapcert::MakeDataset(series);
+    benchmark::DoNotOptimize(d.xi.data());
+  }
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_LoadCsv)
+    ->ArgNames({"rows", "axes", "positions"})
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MakeDataset)
+    ->ArgNames({"rows", "axes"})
+    ->ArgsProduct({{10000, 1000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
