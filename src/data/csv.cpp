@@ -30,12 +30,11 @@ constexpr std::size_t kRowsForEstimate = 1024;
 // Names recognised as the time column, compared after lower-casing and
 // removing blanks.
 constexpr std::string_view kTimeNames[] = {
-    "time",      "t",         "timestamp",  "time(s)",      "time[s]",
-    "time_s",    "times",     "t(s)",       "t[s]",         "t_s",
-    "seconds",   "second",    "secs",       "sec",          "time_sec",
-    "time_secs", "timesec",   "time_sec.",  "timestamp_s",  "timestamp(s)",
-    "elapsed",   "elapsed_s", "elapsed(s)", "elapsed_time", "time_elapsed",
-    "sim_time",  "simtime"};
+    "time",         "t",       "timestamp", "time(s)",    "time[s]",      "time_s",
+    "times",        "t(s)",    "t[s]",      "t_s",        "seconds",      "second",
+    "secs",         "sec",     "time_sec",  "time_secs",  "timesec",      "timestamp_s",
+    "timestamp(s)", "elapsed", "elapsed_s", "elapsed(s)", "elapsed_time", "time_elapsed",
+    "sim_time",     "simtime"};
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
 
@@ -450,8 +449,9 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
     const char* const end = p + line.size();
     std::size_t field = 0;
     bool ragged = false;
+    bool line_done = false;
     for (; field <= last_field; ++field) {
-      if (p > end) {
+      if (line_done) {
         ragged = true;
         break;
       }
@@ -470,7 +470,11 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
       if (slot >= 0)
         cells[static_cast<std::size_t>(slot)] =
             std::string_view(p, static_cast<std::size_t>(cell_end - p));
-      p = cell_end + 1;  // one past `end` marks the end of the line
+      if (cell_end == end) {
+        line_done = true;
+      } else {
+        p = cell_end + 1;
+      }
     }
     if (ragged) {
       if (options.skip_bad_rows) {
