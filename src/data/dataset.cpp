@@ -20,6 +20,7 @@ constexpr double kMadToStd = 1.4826;
 // multiples of the smallest step (within kQuantumTolerance of the ratio).
 constexpr double kQuantisedShare = 0.99;
 constexpr double kQuantumTolerance = 1e-6;
+constexpr Eigen::Index kQuantumMinChanges = 20;
 
 std::string Number(double x) {
   std::ostringstream out;
@@ -186,9 +187,10 @@ double QuantisationStep(const Eigen::VectorXd& x) {
       ++changes;
     }
   }
-  // A handful of changes (setpoint steps of a reference) is not quantisation:
-  // quantisation shows on a good share of the samples.
-  if (changes < std::max<Eigen::Index>(20, x.size() / 10)) return 0;
+  // A handful of changes (setpoint steps) is no evidence of a grid. Logs
+  // that mostly sit still on the grid (ADS-B altitude in cruise) change on
+  // few samples, so the evidence asked for is a count, not a share.
+  if (changes < kQuantumMinChanges) return 0;
   Eigen::Index multiples = 0;
   for (Eigen::Index i = 1; i < x.size(); ++i) {
     const double ratio = std::abs(x[i] - x[i - 1]) / q;
@@ -365,9 +367,10 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   // fit, never below the quantisation noise q/sqrt(12) of the inputs.
   out.noise_std.resize(m);
   for (Eigen::Index k = 0; k < m; ++k) {
-    const double q = positions ? std::hypot(QuantisationStep(s.reference.col(k)),
-                                            QuantisationStep(s.state.col(k)))
-                               : QuantisationStep(error.col(k));
+    // The measurement's grid: the state's in positions mode (a reference is
+    // a command; its steps are not measurement noise), else the error's.
+    const double q = QuantisationStep(positions ? Eigen::VectorXd(s.state.col(k))
+                                                : Eigen::VectorXd(error.col(k)));
     out.noise_std[k] = std::max(RobustResidualStd(error.col(k), fit, k), q / std::sqrt(12.0));
   }
 

@@ -177,6 +177,27 @@ TEST(MakeDataset, QuantisedDataHasANoiseFloor) {
   EXPECT_LT(d.noise_std[0], 25.0);
 }
 
+TEST(MakeDataset, SetpointStepsAreNotANoiseFloor) {
+  // A reference with three unit steps; the state tracks it smoothly with
+  // tiny noise. The steps must not become a 1/sqrt(12) noise floor.
+  const Eigen::Index n = 3000;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 30);
+  s.reference.resize(n, 1);
+  s.state.resize(n, 1);
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> gauss(0, 1e-4);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = s.time[i];
+    const double level = std::floor(t / 10);
+    s.reference(i, 0) = level;
+    s.state(i, 0) = level - std::exp(-(t - 10 * level)) * (level > 0 ? 1 : 0) + gauss(rng);
+  }
+  EXPECT_EQ(data::QuantisationStep(s.reference.col(0)), 0.0);
+  const Dataset d = MakeDataset(s);
+  EXPECT_LT(d.noise_std[0], 1e-3);
+}
+
 TEST(QuantisationStep, ContinuousDataIsNotQuantised) {
   std::mt19937_64 rng(12);
   std::normal_distribution<double> gauss(0, 1);
