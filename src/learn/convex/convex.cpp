@@ -25,6 +25,11 @@ constexpr Index kChunk = 2048;
 // Samples added per constraint-generation round, per unknown: a round costs
 // one O(N n²) pass, so several constraints per pass pay off.
 constexpr int kAddPerUnknown = 2;
+// The working set is pruned once it exceeds this many rows per unknown, of
+// rows with no dual weight whose c̃ is below ε_k by more than
+// kPruneSlack·(1 + |ε_k|).
+constexpr int kPruneAbove = 4;
+constexpr double kPruneSlack = 1e-3;
 // Slack between the working-set optimum and a sample before it counts as
 // violated, in multiples of the solver's tolerance: the solver's own error is
 // about tolerance·(1 + |ε|), and samples within it must not trigger rounds.
@@ -170,6 +175,7 @@ void JudgeGap(const ConvexOptions& options, const std::string& solver_message,
 struct WorkingSet {
   std::vector<Index> samples;
   std::vector<char> member;
+  std::vector<char> dropped;  // a sample is dropped at most once: no cycling
   void Add(Index i) {
     if (member[i]) return;
     member[i] = 1;
@@ -240,13 +246,16 @@ void WitnessFromDual(const ScaledData& data, double lambda, const internal::SdpP
 
 // min_Q max_i w_i c_i(Q) on F by constraint generation (or one full solve).
 ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions& options,
-                      WorkingSet& set, const VectorXd* weights) {
+                      WorkingSet& set, const VectorXd* weights, bool economical) {
   const int n = static_cast<int>(data.xi.cols());
   const Index count = data.xi.rows();
   const int packed = n * (n + 1) / 2;
   const internal::SdpParams params = Params(n, options);
   ConvexResult result;
-  if (set.member.empty()) set.member.assign(count, 0);
+  if (set.member.empty()) {
+    set.member.assign(count, 0);
+    set.dropped.assign(count, 0);
+  }
 
   if (!options.constraint_generation) {
     for (Index i = 0; i < count; ++i) {
@@ -280,7 +289,14 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
       PackRow(data, i, lambda, weights ? (*weights)(i) : 1.0, rows.row(r));
     }
     rows_built = k;
-    solution = internal::SolveEpigraph(rows, params);
+    internal::SdpParams round_params = params;
+    if (economical && solution.q.size() > 0) round_params.start = &solution.q;
+    solution = internal::SolveEpigraph(rows, round_params);
+    if (round_params.start != nullptr && solution.status != ConvexStatus::kOptimal) {
+      // The warm start can stall DSDP near a degenerate optimum: retry cold.
+      result.iterations += solution.iterations;
+      solution = internal::SolveEpigraph(rows, params);
+    }
     result.rounds = round;
     result.iterations += solution.iterations;
     result.working_set = k;
@@ -301,6 +317,26 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
           " samples still violated after max_rounds = " + std::to_string(options.max_rounds) +
           " rounds";
       break;
+    }
+    // Keep the working set at O(n²) rows: drop rows with no dual weight that
+    // are clearly slack (they can rejoin later if violated again).
+    if (economical && static_cast<Index>(set.samples.size()) > kPruneAbove * packed) {
+      const double mu_max = solution.mu.size() > 0 ? solution.mu.maxCoeff() : 0.0;
+      const double slack_floor = solution.primal - kPruneSlack * (1 + std::abs(solution.primal));
+      std::vector<Index> kept;
+      for (std::size_t r = 0; r < set.samples.size(); ++r) {
+        const Index i = set.samples[r];
+        const bool active = static_cast<Index>(r) < solution.mu.size() &&
+                            solution.mu(static_cast<Index>(r)) > 1e-6 * mu_max;
+        if (active || c(i) > slack_floor || set.dropped[i]) {
+          kept.push_back(i);
+        } else {
+          set.member[i] = 0;
+          set.dropped[i] = 1;
+        }
+      }
+      set.samples = std::move(kept);
+      rows_built = 0;  // rebuild the rows in the new order
     }
     for (Index i : Largest(c, violated, static_cast<std::size_t>(kAddPerUnknown * packed))) {
       set.Add(i);
@@ -325,6 +361,21 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
   WitnessFromDual(data, lambda, params, weights, result);
   JudgeGap(options, solution.message, result);
   return result;
+}
+
+// Pruning and warm starts make most solves several times faster but can
+// leave DSDP short of the gap on degenerate working sets; then the plain
+// method (rows only added, cold starts) is run from scratch.
+ConvexResult SolveMaxRobust(const ScaledData& data, double lambda, const ConvexOptions& options,
+                            WorkingSet& set, const VectorXd* weights) {
+  ConvexResult result = SolveMax(data, lambda, options, set, weights, true);
+  if (result.status == ConvexStatus::kOptimal || !options.constraint_generation) return result;
+  WorkingSet fresh;
+  ConvexResult plain = SolveMax(data, lambda, options, fresh, weights, false);
+  plain.iterations += result.iterations;
+  plain.rounds += result.rounds;
+  set = std::move(fresh);
+  return plain;
 }
 
 // CVaR_β of c and its weights (1/(βN) on the ⌊βN⌋ largest, the rest of the
@@ -500,7 +551,7 @@ ConvexResult SolveConvex(const ScaledData& data, double lambda_scaled,
                                            : SolveCvarFull(data, lambda_scaled, options);
   } else {
     WorkingSet set;
-    result = SolveMax(data, lambda_scaled, options, set, nullptr);
+    result = SolveMaxRobust(data, lambda_scaled, options, set, nullptr);
   }
   MarkDegenerate(data, result.status, result.message);
   return result;
@@ -569,7 +620,7 @@ ConvexRate SolveConvexRate(const ScaledData& data, const ConvexOptions& options)
   WorkingSet set;
   constexpr int kMaxSteps = 100;
   for (int step = 1; step <= kMaxSteps; ++step) {
-    ConvexResult result = SolveMax(data, rate.lambda_scaled, max_options, set, &inverse_v);
+    ConvexResult result = SolveMaxRobust(data, rate.lambda_scaled, max_options, set, &inverse_v);
     rate.steps = step;
     // A step short of the requested gap still yields a Q̃ whose rate is
     // measured exactly below; only a failed solve ends the iteration.

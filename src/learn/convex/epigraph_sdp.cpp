@@ -108,6 +108,10 @@ class DsdpProblem {
     LPConeSetData(lp_, rows_, lp_pointer_.data(), lp_index_.data(), lp_value_.data());
   }
 
+  void SetStart(const Eigen::VectorXd& y) {
+    for (int k = 0; k < m_; ++k) DSDPSetY0(dsdp_, k + 1, y(k));
+  }
+
   void Solve(const SdpParams& params, const Eigen::VectorXd& objective, SdpSolution& solution) {
     for (int k = 0; k < m_; ++k) {
       if (objective(k) != 0) DSDPSetDualObjective(dsdp_, k + 1, objective(k));
@@ -247,6 +251,23 @@ SdpSolution SolveEpigraph(const Eigen::MatrixXd& rows, const SdpParams& params) 
   lp.Close();
   DsdpProblem problem(param, m, count);
   problem.SetLp(std::move(lp.pointer), std::move(lp.index), std::move(lp.value));
+  if (params.start != nullptr) {
+    // Strictly inside F (P ≻ 0) and ε above every row: S ≻ 0 at the start.
+    const Eigen::MatrixXd q =
+        0.9 * *params.start + 0.1 * Eigen::MatrixXd::Identity(params.n, params.n);
+    const Eigen::VectorXd packed_q = PackSymmetric(q);
+    Eigen::VectorXd y(m);
+    for (int k = 0; k < free; ++k) {
+      const int p = param.param_index[k];
+      y(k) = packed_q(p) - (p < params.n ? param.delta : 0.0);
+    }
+    Eigen::VectorXd packed_for_rows = packed_q;
+    // ⟨M, Q⟩ = a·(Q_jj; Q_jk) with a's off-diagonals already doubled.
+    const Eigen::VectorXd c = rows * packed_for_rows;
+    const double top = c.size() > 0 ? c.maxCoeff() : 0.0;
+    y(m - 1) = top + 0.1 * (1 + std::abs(top));
+    problem.SetStart(y);
+  }
   Eigen::VectorXd objective = Eigen::VectorXd::Zero(m);
   objective(m - 1) = -1;  // max −ε
   SdpSolution solution;

@@ -34,6 +34,9 @@ struct SdpParams {
   double delta = 0;  ///< Q ≽ δI
   double tolerance = 1e-8;
   int max_iterations = 200;
+  /// Optional start: a Q of F (moved into its interior here), for the
+  /// epigraph; ε starts above every row at it (a dual-feasible DSDP start).
+  const Eigen::MatrixXd* start = nullptr;
 };
 
 struct SdpSolution {
