@@ -64,19 +64,19 @@ def solve(xi, xi_dot, lam, max_condition=100.0):
         if j == k:
             a_eq[0, p] = 1.0
     solvers.options["show_progress"] = False
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = solvers.sdp(c, Gl=g_lin, hl=h_lin, Gs=[matrix(gs)], hs=[hs], A=matrix(a_eq),
                          b=matrix([float(n)]))
-    return time.perf_counter() - start, result
+    return time.perf_counter() - start, time.process_time() - cpu, result
 
 
 def main():
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 100000
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 2
     xi, xi_dot, rate_scale = bench_data(count, n // 2)
-    seconds, result = solve(xi, xi_dot, 0.5 / rate_scale)
+    seconds, cpu, result = solve(xi, xi_dot, 0.5 / rate_scale)
     print(f"cvxopt N={count} n={n} status={result['status']} eps={result['primal objective']:.9g} "
-          f"solve_seconds={seconds:.3f}")
+          f"solve_seconds={seconds:.3f} solve_cpu_seconds={cpu:.3f}")
 
 
 if __name__ == "__main__":
