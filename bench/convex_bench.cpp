@@ -52,7 +52,8 @@ void BM_SolveConvex(benchmark::State& state) {
   ConvexResult result;
   for (auto _ : state) {
     result = SolveConvex(data, lambda);
-    benchmark::DoNotOptimize(result.epsilon_scaled);
+    // Not DoNotOptimize(double&): its "+r" constraint corrupts doubles on GCC 12.
+    benchmark::DoNotOptimize(result.q_scaled.data());
   }
   state.counters["epsilon"] = result.epsilon_scaled;
   state.counters["gap"] = result.epsilon_scaled - result.lower_bound;
@@ -72,7 +73,7 @@ void BM_SolveConvexCvar(benchmark::State& state) {
   ConvexResult result;
   for (auto _ : state) {
     result = SolveConvex(data, 0.5 / data.rate_scale, options);
-    benchmark::DoNotOptimize(result.objective_scaled);
+    benchmark::DoNotOptimize(result.q_scaled.data());
   }
   state.counters["rounds"] = result.rounds;
   state.counters["optimal"] = result.status == ConvexStatus::kOptimal;
@@ -87,7 +88,7 @@ void BM_ConvexLambdaMax(benchmark::State& state) {
   ConvexRate rate;
   for (auto _ : state) {
     rate = SolveConvexRate(data);
-    benchmark::DoNotOptimize(rate.lambda_scaled);
+    benchmark::DoNotOptimize(rate.q_scaled.data());
   }
   state.counters["lambda_max"] = rate.lambda_scaled * data.rate_scale;
   state.counters["steps"] = rate.steps;
