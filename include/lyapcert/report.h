@@ -25,9 +25,11 @@ struct ReportOptions {
   /// largest sample of every plotted series (min/max decimation: peaks
   /// survive). Logs with at most ~4 points per bucket are kept whole.
   int time_buckets = 1500;
-  /// Phase-plane decimation: a cells x cells grid over (e, ė); each occupied
-  /// cell keeps the sample with the largest V̇ + λV.
-  int phase_cells = 220;
+  /// Phase planes of logs with at most this many samples are drawn whole.
+  int phase_max_points = 20000;
+  /// Longer logs: a cells x cells grid over (e, ė); each occupied cell keeps
+  /// the sample with the largest V̇ + λV (violations are drawn apart).
+  int phase_cells = 300;
   /// Most violation samples (V > level and V̇ + λV > ε) plotted individually;
   /// all of them when there are fewer, else the largest excesses.
   int max_violation_points = 50000;

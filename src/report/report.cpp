@@ -262,7 +262,13 @@ std::string PlotPayload(const Dataset& data, const CertificateView& cert,
     {
       const Eigen::VectorXd e = data.xi.col(k);
       const Eigen::VectorXd de = data.xi.col(m + k);
-      const auto idx = report::DecimateGrid(e, de, c, options.phase_cells);
+      std::vector<Eigen::Index> idx;
+      if (n <= options.phase_max_points) {
+        idx.resize(static_cast<std::size_t>(n));
+        std::iota(idx.begin(), idx.end(), Eigen::Index{0});
+      } else {
+        idx = report::DecimateGrid(e, de, c, options.phase_cells);
+      }
       if (static_cast<Eigen::Index>(idx.size()) < n) decimated = true;
       w.Key("phase");
       w.Raw("{");
@@ -420,6 +426,8 @@ void ValidateOptions(const ReportOptions& options, const Dataset& data) {
   }
   if (options.time_buckets < 1)
     throw InputError("", 0, "time_buckets", std::to_string(options.time_buckets) + " < 1");
+  if (options.phase_max_points < 0)
+    throw InputError("", 0, "phase_max_points", std::to_string(options.phase_max_points) + " < 0");
   if (options.phase_cells < 1)
     throw InputError("", 0, "phase_cells", std::to_string(options.phase_cells) + " < 1");
   if (options.plot_width < 100 || options.plot_height < 100) {

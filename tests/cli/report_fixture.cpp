@@ -1,13 +1,15 @@
 // Writes the reports the browser test opens: a certified one-axis log (the
 // demo loop, neural learner) and a three-axis log with one growing axis
-// (convex learner, not certified), each as certificate JSON + HTML report;
-// with --plots also the SVG figures of the first.
+// (convex learner, not certified), each as certificate JSON + HTML report,
+// the latter once more with convex witness spans (witness.*); with --plots
+// also the SVG figures of the first.
 //   report_fixture OUT_DIR [--plots]
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "lyapcert/certificate.h"
@@ -58,7 +60,24 @@ int main(int argc, char** argv) {
     convex.method = lyapcert::Method::kConvex;
     convex.threads = 1;
     for (const auto& c : lyapcert::LabelledSuite()) {
-      if (c.spec.name == "one_unstable_axis") Report(dir, "multi", c.spec, convex, {});
+      if (c.spec.name != "one_unstable_axis") continue;
+      const std::string json = Report(dir, "multi", c.spec, convex, {});
+      // The same log with witness spans on the growing axis' last 40 s, in
+      // case the certificate carries none of its own: the page must mark them.
+      nlohmann::json doc = nlohmann::json::parse(json);
+      if (!doc.contains("convex") || !doc["convex"].contains("witness") ||
+          doc["convex"]["witness"].empty()) {
+        doc["convex"] = {{"status", "infeasible"},
+                         {"message", "fixture: witness spans added by report_fixture"},
+                         {"witness",
+                          {{{"begin", 60.0}, {"end", 75.5}, {"weight", 0.4}},
+                           {{"begin", 82.0}, {"end", 99.0}, {"weight", 0.6}}}}};
+      }
+      lyapcert::RawSeries series = lyapcert::Simulate(c.spec);
+      series.source = "multi.csv";
+      const lyapcert::Dataset data = lyapcert::MakeDataset(series);
+      Write(dir + "/witness.json", doc.dump());
+      lyapcert::WriteHtmlReport(dir + "/witness.html", doc.dump(), data);
     }
     if (plots) {
       lyapcert::RawSeries series = lyapcert::Simulate(demo);

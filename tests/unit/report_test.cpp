@@ -229,11 +229,11 @@ TEST_F(ReportTest, PlottedViolationsAreTheVerifiers) {
   EXPECT_EQ(payload["violations"]["t"].size(),
             static_cast<std::size_t>(result.verification.violations));
   EXPECT_EQ(payload["samples"].get<long long>(), data.samples());
-  // Short log: every sample on the time charts (the phase plane still
-  // thins out overlapping points).
+  // Short log: every sample plotted.
+  EXPECT_FALSE(payload["decimated"].get<bool>());
   EXPECT_EQ(payload["decrease"]["t"].size(), static_cast<std::size_t>(data.samples()));
   EXPECT_EQ(payload["axes"][0]["error"]["t"].size(), static_cast<std::size_t>(data.samples()));
-  EXPECT_LE(payload["axes"][0]["phase"]["t"].size(), static_cast<std::size_t>(data.samples()));
+  EXPECT_EQ(payload["axes"][0]["phase"]["t"].size(), static_cast<std::size_t>(data.samples()));
 }
 
 TEST_F(ReportTest, MillionSampleLogStaysAFewMegabytes) {

@@ -21,7 +21,10 @@
   const ACCENT = '#0969da';
   const WITNESS = 'rgba(207, 34, 46, 0.10)';
   const PALETTE = ['#0969da', '#bf3989', '#1a7f37', '#9a6700', '#8250df', '#0a7f8c', '#cf222e', '#59636e'];
-  const DIVERGING = ['#2166ac', '#67a9cf', '#d1e5f0', '#f2f2f2', '#fddbc7', '#ef8a62', '#b2182b'];
+  // Blue (decreasing) through grey to red; a grey middle keeps points near
+  // V̇ + λV = 0 visible on white.
+  const DIVERGING = ['#2166ac', '#4393c3', '#92c5de', '#b4b9bf', '#f4a582', '#d6604d', '#b2182b'];
+  const HEAT = ['#2166ac', '#67a9cf', '#d1e5f0', '#f7f7f7', '#fddbc7', '#ef8a62', '#b2182b'];
 
   // Shortest readable form with 4 significant digits; the page and the
   // browser test rely on parseFloat(fmt(x)) being within 5e-4 relative of x.
@@ -239,7 +242,7 @@
       line('state x', zip(s.t, s.x), { lineStyle: { width: 1.4, color: ACCENT }, itemStyle: { color: ACCENT } }),
     ];
     return {
-      id: 'signals-' + k, title: 'Reference and state — ' + ax.name, option: o,
+      id: 'signals-' + k, title: 'Reference and state — ' + ax.name, option: o, tall: true,
       caption: 'The logged reference r and measured state x' + (witnessSpans(cert).length ? '; shaded: time spans the convex witness weighs (no quadratic V can decrease there).' : '.'),
     };
   }
@@ -269,7 +272,7 @@
       silent: true, symbol: 'none',
       lineStyle: { color: GOOD, type: 'dashed', width: 1.2 },
       label: { formatter: (p) => (p.value > 0 ? '+bound' : '−bound'), color: GOOD, fontSize: 10 },
-      data: [{ yAxis: bound.bound }, { yAxis: -bound.bound }],
+      data: [{ yAxis: bound.bound, label: { position: 'insideEndTop' } }, { yAxis: -bound.bound, label: { position: 'insideEndBottom' } }],
     } : undefined;
     o.series = [
       line('e = r − x', zip(s.t, s.e), { xAxisIndex: 0, yAxisIndex: 0, itemStyle: { color: ACCENT }, lineStyle: { width: 1.3, color: ACCENT }, markArea: area, markLine: boundLine }),
@@ -293,15 +296,21 @@
     o.grid = { left: 78, right: 110, top: 34, bottom: 52 };
     o.xAxis = valueAxis(withUnit('e_' + ax.name, ax.unit), { nameGap: 28 });
     o.yAxis = valueAxis(withUnit('ė_' + ax.name, rateUnit(ax.unit, data.time_unit, 1)), { nameGap: 56 });
+    // Colour by a signed log of V̇ + λV: it spans decades between the
+    // noise floor and the transients, and its sign is what matters.
+    let c0 = quantile(p.c.map(Math.abs), 0.5);
+    if (!(c0 > 0)) c0 = 1;
+    const slog = (c) => Math.sign(c) * Math.log10(1 + Math.abs(c) / c0);
+    const unslog = (v) => Math.sign(v) * c0 * (Math.pow(10, Math.abs(v)) - 1);
     const points = new Array(p.e.length);
-    for (let i = 0; i < p.e.length; ++i) points[i] = [p.e[i], p.de[i], p.c[i], p.t[i]];
-    let a = quantile(p.c.map(Math.abs), 0.98);
+    for (let i = 0; i < p.e.length; ++i) points[i] = [p.e[i], p.de[i], p.c[i], p.t[i], slog(p.c[i])];
+    let a = quantile(points.map((q) => Math.abs(q[4])), 0.99);
     if (!(a > 0)) a = 1;
     o.visualMap = {
-      type: 'continuous', dimension: 2, seriesIndex: 0, min: -a, max: a, calculable: !opts.static,
-      precision: 3, right: 6, top: 'middle', itemHeight: 160, itemWidth: 12,
+      type: 'continuous', dimension: 4, seriesIndex: 0, min: -a, max: a, calculable: !opts.static,
+      right: 6, top: 'middle', itemHeight: 160, itemWidth: 12,
       text: ['V̇+λV > 0', 'V̇+λV < 0'], textGap: 8, textStyle: { color: MUTED, fontSize: 11 },
-      inRange: { color: DIVERGING }, formatter: (v) => fmt(v),
+      inRange: { color: DIVERGING }, formatter: (v) => fmt(unslog(v)),
     };
     if (!opts.static) {
       o.tooltip = {
@@ -460,7 +469,9 @@
     for (let i = 0; i < n; ++i) {
       for (let j = 0; j < n; ++j) {
         const r = q[i][j] / Math.sqrt(q[i][i] * q[j][j]);
-        cells.push([j, n - 1 - i, finite(r) ? r : 0, q[i][j]]);
+        const v = finite(r) ? r : 0;
+        // Dark cells get white labels.
+        cells.push({ value: [j, n - 1 - i, v, q[i][j]], label: { color: Math.abs(v) > 0.6 ? '#ffffff' : INK } });
       }
     }
     const o = base(opts);
@@ -469,12 +480,13 @@
     o.yAxis = { type: 'category', data: names.slice().reverse(), axisLabel: { color: INK, fontSize: 12 }, axisTick: { show: false } };
     o.visualMap = {
       min: -1, max: 1, dimension: 2, calculable: false, orient: 'vertical', right: 4, top: 'middle', itemHeight: 140, itemWidth: 12,
-      text: ['+1', '−1'], textStyle: { color: MUTED, fontSize: 11 }, inRange: { color: DIVERGING },
+      text: ['+1', '−1'], textStyle: { color: MUTED, fontSize: 11 }, inRange: { color: HEAT },
     };
+    o.legend = { show: false };
     if (!opts.static) o.tooltip = { trigger: 'item', formatter: (it) => 'Q[' + names[n - 1 - it.value[1]] + ', ' + names[it.value[0]] + '] = ' + fmt(it.value[3]) + '<br>normalised ' + fmt(it.value[2]) };
     o.series = [{
       type: 'heatmap', name: 'Q', data: cells, emphasis: { disabled: true },
-      label: { show: n <= 8, formatter: (it) => fmt(it.value[3]), fontSize: n <= 4 ? 12 : 10, color: INK },
+      label: { show: n <= 8, formatter: (it) => fmt(it.value[3]), fontSize: n <= 4 ? 12 : 10 },
       itemStyle: { borderColor: '#ffffff', borderWidth: 2 },
     }];
     return {

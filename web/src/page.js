@@ -140,7 +140,8 @@
         row('claimed level', num(cert.level, 'level')),
         row('largest V in the log', num(cert.v_max, 'v_max')),
         row('max V̇ + λV (paper ε)', num(cert.epsilon_max, 'epsilon_max')),
-        row('V̇ + λV quantiles q50 / q90 / q99', el('span', {}, [num(eq.q50, 'epsilon_quantiles/q50'), ' / ', num(eq.q90, 'epsilon_quantiles/q90'), ' / ', num(eq.q99, 'epsilon_quantiles/q99')])),
+        row('V̇ + λV, median (q50)', num(eq.q50, 'epsilon_quantiles/q50')),
+        row('V̇ + λV, q90 / q99', el('span', {}, [num(eq.q90, 'epsilon_quantiles/q90'), ' / ', num(eq.q99, 'epsilon_quantiles/q99')])),
         row('cond(Q), unit-RMS coordinates', num(cert.condition_number, 'condition_number')),
       ])]),
     ]));
@@ -157,12 +158,6 @@
         row('effective (decorrelated) samples', num(conf.effective_samples, 'confidence/effective_samples')),
       ])]),
       el('p', { class: 'hint', id: 'confidence-statement', text: conf.statement || '' }),
-    ]));
-
-    cards.appendChild(el('div', { class: 'card' }, [
-      el('h3', { text: 'Q (physical units)' }),
-      matrixTable(cert.Q, names, 'Q'),
-      el('p', { class: 'hint', text: 'Row/column order ' + stateDef + '; off-diagonal entries are the cross terms.' }),
     ]));
 
     const input = cert.input || {};
@@ -184,9 +179,16 @@
       ])]),
     ]));
 
+    cards.appendChild(el('div', { class: 'card' + (cert.Q.length > 4 ? ' span2' : '') }, [
+      el('h3', { text: 'Q (physical units)' }),
+      matrixTable(cert.Q, names, 'Q'),
+      el('p', { class: 'hint', text: 'Row/column order ' + stateDef + '; off-diagonal entries are the cross terms.' }),
+    ]));
+
     const notes = Array.isArray(cert.notes) ? cert.notes : [];
     const worst = get(cert, 'violations/worst') || [];
-    const extra = el('div', { class: 'card wide' }, [el('h3', { text: 'Details' })]);
+    // Details fill the row beside Q (which takes two columns when large).
+    const extra = el('div', { class: 'card' + (cert.Q.length > 4 ? '' : ' span2') }, [el('h3', { text: 'Details' })]);
     if (notes.length) extra.appendChild(el('ul', { class: 'notes' }, notes.map((n) => el('li', { text: n }))));
     if (worst.length) {
       extra.appendChild(el('details', { open: worst.length <= 5 ? '' : null }, [

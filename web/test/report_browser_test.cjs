@@ -175,6 +175,26 @@ for (const { html, json } of pairs) {
       });
     });
 
+    await t.test('witness spans are marked on every time axis', async () => {
+      const spans = cert.verdict !== 'certified' && cert.convex && Array.isArray(cert.convex.witness) ? cert.convex.witness : [];
+      const marked = await page.evaluate(() => window.lyapcertReport.specs
+        .filter((s) => /^(signals-|error-|decrease)/.test(s.id))
+        .map((s) => {
+          const areas = s.option.series.filter((x) => x.markArea).map((x) => x.markArea.data);
+          return { id: s.id, counts: areas.map((a) => a.length), first: areas.length && areas[0].length ? [areas[0][0][0].xAxis, areas[0][0][1].xAxis] : null };
+        }));
+      assert.ok(marked.length >= 1 + cert.axes.length);
+      for (const m of marked) {
+        if (spans.length === 0) {
+          assert.deepEqual(m.counts, [], m.id + ': spans without a witness');
+        } else {
+          assert.ok(m.counts.length > 0, m.id + ': witness not marked');
+          m.counts.forEach((c) => assert.equal(c, spans.length, m.id));
+          assert.deepEqual(m.first, [spans[0].begin, spans[0].end], m.id);
+        }
+      }
+    });
+
     await context.close();
   });
 }
