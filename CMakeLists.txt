@@ -36,6 +36,7 @@ target_compile_options(lyapcert PRIVATE -Wall -Wextra -Wpedantic)
 add_subdirectory(src)
 
 add_subdirectory(apps/lyapcert)
+add_subdirectory(tools)
 
 if(LYAPCERT_BUILD_TESTS)
   enable_testing()

@@ -172,9 +172,9 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
                                     result.timings.threads, options.progress);
       for (std::size_t r = 0; r < result.learning.runs.size(); ++r) {
         const TrainingRun& run = result.learning.runs[r];
-        if (run.diverged || !run.q_scaled.allFinite()) continue;
+        if (run.diverged || !run.q_physical.allFinite()) continue;
         Candidate c;
-        c.q = ToPhysical(scaled, run.q_scaled);
+        c.q = run.q_physical;
         c.run = static_cast<int>(r);
         if (!run.loss.empty()) c.final_loss = run.loss.back();
         candidates.push_back(std::move(c));
@@ -197,9 +197,9 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
       }
       if (chosen >= 0) {
         const TrainingRun& run = result.learning.runs[static_cast<std::size_t>(chosen)];
-        if (!run.diverged && run.q_scaled.allFinite()) {
+        if (!run.diverged && run.q_physical.allFinite()) {
           Candidate c;
-          c.q = run.q_scaled;  // the paper method stores physical Q
+          c.q = run.q_physical;
           c.run = chosen;
           candidates.push_back(std::move(c));
         } else {
