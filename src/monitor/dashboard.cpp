@@ -1,6 +1,7 @@
 #include "monitor/dashboard.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -20,6 +21,8 @@ namespace {
 constexpr std::size_t kHistory = 900;
 // An SSE comment this often keeps proxies and the browser from timing out.
 constexpr auto kKeepAlive = std::chrono::seconds(10);
+// Bound on the wait for the server loop to start (1 ms polls).
+constexpr int kStartupPolls = 5000;
 
 }  // namespace
 
@@ -75,6 +78,12 @@ Dashboard::Dashboard(const std::string& address) : impl_(std::make_unique<Impl>(
         "default-src 'self'; connect-src 'self'; img-src 'self' data:; style-src 'self'"},
        {"X-Content-Type-Options", "nosniff"},
        {"Cache-Control", "no-store"}});
+  // SO_REUSEADDR only: httplib's default also sets SO_REUSEPORT, which would
+  // let a second monitor silently share the port instead of failing.
+  impl->server.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   for (std::size_t i = 0; i < kEmbeddedAssetCount; ++i) {
     const EmbeddedAsset asset = kEmbeddedAssets[i];
     auto handler = [asset](const httplib::Request&, httplib::Response& response) {
@@ -108,6 +117,11 @@ Dashboard::Dashboard(const std::string& address) : impl_(std::make_unique<Impl>(
   }
   impl->port = port;
   impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
+  // httplib's stop() does nothing before the loop runs: wait for it, so
+  // that a Stop() right after construction cannot be lost.
+  for (int i = 0; i < kStartupPolls && !impl->server.is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 Dashboard::~Dashboard() { Stop(); }

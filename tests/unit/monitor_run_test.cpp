@@ -1,0 +1,485 @@
+// RunMonitor end to end on small streams: options, malformed lines, a
+// followed file that is truncated, stdin, TCP, alerts, stop requests, and the
+// dashboard's HTTP endpoints.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lyapcert/error.h"
+#include "lyapcert/monitor.h"
+#include "lyapcert/simulate.h"
+#include "monitor/dashboard.h"
+
+namespace lyapcert {
+namespace {
+
+constexpr double kMax = std::numeric_limits<double>::infinity();
+// Bounds on waiting loops (events, not durations, are asserted).
+constexpr int kWaitMs = 20;
+constexpr int kMaxTries = 500;
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ =
+        std::filesystem::temp_directory_path() /
+        ("lyapcert_monitor_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string File(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  static inline int counter_ = 0;
+  std::filesystem::path path_;
+};
+
+// A short stable log: a decaying oscillation from an initial error.
+std::string ShortLog(double duration = 12) {
+  SimulationSpec spec;
+  spec.axes = {"x"};
+  spec.stiffness = Eigen::MatrixXd::Constant(1, 1, 4.0);
+  spec.damping = Eigen::MatrixXd::Constant(1, 1, 1.2);
+  spec.duration = duration;
+  spec.sample_period = 0.01;
+  spec.initial_error = Eigen::VectorXd::Constant(1, 1.0);
+  spec.sensor_noise = 0.002;
+  spec.seed = 7;
+  const RawSeries series = Simulate(spec);
+  std::ostringstream out;
+  out.precision(17);
+  out << "time,x_ref,x\n";
+  for (Eigen::Index i = 0; i < series.time.size(); ++i) {
+    out << series.time(i) << ',' << series.reference(i, 0) << ',' << series.state(i, 0) << '\n';
+  }
+  return out.str();
+}
+
+std::string OptionError(MonitorOptions options) {
+  try {
+    std::ostringstream json, human;
+    (void)RunMonitor(options, json, human);
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "no error";
+}
+
+MonitorOptions Replay(const std::string& path, double every = 5) {
+  MonitorOptions options;
+  options.source = path;
+  options.window = 10;
+  options.every = every;
+  options.replay = kMax;
+  return options;
+}
+
+TEST(MonitorRun, BadOptionsNameTheFlagAndTheValue) {
+  MonitorOptions none;
+  EXPECT_EQ(OptionError(none),
+            "column 'SOURCE': give a file to follow, '-' for stdin, or --listen HOST:PORT");
+  MonitorOptions both = Replay("log.csv");
+  both.listen = "127.0.0.1:0";
+  EXPECT_EQ(OptionError(both),
+            "column '--listen': give either a SOURCE file or --listen, not both");
+  MonitorOptions window = Replay("log.csv");
+  window.window = 0;
+  EXPECT_EQ(OptionError(window), "column '--window': value 0 must be a positive number of seconds");
+  MonitorOptions every = Replay("log.csv");
+  every.every = std::nan("");
+  EXPECT_EQ(OptionError(every), "column '--every': value nan must be a positive number of seconds");
+  MonitorOptions replay = Replay("log.csv");
+  replay.replay = -1;
+  EXPECT_EQ(OptionError(replay), "column '--replay': value -1 must be a positive speed or 'max'");
+  MonitorOptions tcp_replay;
+  tcp_replay.listen = "127.0.0.1:0";
+  tcp_replay.replay = 2;
+  EXPECT_EQ(OptionError(tcp_replay),
+            "column '--replay': a TCP stream cannot be replayed; --replay needs a file or '-'");
+  MonitorOptions certify = Replay("log.csv");
+  certify.certify.neural.epochs = 0;
+  EXPECT_EQ(OptionError(certify), "column 'epochs': must be >= 1, got 0");
+  EXPECT_EQ(OptionError(Replay("/nonexistent/log.csv")),
+            "/nonexistent/log.csv: cannot open the file to monitor: No such file or directory");
+}
+
+TEST(MonitorRun, ABadHeaderInAFileIsAnInputError) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << "time,a,b\n0,1,2\n";
+  EXPECT_EQ(OptionError(Replay(path)),
+            path +
+                ":1: cannot tell the columns from header 'time,a,b': give --reference/--state "
+                "or --error");
+}
+
+TEST(MonitorRun, MalformedLinesAreCountedReportedAndSkipped) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::string log = ShortLog();
+  // Damage a few rows in the middle of the stream.
+  std::istringstream in(log);
+  std::ostringstream damaged;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    if (row == 100) damaged << "garbage\n";
+    if (row == 200) damaged << "1.5,abc,2\n";
+    if (row == 300) line += ",extra";
+    if (row == 400) damaged << "0.1,1,1\n";  // time goes back
+    damaged << line << '\n';
+    ++row;
+  }
+  std::ofstream(path) << damaged.str();
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(Replay(path), json, human);
+  EXPECT_EQ(summary.exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary.malformed_rows, 4u);
+  EXPECT_EQ(summary.rows, 1200u);  // 1201 rows, one of them damaged
+  EXPECT_EQ(summary.evaluations, 2u);
+  EXPECT_NE(human.str().find("skipped malformed line: " + path + ":101: expected 3 fields, got 1"),
+            std::string::npos)
+      << human.str();
+  EXPECT_NE(human.str().find("value 'abc' is not a finite number"), std::string::npos);
+  EXPECT_NE(human.str().find("does not increase"), std::string::npos);
+  // The count is in the JSON stream.
+  std::istringstream lines(json.str());
+  std::string last;
+  while (std::getline(lines, line)) last = line;
+  EXPECT_EQ(nlohmann::json::parse(last)["malformed_rows"], 4);
+}
+
+TEST(MonitorRun, EvaluatesEveryTickOfLogTimeAndBoundsTheWindow) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << ShortLog(12);
+  MonitorOptions options = Replay(path, 4);
+  options.window = 3;
+  std::vector<MonitorEvaluation> seen;
+  options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  ASSERT_EQ(seen.size(), 3u);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_NEAR(seen[i].t, 4.0 * static_cast<double>(i + 1), 1e-9);
+    EXPECT_TRUE(seen[i].window_full);
+    EXPECT_NEAR(seen[i].window_span, 3.0, 1e-6);
+    EXPECT_EQ(seen[i].samples, 301);
+    EXPECT_GE(seen[i].latency_ms, 0);
+  }
+  EXPECT_EQ(summary.latencies_ms.size(), 3u);
+}
+
+TEST(MonitorRun, RingBufferCapacityBoundsTheSamplesAndIsReported) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << ShortLog(12);
+  MonitorOptions options = Replay(path, 12);
+  options.window = 10;
+  options.max_window_samples = 500;
+  std::vector<MonitorEvaluation> seen;
+  options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].samples, 500);
+  // The capacity, not the 10 s window, bounded the buffer all along.
+  EXPECT_EQ(summary.dropped_for_capacity, 1201u - 500u);
+  EXPECT_NE(human.str().find("more than 500 samples in the window"), std::string::npos);
+}
+
+TEST(MonitorRun, AStopRequestEndsWithTheSignalsExitCode) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << ShortLog(12);
+  MonitorOptions options = Replay(path);
+  std::atomic<int> stop{15};
+  options.stop = &stop;
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  EXPECT_EQ(summary.exit_code, 143);
+  EXPECT_EQ(summary.evaluations, 0u);
+  EXPECT_NE(human.str().find("stopped by signal 15"), std::string::npos);
+}
+
+TEST(MonitorRun, AStopDuringAPacedReplayWritesTheLastCertificate) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << ShortLog(12);
+  MonitorOptions options = Replay(path, 2);
+  options.replay = 1.0;  // real time: the stop comes long before the end
+  options.json_path = dir.File("last.json");
+  std::atomic<int> stop{0};
+  options.stop = &stop;
+  options.on_evaluation = [&](const MonitorEvaluation&) { stop.store(2); };
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  EXPECT_EQ(summary.exit_code, 130);
+  EXPECT_EQ(summary.evaluations, 1u);
+  std::ifstream in(options.json_path);
+  ASSERT_TRUE(in.good()) << human.str();
+  const nlohmann::json certificate = nlohmann::json::parse(in);
+  EXPECT_EQ(certificate["schema_version"], 1);
+  EXPECT_EQ(certificate["verdict"], std::string(to_string(summary.last->status)));
+}
+
+TEST(MonitorRun, FollowsAGrowingFileAcrossATruncationUntilIdle) {
+  TempDir dir;
+  const std::string path = dir.File("live.csv");
+  const std::string log = ShortLog(12);
+  const std::size_t half = log.find('\n', log.size() / 2) + 1;
+  std::ofstream(path) << log.substr(0, half);
+  MonitorOptions options;
+  options.source = path;
+  options.window = 10;
+  options.every = 100;
+  options.idle_timeout = 1.0;
+  std::ostringstream json, human;
+  std::thread writer([&] {
+    ::usleep(300 * 1000);
+    std::ofstream(path, std::ios::app) << log.substr(half);
+    ::usleep(300 * 1000);
+    std::ofstream(path, std::ios::trunc) << "time,x_ref,x\n0,0,0\n0.01,0,0.001\n";
+  });
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  writer.join();
+  EXPECT_EQ(summary.exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary.rows, 1203u);
+  EXPECT_EQ(summary.restarts, 1u);
+  EXPECT_EQ(summary.malformed_rows, 0u);
+  EXPECT_NE(human.str().find("file truncated"), std::string::npos) << human.str();
+  EXPECT_NE(human.str().find("time went back"), std::string::npos) << human.str();
+  EXPECT_NE(human.str().find("no new row for 1 s; stopping"), std::string::npos);
+}
+
+TEST(MonitorRun, ReadsStandardInputToItsEnd) {
+  TempDir dir;
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const int saved = ::dup(STDIN_FILENO);
+  ::dup2(fds[0], STDIN_FILENO);
+  ::close(fds[0]);
+  const std::string log = ShortLog(12);
+  std::thread writer([&] {
+    std::size_t done = 0;
+    while (done < log.size()) {
+      const ssize_t n =
+          ::write(fds[1], log.data() + done, std::min<std::size_t>(4096, log.size() - done));
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    ::close(fds[1]);
+  });
+  MonitorOptions options = Replay("-", 6);
+  options.json_path = dir.File("last.json");
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  writer.join();
+  ::dup2(saved, STDIN_FILENO);
+  ::close(saved);
+  EXPECT_EQ(summary.exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary.rows, 1201u);
+  EXPECT_EQ(summary.evaluations, 2u);
+  EXPECT_TRUE(std::filesystem::exists(options.json_path));
+  EXPECT_NE(human.str().find("replaying <stdin>"), std::string::npos);
+}
+
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t length = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+int Connect(int port) {
+  for (int i = 0; i < kMaxTries; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) return fd;
+    ::close(fd);
+    ::usleep(kWaitMs * 1000);
+  }
+  return -1;
+}
+
+void SendAll(int fd, const std::string& text) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::send(fd, text.data() + done, text.size() - done, MSG_NOSIGNAL);
+    if (n <= 0) return;
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+TEST(MonitorRun, TakesRowsOverTcpFromOneClientAfterAnother) {
+  const int port = FreePort();
+  MonitorOptions options;
+  options.listen = "127.0.0.1:" + std::to_string(port);
+  options.window = 10;
+  options.every = 100;
+  std::atomic<int> stop{0};
+  options.stop = &stop;
+  const std::string log = ShortLog(6);
+  std::ostringstream json, human;
+  MonitorSummary summary;
+  std::thread monitor([&] { summary = RunMonitor(options, json, human); });
+  const int first = Connect(port);
+  ASSERT_GE(first, 0);
+  SendAll(first, log);
+  ::close(first);
+  // A client with a bad header is ignored, not fatal.
+  const int bad = Connect(port);
+  ASSERT_GE(bad, 0);
+  SendAll(bad, "time,a,b\n1,2,3\n");
+  ::close(bad);
+  const int second = Connect(port);
+  ASSERT_GE(second, 0);
+  SendAll(second, "time,x_ref,x\n100,0,0.5\n100.01,0,0.49\n");
+  ::close(second);
+  ::usleep(500 * 1000);
+  stop.store(2);
+  monitor.join();
+  EXPECT_EQ(summary.exit_code, 130);
+  EXPECT_EQ(summary.rows, 601u + 2u);
+  EXPECT_EQ(summary.restarts, 3u);
+  EXPECT_EQ(summary.malformed_rows, 1u);
+  EXPECT_NE(human.str().find("ignoring this client"), std::string::npos) << human.str();
+}
+
+TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
+  TempDir dir;
+  const std::string path = dir.File("diverging.csv");
+  SimulationSpec spec;
+  spec.axes = {"x"};
+  spec.stiffness = Eigen::MatrixXd::Constant(1, 1, 4.0);
+  spec.damping = Eigen::MatrixXd::Constant(1, 1, -0.6);
+  spec.duration = 12;
+  spec.sample_period = 0.01;
+  spec.initial_error = Eigen::VectorXd::Constant(1, 0.5);
+  spec.sensor_noise = 0.002;
+  spec.seed = 9;
+  WriteCsv(Simulate(spec), path);
+  MonitorOptions options = Replay(path, 6);
+  const std::string out = dir.File("alerts.txt");
+  options.on_alert =
+      "echo \"$LYAPCERT_STATUS $LYAPCERT_PREVIOUS_STATUS $LYAPCERT_T\" >> '" + out + "'";
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  ASSERT_EQ(summary.evaluations, 2u);
+  ASSERT_EQ(summary.last->status, Verdict::kNotCertified) << summary.last->reason;
+  EXPECT_EQ(summary.alerts, 1u);  // on the transition only
+  std::string text;
+  for (int i = 0; i < kMaxTries && text.empty(); ++i) {
+    std::ifstream in(out);
+    std::getline(in, text);
+    if (text.empty()) ::usleep(kWaitMs * 1000);
+  }
+  EXPECT_TRUE(text == "not_certified not_run 6" || text == "not_certified certified 12" ||
+              text == "not_certified inconclusive 12")
+      << text;
+}
+
+// A minimal HTTP/1.0 client: the response (headers and body) as text.
+// Reads until the peer closes or `until` has arrived (for event streams).
+std::string HttpGet(int port, const std::string& path, const std::string& until = "") {
+  const int fd = Connect(port);
+  if (fd < 0) return "";
+  SendAll(fd, "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n");
+  std::string response;
+  char buffer[4096];
+  while (until.empty() || response.find(until) == std::string::npos) {
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) break;
+    response.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return response;
+}
+
+TEST(MonitorDashboard, ServesTheEmbeddedPageTheStateAndAnEventStream) {
+  monitor::Dashboard dashboard("127.0.0.1:0");
+  ASSERT_GT(dashboard.port(), 0);
+  EXPECT_EQ(dashboard.host(), "127.0.0.1");
+  const std::string page = HttpGet(dashboard.port(), "/");
+  EXPECT_NE(page.find("200 OK"), std::string::npos);
+  EXPECT_NE(page.find("text/html"), std::string::npos);
+  EXPECT_NE(page.find("id=\"status\""), std::string::npos);
+  EXPECT_NE(page.find("Content-Security-Policy: default-src 'self'"), std::string::npos);
+  EXPECT_NE(HttpGet(dashboard.port(), "/app.js").find("EventSource('/events')"), std::string::npos);
+  EXPECT_NE(HttpGet(dashboard.port(), "/style.css").find("text/css"), std::string::npos);
+  EXPECT_NE(HttpGet(dashboard.port(), "/nothing").find("404"), std::string::npos);
+  EXPECT_NE(HttpGet(dashboard.port(), "/state").find("{}"), std::string::npos);
+
+  dashboard.Publish(R"({"t":1,"status":"certified","recent":{}})",
+                    R"({"t":1,"status":"certified"})");
+  dashboard.Publish(R"({"t":2,"status":"not_certified","recent":{}})",
+                    R"({"t":2,"status":"not_certified"})");
+  EXPECT_NE(HttpGet(dashboard.port(), "/state").find(R"("t":2,"status":"not_certified")"),
+            std::string::npos);
+  // The stream starts with the history, then the latest full event.
+  const std::string events = HttpGet(dashboard.port(), "/events", "\"recent\":{}}\n\n");
+  EXPECT_NE(events.find("text/event-stream"), std::string::npos);
+  EXPECT_NE(
+      events.find("event: history\ndata: [{\"t\":1,\"status\":\"certified\"},{\"t\":2,\"status\":"
+                  "\"not_certified\"}]\n\n"),
+      std::string::npos)
+      << events;
+  EXPECT_NE(events.find("event: evaluation\ndata: {\"t\":2,\"status\":\"not_certified\""),
+            std::string::npos);
+  dashboard.Stop();
+}
+
+TEST(MonitorDashboard, AnAddressInUseIsAnInputError) {
+  monitor::Dashboard first("127.0.0.1:0");
+  try {
+    monitor::Dashboard second("127.0.0.1:" + std::to_string(first.port()));
+    FAIL() << "no error";
+  } catch (const InputError& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "column '--serve': cannot serve the dashboard on '127.0.0.1:" +
+                  std::to_string(first.port()) + "'");
+  }
+}
+
+TEST(MonitorJson, WritesNullForNonFiniteNumbersAndOneLine) {
+  MonitorEvaluation e;
+  e.t = 3.5;
+  e.status = Verdict::kInconclusive;
+  e.lambda_max = std::nan("");
+  e.ultimate_bound = {1.25, std::numeric_limits<double>::infinity()};
+  e.reason = "line one\nline two";
+  const std::string text = MonitorEvaluationJson(e, {"x", "y"});
+  EXPECT_EQ(text.find('\n'), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["t"], 3.5);
+  EXPECT_EQ(j["status"], "inconclusive");
+  EXPECT_TRUE(j["lambda_max"].is_null());
+  EXPECT_EQ(j["ultimate_bound"][0], 1.25);
+  EXPECT_TRUE(j["ultimate_bound"][1].is_null());
+  EXPECT_EQ(j["axes"], nlohmann::json::array({"x", "y"}));
+  EXPECT_EQ(j["reason"], "line one\nline two");
+}
+
+}  // namespace
+}  // namespace lyapcert
