@@ -84,7 +84,8 @@ void BM_HingeLoss(benchmark::State& state) {
 }
 
 // The reference method's epoch in C++: the network on every sample (per-sample
-// Q_i), vectorised over samples. Args: N, axes, width.
+// Q_i), vectorised over samples. Args: N, axes, width. (Up to 10⁵: its
+// workspace holds every layer's activations for every sample.)
 void BM_PaperEpoch(benchmark::State& state) {
   const Eigen::Index samples = state.range(0);
   const int axes = static_cast<int>(state.range(1));
@@ -152,7 +153,6 @@ BENCHMARK(BM_PaperEpoch)
     ->Args({1000, 1, 32})
     ->Args({10000, 1, 32})
     ->Args({100000, 1, 32})
-    ->Args({1000000, 1, 32})
     ->Args({10000, 1, 16})
     ->Args({10000, 1, 64})
     ->Args({10000, 2, 32})

@@ -58,8 +58,11 @@ void BM_CertifiableRate(benchmark::State& state) {
   const Case& c = Get(state.range(0), static_cast<int>(state.range(1)));
   double rate = 0;
   for (auto _ : state) {
-    rate = lyapcert::CertifiableRate(c.data, c.q);
-    benchmark::DoNotOptimize(rate);
+    // A const lvalue: DoNotOptimize(double&) uses a "+r" constraint that
+    // GCC 12 miscompiles for doubles.
+    const double r = lyapcert::CertifiableRate(c.data, c.q);
+    benchmark::DoNotOptimize(r);
+    rate = r;
   }
   state.counters["lambda_max"] = rate;
   Rate(state, state.range(0));

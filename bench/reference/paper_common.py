@@ -69,7 +69,9 @@ def sigmoid(x):
     return 1.0 / (1.0 + np.exp(-x))
 
 
-def report(method, samples, epochs, seconds, losses):
+def report(method, samples, epochs, seconds, cpu_seconds, losses):
+    """One line of key=value pairs: wall and CPU time of the training alone."""
     print(f"method={method} samples={samples} epochs={epochs} train_seconds={seconds:.6f} "
+          f"train_cpu_seconds={cpu_seconds:.6f} "
           f"us_per_sample_epoch={1e6 * seconds / (samples * epochs):.4f} "
           f"first_loss={losses[0]!r} final_loss={losses[-1]!r}")

@@ -63,10 +63,10 @@ def main():
     xi, xi_dot = pc.load(args.csv, args.axes.split(","), args.samples)
     hidden = [int(h) for h in args.hidden.split(",")]
     weights, biases = pc.init_params(xi.shape[1], hidden, args.seed)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     losses = train(xi, xi_dot, weights, biases, args.epochs, args.lr, args.lam, args.gamma)
-    seconds = time.perf_counter() - start
-    pc.report("loop", xi.shape[0], args.epochs, seconds, losses)
+    seconds, cpu = time.perf_counter() - start, time.process_time() - start_cpu
+    pc.report("loop", xi.shape[0], args.epochs, seconds, cpu, losses)
 
 
 if __name__ == "__main__":
