@@ -415,7 +415,8 @@ std::string_view RequireAsset(std::string_view name) {
 
 std::string Title(const Dataset& data, const ReportOptions& options) {
   if (!options.title.empty()) return options.title;
-  return "lyapcert report — " + (data.source.empty() ? std::string("log") : data.source);
+  const std::string name = fs::path(data.source).filename().string();
+  return "lyapcert report — " + (name.empty() ? std::string("log") : name);
 }
 
 void ValidateOptions(const ReportOptions& options, const Dataset& data) {

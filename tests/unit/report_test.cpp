@@ -241,6 +241,7 @@ TEST_F(ReportTest, MillionSampleLogStaysAFewMegabytes) {
   const fs::path out = dir_ / "big.html";
   WriteHtmlReport(out.string(), CertificateFor(data), data);
   const auto size = fs::file_size(out);
+  RecordProperty("bytes", std::to_string(size));
   EXPECT_LT(size, 5u * 1024 * 1024) << size;
   const json payload = json::parse(ScriptJson(Slurp(out), "lyapcert-data"));
   EXPECT_TRUE(payload["decimated"].get<bool>());
