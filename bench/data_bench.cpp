@@ -65,6 +65,7 @@ void BM_LoadCsv(benchmark::State& state) {
   lyapcert::WriteCsv(series, path.string());
   const auto bytes = static_cast<double>(fs::file_size(path));
   const lyapcert::ColumnSpec columns = Columns(series.axes, positions);
+  benchmark::DoNotOptimize(lyapcert::LoadCsv(path.string(), columns).xi.data());  // warm-up
   for (auto _ : state) {
     const lyapcert::Dataset d = lyapcert::LoadCsv(path.string(), columns);
     benchmark::DoNotOptimize(d.xi.data());
@@ -84,6 +85,7 @@ void BM_MakeDataset(benchmark::State& state) {
   const Eigen::Index rows = state.range(0);
   const int axes = static_cast<int>(state.range(1));
   const lyapcert::RawSeries series = Series(rows, axes, true);
+  benchmark::DoNotOptimize(lyapcert::MakeDataset(series).xi.data());  // warm-up
   for (auto _ : state) {
     const lyapcert::Dataset d = lyapcert::MakeDataset(series);
     benchmark::DoNotOptimize(d.xi.data());

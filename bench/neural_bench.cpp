@@ -62,6 +62,8 @@ void BM_NeuralEpoch(benchmark::State& state) {
   Eigen::VectorXd params = objective.Initialize(rng);
   Eigen::VectorXd gradient(params.size());
   Eigen::MatrixXd q;
+  // Untimed warm-up: the first call touches the fresh workspace (page faults).
+  benchmark::DoNotOptimize(objective.Evaluate(params, &gradient, &q));
   for (auto _ : state) {
     benchmark::DoNotOptimize(objective.Evaluate(params, &gradient, &q));
     benchmark::ClobberMemory();
@@ -77,6 +79,8 @@ void BM_HingeLoss(benchmark::State& state) {
   const lyapcert::ScaledData& data = Scaled(samples, axes);
   const Eigen::MatrixXd q = Eigen::MatrixXd::Identity(2 * axes, 2 * axes);
   Eigen::MatrixXd gradient;
+  // Each call builds its own feature matrix: that cost is part of HingeLoss.
+  benchmark::DoNotOptimize(lyapcert::HingeLoss(data, q, kLambdaScaled, 1e-2, &gradient));
   for (auto _ : state) {
     benchmark::DoNotOptimize(lyapcert::HingeLoss(data, q, kLambdaScaled, 1e-2, &gradient));
   }
@@ -95,6 +99,7 @@ void BM_PaperEpoch(benchmark::State& state) {
   std::mt19937_64 rng(kSeed);
   Eigen::VectorXd params = objective.Initialize(rng);
   Eigen::VectorXd gradient(params.size());
+  benchmark::DoNotOptimize(objective.Evaluate(params, &gradient, nullptr));  // warm-up
   for (auto _ : state) {
     benchmark::DoNotOptimize(objective.Evaluate(params, &gradient, nullptr));
     benchmark::ClobberMemory();

@@ -38,6 +38,7 @@ void Rate(benchmark::State& state, Eigen::Index samples) {
 
 void BM_EvaluateCertificate(benchmark::State& state) {
   const Case& c = Get(state.range(0), static_cast<int>(state.range(1)));
+  benchmark::DoNotOptimize(lyapcert::EvaluateCertificate(c.data, c.q, 0.5));  // warm-up
   for (auto _ : state) benchmark::DoNotOptimize(lyapcert::EvaluateCertificate(c.data, c.q, 0.5));
   Rate(state, state.range(0));
 }
@@ -45,6 +46,7 @@ void BM_EvaluateCertificate(benchmark::State& state) {
 void BM_Verify(benchmark::State& state) {
   const Case& c = Get(state.range(0), static_cast<int>(state.range(1)));
   lyapcert::Verdict verdict = lyapcert::Verdict::kNotRun;
+  benchmark::DoNotOptimize(lyapcert::Verify(c.data, c.q, 0.5).lambda_max);  // warm-up
   for (auto _ : state) {
     const lyapcert::Verification v = lyapcert::Verify(c.data, c.q, 0.5);
     verdict = v.verdict;
@@ -57,6 +59,7 @@ void BM_Verify(benchmark::State& state) {
 void BM_CertifiableRate(benchmark::State& state) {
   const Case& c = Get(state.range(0), static_cast<int>(state.range(1)));
   double rate = 0;
+  benchmark::DoNotOptimize(lyapcert::CertifiableRate(c.data, c.q));  // warm-up
   for (auto _ : state) {
     // A const lvalue: DoNotOptimize(double&) uses a "+r" constraint that
     // GCC 12 miscompiles for doubles.
