@@ -15,6 +15,7 @@
 #include "lyapcert/certify.h"
 #include "lyapcert/dataset.h"
 #include "lyapcert/error.h"
+#include "lyapcert/report.h"
 #include "lyapcert/simulate.h"
 #include "lyapcert/version.h"
 
@@ -146,22 +147,57 @@ void PrintSummary(const lyapcert::CertifyResult& result, const lyapcert::Dataset
   std::cout << "\n" << (full ? result.FullReport() : result.BriefReport());
 }
 
-int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string& json_path, bool quiet,
-               bool full) {
+// Flags of the HTML report and the figures (docs/report.md).
+struct ReportFlags {
+  std::string report;              // HTML file, empty: none
+  std::string plots;               // directory for SVG figures, empty: none
+  std::vector<std::string> units;  // one per axis
+  std::string time_unit = "s";
+
+  void Add(CLI::App& app, bool with_report_option) {
+    if (with_report_option) {
+      app.add_option("--report", report, "write a self-contained HTML report (opens offline)");
+    }
+    app.add_option("--plots", plots, "write the report's figures as SVG files into this directory");
+    app.add_option("--units", units, "unit of each axis for the report (comma-separated, e.g. ft or m,m,rad)")
+        ->delimiter(',');
+    app.add_option("--time-unit", time_unit, "unit of the time stamps, for the report")->capture_default_str();
+  }
+
+  lyapcert::ReportOptions Options() const {
+    lyapcert::ReportOptions o;
+    o.units = units;
+    o.time_unit = time_unit;
+    return o;
+  }
+
+  void Write(const std::string& certificate_json, const lyapcert::Dataset& data, bool quiet) const {
+    if (!report.empty()) {
+      lyapcert::WriteHtmlReport(report, certificate_json, data, Options());
+      if (!quiet) std::cout << "report: " << report << "\n";
+    }
+    if (!plots.empty()) {
+      const std::vector<std::string> files = lyapcert::WritePlots(plots, certificate_json, data, Options());
+      if (!quiet) std::cout << "figures: " << files.size() << " SVG files in " << plots << "\n";
+    }
+  }
+};
+
+int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string& json_path,
+               const ReportFlags& report, bool quiet, bool full) {
   lyapcert::CertifyOptions options = learn.Options();
   options.Validate();
   options.progress = TerminalProgress(quiet);
   const lyapcert::LoadOptions load = in.Load();
   const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
   const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
-  if (!json_path.empty()) {
-    lyapcert::WriteFileAtomically(json_path,
-                                  lyapcert::CertificateJson(result, data, options, &in.columns, &load));
-  }
+  const std::string json = lyapcert::CertificateJson(result, data, options, &in.columns, &load);
+  if (!json_path.empty()) lyapcert::WriteFileAtomically(json_path, json);
   if (!quiet) {
     PrintSummary(result, data, full);
     if (!json_path.empty()) std::cout << "certificate: " << json_path << "\n";
   }
+  report.Write(json, data, quiet);
   return ExitFor(result.verdict);
 }
 
@@ -203,6 +239,27 @@ int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
   return holds ? kExitOk : kExitNegative;
 }
 
+// `lyapcert report CERT.json FILE`: the HTML report of an existing
+// certificate on its log (columns as recorded in the certificate unless given).
+int RunReport(const std::string& cert_path, InputFlags in, ReportFlags report, bool quiet) {
+  const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
+  const bool no_columns = in.columns.reference.empty() && in.columns.state.empty() && in.columns.error.empty();
+  lyapcert::LoadOptions load = in.Load();
+  if (no_columns) {
+    const std::string time = in.columns.time;
+    in.columns = cert.columns;
+    if (!time.empty()) in.columns.time = time;
+    if (!in.smooth) load.smooth_seconds = cert.load.smooth_seconds;
+    if (!in.delimiter.size()) load.delimiter = cert.load.delimiter;
+  }
+  const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
+  if (!cert.input_sha256.empty() && cert.input_sha256 != data.input_sha256 && !quiet) {
+    std::cerr << "lyapcert: note: " << in.file << " is not the certificate's input (sha256 differs)\n";
+  }
+  report.Write(cert.json, data, quiet);
+  return kExitOk;
+}
+
 int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -225,7 +282,10 @@ int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
               << "      lyapcert certify " << csv << " --time time --reference altitude_ref --state altitude"
               << " --json " << (fs::path(out_dir) / "certificate.json").string() << "\n\n";
   }
-  return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), quiet, false);
+  ReportFlags report;
+  report.report = (fs::path(out_dir) / "report.html").string();
+  report.units = {"m"};
+  return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), report, quiet, false);
 }
 
 }  // namespace
@@ -245,6 +305,8 @@ int main(int argc, char** argv) {
   certify_in.Add(*certify);
   certify_learn.Add(*certify);
   certify->add_option("--json", json_path, "write the certificate (JSON, written atomically)");
+  ReportFlags certify_report;
+  certify_report.Add(*certify, true);
   certify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells the verdict");
   certify->add_flag("--full", full, "print all evidence (worst violations, every training run)");
 
@@ -254,6 +316,17 @@ int main(int argc, char** argv) {
   verify->add_option("CERT", cert_path, "certificate JSON written by certify")->required();
   verify_in.Add(*verify);
   verify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells");
+
+  std::string report_cert;
+  InputFlags report_in;
+  ReportFlags report_flags;
+  report_flags.report = "report.html";
+  CLI::App* report = app.add_subcommand("report", "write the HTML report of a certificate on its log");
+  report->add_option("CERT", report_cert, "certificate JSON written by certify")->required();
+  report_in.Add(*report);
+  report->add_option("--out,-o", report_flags.report, "HTML file to write")->capture_default_str();
+  report_flags.Add(*report, false);
+  report->add_flag("--quiet,-q", quiet, "print nothing");
 
   std::string demo_dir = "demo";
   LearnFlags demo_learn;
@@ -276,7 +349,8 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*certify) return RunCertify(certify_in, certify_learn, json_path, quiet, full);
+    if (*certify) return RunCertify(certify_in, certify_learn, json_path, certify_report, quiet, full);
+    if (*report) return RunReport(report_cert, report_in, report_flags, quiet);
     if (*verify) return RunVerify(cert_path, verify_in, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
   } catch (const lyapcert::InputError& e) {

@@ -29,6 +29,11 @@ struct CertifyOptions {
   NeuralOptions neural;
   PaperOptions paper;
   ConvexOptions convex;
+  /// Solve the convex programme beside the learner and report the gap. Skipped
+  /// (with a note) above `cross_check_max_work` = samples × n² (the n = 12
+  /// programme on 10⁶ samples takes minutes).
+  bool cross_check = true;
+  double cross_check_max_work = 2e7;
   VerifyOptions verify;
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all cores
@@ -36,6 +41,30 @@ struct CertifyOptions {
 
   /// Throws InputError naming the offending field and value.
   void Validate() const;
+};
+
+/// The exact convex optimum beside the learned certificate (issue 3).
+struct ConvexCrossCheck {
+  ConvexStatus status = ConvexStatus::kNotRun;
+  std::string message;
+  /// min over constant Q̃ (tr Q̃ = n, cond ≤ max_condition) of max_i c̃_i, at
+  /// the training rate, in scaled units (c̃ = c / rate_scale).
+  double epsilon_scaled = 0;
+  /// The learned Q's max_i c̃_i (normalised to tr Q̃ = n) minus the optimum:
+  /// ≥ 0 up to solver tolerance; 0 means the learner found the optimum.
+  double gap_scaled = 0;
+  Eigen::MatrixXd q;            ///< the optimal Q, physical units
+  double lambda_max = 0;        ///< the verifier's best rate for the optimal Q (1/s)
+  /// The neural learner's loss (mean hinge, its γ) at the optimal Q̃: a
+  /// reference line for the training curves.
+  double hinge_loss = 0;
+  /// Largest λ with V̇ ≤ −λV on every sample for some constant Q (1/s,
+  /// Dinkelbach); negative when no constant Q decreases on every sample.
+  double lambda_strict = 0;
+  /// When the optimum is > 0 (no quadratic V decreases at that rate on every
+  /// sample): the dual witness, the spans of the log that rule it out.
+  std::vector<WitnessSpan> witness;
+  double witness_bound = 0;     ///< > 0 proves infeasibility (docs/convex.md)
 };
 
 struct CertifyTimings {
@@ -55,6 +84,8 @@ struct CertifyResult {
   LearnResult learning;        ///< runs of the learner (empty for convex)
   int best_run = -1;
   ScaledData scaling;          ///< coordinates used for learning (xi arrays cleared)
+  double lambda_train = 0;     ///< rate the learner trained at (1/s)
+  ConvexCrossCheck convex;     ///< status kNotRun when skipped
   CertifyTimings timings;
   std::vector<std::string> notes;  ///< caveats worth showing the user
 

@@ -162,6 +162,25 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
     }
     doc["learning"] = {{"best_run", r.best_run}, {"runs", runs}};
   }
+  if (r.convex.status != ConvexStatus::kNotRun) {
+    const ConvexCrossCheck& c = r.convex;
+    json witness = json::array();
+    for (const auto& w : c.witness) {
+      witness.push_back({{"begin", Num(w.begin)}, {"end", Num(w.end)}, {"weight", Num(w.weight)}});
+    }
+    doc["convex"] = {{"status", std::string(to_string(c.status))},
+                     {"message", c.message},
+                     {"lambda", Num(r.lambda_train)},
+                     {"epsilon", Num(c.epsilon_scaled)},
+                     {"gap", Num(c.gap_scaled)},
+                     {"Q", Matrix(c.q)},
+                     {"lambda_max", Num(c.lambda_max)},
+                     {"hinge_loss", Num(c.hinge_loss)},
+                     {"lambda_strict", Num(c.lambda_strict)},
+                     {"witness_bound", Num(c.witness_bound)},
+                     {"witness", witness}};
+  }
+  doc["lambda_train"] = Num(r.lambda_train);
   doc["notes"] = r.notes;
   doc["seed"] = o.seed;
   {
@@ -182,6 +201,7 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
                         {"gamma", o.paper.gamma},
                         {"lambda", o.paper.lambda},
                         {"max_restarts", o.paper.max_restarts}};
+    options["cross_check"] = o.cross_check;
     options["convex"] = {{"max_condition", o.convex.max_condition},
                          {"tolerance", o.convex.tolerance},
                          {"max_iterations", o.convex.max_iterations}};

@@ -71,6 +71,39 @@ int VerdictRank(Verdict v) {
   return 3;
 }
 
+// max_i c̃_i of Q̃ = ToScaled(q) normalised to tr Q̃ = n (c̃ is linear in Q̃).
+double ScaledEpsilon(const ScaledData& scaled, const Eigen::MatrixXd& q, double lambda_scaled) {
+  Eigen::MatrixXd qs = ToScaled(scaled, q);
+  qs *= static_cast<double>(qs.rows()) / qs.trace();
+  const Eigen::MatrixXd xq = scaled.xi * qs;
+  const Eigen::VectorXd c = (xq.cwiseProduct(2.0 * scaled.xi_dot + lambda_scaled * scaled.xi)).rowwise().sum();
+  return c.maxCoeff();
+}
+
+ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, double lambda_scaled,
+                            const Eigen::MatrixXd& learned_q, const CertifyOptions& options) {
+  ConvexCrossCheck check;
+  const ConvexResult convex = SolveConvex(scaled, data.time, lambda_scaled, options.convex);
+  check.status = convex.status;
+  check.message = convex.message;
+  check.epsilon_scaled = convex.epsilon_scaled;
+  if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
+    check.q = ToPhysical(scaled, convex.q_scaled);
+    check.lambda_max = CertifiableRate(data, check.q, options.verify);
+    check.hinge_loss = HingeLoss(scaled, convex.q_scaled, lambda_scaled, options.neural.gamma);
+    if (learned_q.size() > 0 && learned_q.allFinite() && learned_q.trace() > 0) {
+      check.gap_scaled = ScaledEpsilon(scaled, learned_q, lambda_scaled) - convex.epsilon_scaled;
+    }
+  }
+  if (convex.epsilon_scaled > 0 && convex.witness_bound > 0) {
+    check.witness = convex.witness;
+    check.witness_bound = convex.witness_bound;
+  }
+  const ConvexRate rate = SolveConvexRate(scaled, options.convex);
+  check.lambda_strict = rate.lambda_scaled * scaled.rate_scale;
+  return check;
+}
+
 }  // namespace
 
 std::string_view to_string(Method method) {
@@ -209,15 +242,24 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
       break;
     }
     case Method::kConvex: {
-      const ConvexResult convex = SolveConvex(scaled, lambda_train_scaled, options.convex);
-      if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
-        Candidate c;
-        c.q = ToPhysical(scaled, convex.q_scaled);
-        candidates.push_back(std::move(c));
-      }
-      if (convex.status != ConvexStatus::kOptimal) {
-        result.notes.push_back("convex: " + std::string(to_string(convex.status)) + ": " +
-                               convex.message);
+      // Both the paper's max criterion and its CVaR relaxation at the
+      // violation budget; the verifier picks (docs/convex.md).
+      for (ConvexObjective objective : {ConvexObjective::kMax, ConvexObjective::kCvar}) {
+        ConvexOptions co = options.convex;
+        co.objective = objective;
+        co.cvar_beta = std::max(options.verify.violation_budget, 1e-3);
+        const ConvexResult convex = SolveConvex(scaled, data.time, lambda_train_scaled, co);
+        if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
+          Candidate c;
+          c.q = ToPhysical(scaled, convex.q_scaled);
+          c.final_loss = convex.objective_scaled;
+          candidates.push_back(std::move(c));
+        }
+        if (convex.status != ConvexStatus::kOptimal) {
+          result.notes.push_back(std::string("convex (") +
+                                 (objective == ConvexObjective::kMax ? "max" : "cvar") + "): " +
+                                 std::string(to_string(convex.status)) + ": " + convex.message);
+        }
       }
       break;
     }
@@ -274,6 +316,15 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.verdict = result.verification.verdict;
     result.l = result.q.llt().matrixL();
   }
+  result.lambda_train = lambda_train_scaled * scaled.rate_scale;
+  const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
+  if (options.cross_check && work <= options.cross_check_max_work) {
+    result.convex = CrossCheck(data, scaled, lambda_train_scaled, result.q, options);
+  } else if (options.cross_check) {
+    result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
+                           " samples at n = " + std::to_string(data.dimension()) +
+                           " is above its size limit (use --method convex)");
+  }
   scaled.xi.resize(0, 0);
   scaled.xi_dot.resize(0, 0);
   result.scaling = std::move(scaled);
@@ -306,6 +357,25 @@ std::string CertifyResult::BriefReport() const {
       << a.max_abs_error << ", " << 100 * a.bound_ratio << "%; " << to_string(a.verdict) << ")\n";
   }
   s << "  paper's epsilon (max over all samples) = " << verification.epsilon_max << "\n";
+  if (convex.status != ConvexStatus::kNotRun) {
+    s << "  convex optimum at lambda = " << lambda_train << " /s: epsilon~ = " << convex.epsilon_scaled
+      << " (learned Q: +" << convex.gap_scaled << ", scaled units); its lambda_max = " << convex.lambda_max
+      << " /s; ";
+    if (convex.lambda_strict > 0) {
+      s << "strict decrease on every sample up to " << convex.lambda_strict << " /s";
+    } else {
+      s << "no constant Q decreases on every sample (noise: worst growth " << -convex.lambda_strict << " /s)";
+    }
+    if (convex.status != ConvexStatus::kOptimal) s << " [" << to_string(convex.status) << "]";
+    s << "\n";
+    if (!convex.witness.empty()) {
+      s << "  witness: no quadratic V decreases at that rate on every sample; decisive spans:";
+      for (std::size_t i = 0; i < std::min<std::size_t>(3, convex.witness.size()); ++i) {
+        s << " [" << convex.witness[i].begin << ", " << convex.witness[i].end << "]";
+      }
+      s << "\n";
+    }
+  }
   for (const auto& n : notes) s << "  note: " << n << "\n";
   s << "  method " << to_string(method) << ", " << timings.total_seconds << " s on "
     << timings.threads << " thread" << (timings.threads == 1 ? "" : "s") << "\n";

@@ -54,7 +54,7 @@ lyapcert_bad(header_only "header_only.csv.*(no data|too few)" certify ${_bad}/he
 lyapcert_bad(not_a_number "not_a_number.csv:3.*column 'x'.*abc" certify ${_bad}/not_a_number.csv --reference x_ref --state x)
 lyapcert_bad(unsorted "unsorted.csv:4.*time" certify ${_bad}/unsorted.csv --reference x_ref --state x)
 lyapcert_bad(ragged "ragged.csv:3" certify ${_bad}/ragged.csv --reference x_ref --state x)
-lyapcert_bad(unknown_column "unknown column.*x_ref" certify ${_suite}/stable_1axis.csv --reference nope --state x)
+lyapcert_bad(unknown_column "column 'nope': no such reference column; available columns: .*'x_ref'" certify ${_suite}/stable_1axis.csv --reference nope --state x)
 lyapcert_bad(missing_file "no_such.csv" certify ${_bad}/no_such.csv --reference x_ref --state x)
 lyapcert_bad(bad_lambda "lambda" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --lambda -1)
 lyapcert_bad(bad_method "method" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --method magic)
