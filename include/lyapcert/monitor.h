@@ -36,11 +36,15 @@ struct MonitorEvaluation {
   double latency_ms = 0;               ///< wall time of this evaluation (dataset + learn + verify)
   Eigen::Index samples = 0;            ///< samples in the window
   double window_span = 0;              ///< t_newest − t_oldest of the window
-  bool window_full = false;            ///< the stream has lasted at least `window` seconds
-  bool warm = false;                   ///< the previous certificate was reused (no re-learning)
-  std::size_t malformed_rows = 0;      ///< malformed lines skipped so far
-  std::string reason;                  ///< one sentence from the verifier (or why none ran)
-  Eigen::MatrixXd q;                   ///< the Q verified, physical units (empty if none)
+  /// The verdict covers the window up to this time: t, or earlier when the
+  /// newest seconds hold a fresh excursion that cannot show its decay yet
+  /// (docs/monitor.md, "trailing guard").
+  double judged_until = 0;
+  bool window_full = false;        ///< the stream has lasted at least `window` seconds
+  bool warm = false;               ///< the previous certificate was reused (no re-learning)
+  std::size_t malformed_rows = 0;  ///< malformed lines skipped so far
+  std::string reason;              ///< one sentence from the verifier (or why none ran)
+  Eigen::MatrixXd q;               ///< the Q verified, physical units (empty if none)
 };
 
 /// The evaluation as one JSON object on one line (no newline): "t",
@@ -78,11 +82,13 @@ struct MonitorOptions {
   /// Most samples the ring buffer holds; the oldest are dropped beyond it
   /// (bounded memory whatever the rate).
   std::size_t max_window_samples = 100000;
-  /// Shell command (/bin/sh -c) run, without waiting, each time the status
-  /// turns to not_certified. Its environment has LYAPCERT_T, LYAPCERT_STATUS,
-  /// LYAPCERT_PREVIOUS_STATUS, LYAPCERT_LAMBDA_MAX, LYAPCERT_REASON,
-  /// LYAPCERT_SOURCE and LYAPCERT_JSON (the evaluation line); its stdout goes
-  /// to our stderr so the JSON stream stays clean.
+  /// Shell command (/bin/sh -c) run, without waiting, on each alert: a
+  /// full window whose status is not_certified, after a certified one (or
+  /// at the start). Re-armed by the next certified window. Its environment
+  /// has LYAPCERT_T, LYAPCERT_STATUS, LYAPCERT_PREVIOUS_STATUS,
+  /// LYAPCERT_LAMBDA_MAX, LYAPCERT_REASON, LYAPCERT_SOURCE and LYAPCERT_JSON
+  /// (the evaluation line); its stdout goes to our stderr so the JSON stream
+  /// stays clean.
   std::string on_alert;
   /// "HOST:PORT" (or "PORT", loopback; port 0 picks a free one): serve the
   /// live dashboard there. The bound address is announced on `human_err`.

@@ -66,6 +66,7 @@ nlohmann::ordered_json BriefJson(const MonitorEvaluation& e, const std::vector<s
   j["samples"] = e.samples;
   j["window_span"] = Number(e.window_span);
   j["window_full"] = e.window_full;
+  j["judged_until"] = Number(e.judged_until);
   j["warm"] = e.warm;
   j["malformed_rows"] = e.malformed_rows;
   j["reason"] = e.reason;
@@ -90,6 +91,7 @@ std::string HumanLine(const MonitorEvaluation& e, const std::vector<std::string>
   line += "  violations=" + FormatNumber(100 * e.violation_rate, 3) + "%  " +
           FormatNumber(e.latency_ms, 3) + " ms";
   if (e.warm) line += " (warm)";
+  if (e.judged_until < e.t) line += " (judged to t=" + FormatNumber(e.judged_until, 8) + ")";
   if (!e.window_full) line += " (window filling)";
   if (e.status != Verdict::kCertified && !e.reason.empty()) line += "  — " + e.reason;
   return line;
@@ -231,11 +233,11 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
 
   RowParser parser(options.columns, options.load.delimiter, label);
   std::unique_ptr<monitor::RingWindow> window;
-  monitor::Recertifier recertifier(options.certify, options.relearn_every);
+  monitor::Recertifier recertifier(options.certify, options.relearn_every, options.every);
   monitor::AlertRunner alerts(options.on_alert);
-  std::optional<Dataset> last_data;
 
   Verdict previous = Verdict::kNotRun;
+  bool alert_armed = true;
   bool stream_started = false;  // a row of the current stream arrived
   double stream_start = 0;      // its first time stamp
   double next_tick = 0;
@@ -254,14 +256,13 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     next_tick = stream_start + options.every * (std::floor((t - stream_start) / options.every) + 1);
     const auto started = Clock::now();
     MonitorEvaluation evaluation;
-    std::optional<Dataset> data;
+    bool have_data = false;
     try {
-      data = MakeDataset(window->ToSeries(parser.layout(), label), load);
-      evaluation = recertifier.Evaluate(*data);
+      evaluation = recertifier.Evaluate(window->ToSeries(parser.layout(), label), load);
+      have_data = true;
     } catch (const InputError& error) {
       evaluation.status = Verdict::kInconclusive;
       evaluation.reason = std::string("window not usable: ") + error.what();
-      data.reset();
     }
     evaluation.latency_ms =
         std::chrono::duration<double, std::milli>(Clock::now() - started).count();
@@ -275,7 +276,11 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     json_out << MonitorEvaluationJson(evaluation, axes) << '\n';
     json_out.flush();
     human_err << HumanLine(evaluation, axes) << '\n';
-    if (evaluation.status == Verdict::kNotCertified && previous != Verdict::kNotCertified) {
+    // An alert fires when a full window turns not_certified; it is re-armed
+    // by the next certified window (not by an inconclusive one).
+    if (evaluation.status == Verdict::kCertified) alert_armed = true;
+    if (evaluation.status == Verdict::kNotCertified && evaluation.window_full && alert_armed) {
+      alert_armed = false;
       ++summary.alerts;
       human_err << "ALERT t=" << FormatNumber(t, 8) << ": stability can no longer be certified\n";
       if (alerts.enabled()) {
@@ -294,14 +299,14 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     previous = evaluation.status;
     if (dashboard) {
       dashboard->Publish(
-          DashboardJson(evaluation, axes, data ? &*data : nullptr, options.window, label),
+          DashboardJson(evaluation, axes, have_data ? &recertifier.window_dataset() : nullptr,
+                        options.window, label),
           MonitorEvaluationJson(evaluation, axes));
     }
     ++summary.evaluations;
     summary.latencies_ms.push_back(evaluation.latency_ms);
     if (options.on_evaluation) options.on_evaluation(evaluation);
     summary.last = std::move(evaluation);
-    if (data) last_data = std::move(data);
   };
 
   auto report_malformed = [&](const std::string& message) {
@@ -429,10 +434,11 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
 
   if (dashboard) dashboard->Stop();
   if (!options.json_path.empty()) {
-    if (recertifier.last_result() && last_data) {
+    if (recertifier.last_result() && recertifier.dataset()) {
       try {
-        WriteFileAtomically(options.json_path, CertificateJson(*recertifier.last_result(),
-                                                               *last_data, options.certify));
+        WriteFileAtomically(
+            options.json_path,
+            CertificateJson(*recertifier.last_result(), *recertifier.dataset(), options.certify));
         human_err << "lyapcert monitor: last certificate written to " << options.json_path << '\n';
       } catch (const InputError& error) {
         human_err << "lyapcert monitor: " << error.what() << '\n';

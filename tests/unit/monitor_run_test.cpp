@@ -388,16 +388,16 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
   const MonitorSummary summary = RunMonitor(options, json, human);
   ASSERT_EQ(summary.evaluations, 2u);
   ASSERT_EQ(summary.last->status, Verdict::kNotCertified) << summary.last->reason;
-  EXPECT_EQ(summary.alerts, 1u);  // on the transition only
+  EXPECT_EQ(summary.alerts, 1u);
   std::string text;
   for (int i = 0; i < kMaxTries && text.empty(); ++i) {
     std::ifstream in(out);
     std::getline(in, text);
     if (text.empty()) ::usleep(kWaitMs * 1000);
   }
-  EXPECT_TRUE(text == "not_certified not_run 6" || text == "not_certified certified 12" ||
-              text == "not_certified inconclusive 12")
-      << text;
+  // The window (10 s) is full from t = 10 on: the t = 6 evaluation is not
+  // an alert yet, the t = 12 one is.
+  EXPECT_EQ(text, "not_certified not_certified 12");
 }
 
 // A minimal HTTP/1.0 client: the response (headers and body) as text.
