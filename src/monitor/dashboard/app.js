@@ -32,7 +32,9 @@ function setStatus(e) {
   el.dataset.status = status;
   el.textContent = LABELS[status] + (e.window_full ? '' : ' (window filling)');
   const axes = e.axes || [];
-  const bounds = (e.ultimate_bound || []).map((b, k) => `${axes[k] || 'axis ' + (k + 1)} ≤ ${fmt(b)}`);
+  // A bound is a claim only when the window is certified.
+  const bounds = status !== 'certified' ? [] :
+    (e.ultimate_bound || []).map((b, k) => `${axes[k] || 'axis ' + (k + 1)} ≤ ${fmt(b)}`);
   document.getElementById('summary').textContent =
     `t = ${fmt(e.t, 6)} s · λmax = ${fmt(e.lambda_max)} 1/s · ε = ${fmt(e.epsilon)} · ` +
     `ultimate bound ${bounds.join(', ') || '—'} · violations ${fmt(100 * e.violation_rate)} % · ` +
