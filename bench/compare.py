@@ -12,6 +12,8 @@
    - the whole `lyapcert certify --method neural --epochs 100 --restarts 1
      --threads 1 --quiet` process (start-up, parsing, learning, verification);
    - the same for `--method paper` (the reference method itself, in C++);
+   (lyapcert and NumPy runs are interleaved in rounds, so bursts of other load on
+   the machine hit all of them alike; each keeps its best round)
    - paper_vectorized.py: its 100 training epochs alone (no start-up, no loading);
    - paper_loop.py: --loop-epochs epochs on the full 2,010-sample log
      (100 with --loop-epochs 100), extrapolated per sample-epoch to 100
@@ -123,7 +125,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("build", help="build directory holding bin/lyapcert")
     p.add_argument("--runs", type=int, default=5, help="wall-clock runs per lyapcert figure")
-    p.add_argument("--numpy-runs", type=int, default=3, help="runs per vectorised NumPy figure")
+    p.add_argument("--numpy-runs", type=int, default=5, help="runs per vectorised NumPy figure")
     p.add_argument("--loop-epochs", type=int, default=10,
                    help="epochs of the per-sample loop on the 2,010-sample log (100: no extrapolation)")
     p.add_argument("--logs", default=None, help="where the logs go (default BUILD/bench-logs)")
@@ -150,11 +152,25 @@ def main():
     loop = None
     for n, path in side.items():
         log(f"side by side on {path}")
-        lc_best, lc_median, lc_cpu, lc_code = wall([cli, "certify", path, *ERROR_COLUMNS, "--method",
-                                            "neural", *BENCH_FLAGS], args.runs)
-        lp_best, _, lp_cpu, _ = wall([cli, "certify", path, *ERROR_COLUMNS, "--method", "paper",
-                              *BENCH_FLAGS], max(1, args.runs // 2))
-        vec = reference("paper_vectorized.py", path, args.numpy_runs)
+        neural_cmd = [cli, "certify", path, *ERROR_COLUMNS, "--method", "neural", *BENCH_FLAGS]
+        paper_cmd = [cli, "certify", path, *ERROR_COLUMNS, "--method", "paper", *BENCH_FLAGS]
+        # Interleaved rounds, so a burst of other load on the machine hits every
+        # contender alike; each keeps its best round.
+        neural, paper, vec = [], [], None
+        for k in range(max(args.runs, args.numpy_runs)):
+            if k < args.runs:
+                neural.append(wall(neural_cmd, 1))
+                paper.append(wall(paper_cmd, 1))
+            if k < args.numpy_runs:
+                v = reference("paper_vectorized.py", path, 1)
+                best_cpu = min(v["train_cpu_seconds"], vec["train_cpu_seconds"] if vec else 1e300)
+                if vec is None or v["train_seconds"] < vec["train_seconds"]:
+                    vec = v
+                vec["train_cpu_seconds"] = best_cpu
+        neural_times = sorted(r[0] for r in neural)
+        lc_best, lc_median = neural_times[0], neural_times[len(neural_times) // 2]
+        lc_cpu, lc_code = min(r[2] for r in neural), neural[-1][3]
+        lp_best, lp_cpu = min(r[0] for r in paper), min(r[2] for r in paper)
         if loop is None:
             loop = reference("paper_loop.py", side[2010], 1,
                              ["--epochs", str(args.loop_epochs)])
@@ -193,7 +209,7 @@ def main():
 
     out = []
     out.append(f"lyapcert vs the reference method in NumPy (one thread; best of {args.runs} "
-               f"lyapcert runs, best of {args.numpy_runs} NumPy runs)")
+               f"lyapcert runs, best of {args.numpy_runs} NumPy runs, interleaved)")
     out.append(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} "
                f"({os.cpu_count()} cores)")
     out.append("")
@@ -239,7 +255,7 @@ def main():
                f"{'PASS' if d_best < 1 else 'MISS'} |")
     for mem in memory:
         out.append(f"| default certify, 1,000,000 samples, {mem['axes']} "
-                   f"axis{'es' if mem['axes'] > 1 else ''} from positions ({mem['verdict']}, "
+                   f"{'axes' if mem['axes'] > 1 else 'axis'} from positions ({mem['verdict']}, "
                    f"{mem['wall_s']:.1f} s) | {mem['peak_rss_mb']:.0f} MB peak RSS | < 500 MB "
                    f"{'PASS' if mem['peak_rss_mb'] < 500 else 'MISS'} |")
     table = "\n".join(out)
