@@ -195,8 +195,13 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   result.method = options.method;
   result.timings.threads = ResolveThreads(options.threads);
   ScaledData scaled = Scale(data);
+  // The reference method asks its own fixed question (λ = 0.1 /s) unless told otherwise.
+  const std::optional<double> given_lambda =
+      options.lambda ? options.lambda
+                     : (options.method == Method::kPaper ? std::optional<double>(options.paper.lambda)
+                                                         : std::nullopt);
   const double lambda_train_scaled =
-      options.lambda ? *options.lambda / scaled.rate_scale : kDefaultTrainingRateScaled;
+      given_lambda ? *given_lambda / scaled.rate_scale : kDefaultTrainingRateScaled;
 
   std::vector<Candidate> candidates;
   switch (options.method) {
@@ -272,21 +277,21 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.verdict = Verdict::kNotCertified;
     result.verification.verdict = Verdict::kNotCertified;
     result.verification.reason = "the learner produced no usable Q (diverged or failed)";
-    result.lambda = options.lambda.value_or(lambda_train_scaled * scaled.rate_scale);
+    result.lambda = given_lambda.value_or(lambda_train_scaled * scaled.rate_scale);
     result.q = Eigen::MatrixXd::Zero(data.dimension(), data.dimension());
     result.l = result.q;
   } else {
     // The best verified candidate wins.
     for (Candidate& c : candidates) {
-      if (options.lambda) {
-        c.verification = Verify(data, c.q, *options.lambda, options.verify);
+      if (given_lambda) {
+        c.verification = Verify(data, c.q, *given_lambda, options.verify);
         c.rate = c.verification.lambda_max;
       } else {
         c.rate = CertifiableRate(data, c.q, options.verify);
       }
     }
     const auto better = [&](const Candidate& a, const Candidate& b) {
-      if (options.lambda) {
+      if (given_lambda) {
         const int ra = VerdictRank(a.verification.verdict);
         const int rb = VerdictRank(b.verification.verdict);
         if (ra != rb) return ra < rb;
@@ -306,8 +311,8 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.q = best->q;
     // Without a given λ the certificate is stated at half the best
     // certifiable rate: a margin on the rate and a tighter bound (docs/verdict.md).
-    if (options.lambda) {
-      result.lambda = *options.lambda;
+    if (given_lambda) {
+      result.lambda = *given_lambda;
       result.verification = best->verification;
     } else {
       result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
@@ -315,6 +320,13 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     }
     result.verdict = result.verification.verdict;
     result.l = result.q.llt().matrixL();
+    if (options.method == Method::kPaper) {
+      std::ostringstream note;
+      note << "paper: the reference would report epsilon = max(0, max_i c_i) = "
+           << std::max(0.0, result.verification.epsilon_max) << " at lambda = " << result.lambda
+           << " /s; the verdict above is lyapcert's verifier on the reference's (last-sample) Q";
+      result.notes.push_back(note.str());
+    }
   }
   result.lambda_train = lambda_train_scaled * scaled.rate_scale;
   const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
