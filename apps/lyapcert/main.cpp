@@ -5,7 +5,9 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <charconv>
 #include <filesystem>
+#include <limits>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -15,6 +17,7 @@
 #include "lyapcert/certify.h"
 #include "lyapcert/dataset.h"
 #include "lyapcert/error.h"
+#include "lyapcert/monitor.h"
 #include "lyapcert/report.h"
 #include "lyapcert/simulate.h"
 #include "lyapcert/version.h"
@@ -33,8 +36,12 @@ struct InputFlags {
   std::optional<double> smooth, from, to;
   bool skip_bad_rows = false;
 
-  void Add(CLI::App& app) {
-    app.add_option("FILE", file, "CSV log with a header row")->required();
+  void Add(CLI::App& app, bool monitor = false) {
+    if (monitor) {
+      app.add_option("SOURCE", file, "CSV file being written (followed like tail -F), or - for stdin");
+    } else {
+      app.add_option("FILE", file, "CSV log with a header row")->required();
+    }
     app.add_option("--time", columns.time, "time column (default: auto-detect time, t, timestamp, ...)");
     app.add_option("--reference", columns.reference,
                    "reference columns, one per axis (comma-separated); a number means a constant setpoint")
@@ -47,6 +54,7 @@ struct InputFlags {
         ->delimiter(',');
     app.add_option("--delimiter", delimiter, "field separator: ',', ';' or 'tab' (default: sniffed)");
     app.add_option("--smooth", smooth, "differentiator window in seconds (default: from the sampling rate)");
+    if (monitor) return;  // a stream has no window to select; malformed lines are always skipped
     app.add_option("--from", from, "first time stamp to use");
     app.add_option("--to", to, "last time stamp to use");
     app.add_flag("--skip-bad-rows", skip_bad_rows, "drop (and count) rows with non-numeric, NaN or Inf cells");
@@ -288,6 +296,29 @@ int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
   return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), report, quiet, false);
 }
 
+int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::MonitorOptions o,
+                      const std::string& replay) {
+  o.source = in.file;
+  o.columns = in.columns;
+  o.load = in.Load();
+  o.certify = learn.Options();
+  if (replay == "max") {
+    o.replay = std::numeric_limits<double>::infinity();
+  } else if (!replay.empty()) {
+    double speed = 0;
+    const auto [end, ec] = std::from_chars(replay.data(), replay.data() + replay.size(), speed);
+    if (ec != std::errc() || end != replay.data() + replay.size() || !(speed > 0)) {
+      throw lyapcert::InputError("", 0, "--replay", "expected a positive speed or 'max', got '" + replay + "'");
+    }
+    o.replay = speed;
+  }
+  if (o.source.empty() && o.listen.empty()) {
+    throw lyapcert::InputError("", 0, "SOURCE", "give a CSV file, - for standard input, or --listen HOST:PORT");
+  }
+  o.stop = lyapcert::InstallMonitorSignalHandlers();
+  return lyapcert::RunMonitor(o, std::cout, std::cerr).exit_code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -335,6 +366,23 @@ int main(int argc, char** argv) {
   demo_learn.Add(*demo);
   demo->add_flag("--quiet,-q", quiet, "print nothing");
 
+  InputFlags monitor_in;
+  LearnFlags monitor_learn;
+  lyapcert::MonitorOptions monitor_options;
+  std::string monitor_replay;
+  CLI::App* monitor =
+      app.add_subcommand("monitor", "re-certify a running system on a sliding window, alert (docs/monitor.md)");
+  monitor_in.Add(*monitor, true);
+  monitor_learn.Add(*monitor);
+  monitor->add_option("--listen", monitor_options.listen, "HOST:PORT: take rows over TCP (one client at a time)");
+  monitor->add_option("--window", monitor_options.window, "window length in seconds of log time");
+  monitor->add_option("--every", monitor_options.every, "log time between evaluations, seconds");
+  monitor->add_option("--replay", monitor_replay, "replay a finished log at SPEED x real time, or 'max'");
+  monitor->add_option("--on-alert", monitor_options.on_alert, "shell command run when the status turns to not_certified");
+  monitor->add_option("--serve", monitor_options.serve, "HOST:PORT of the live dashboard (loopback by default)");
+  monitor->add_option("--json", monitor_options.json_path, "write the last certificate here on exit");
+  monitor->add_option("--idle-timeout", monitor_options.idle_timeout, "stop after this many seconds without a row");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -353,6 +401,7 @@ int main(int argc, char** argv) {
     if (*report) return RunReport(report_cert, report_in, report_flags, quiet);
     if (*verify) return RunVerify(cert_path, verify_in, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
+    if (*monitor) return RunMonitorCommand(monitor_in, monitor_learn, monitor_options, monitor_replay);
   } catch (const lyapcert::InputError& e) {
     std::cerr << "lyapcert: error: " << e.what() << "\n";
     return kExitError;
