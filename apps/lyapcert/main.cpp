@@ -302,6 +302,9 @@ int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::M
   o.columns = in.columns;
   o.load = in.Load();
   o.certify = learn.Options();
+  // Live re-certification favours latency: the convex cross-check (seconds at
+  // n = 12) is for offline `certify`.
+  o.certify.cross_check = false;
   if (replay == "max") {
     o.replay = std::numeric_limits<double>::infinity();
   } else if (!replay.empty()) {
