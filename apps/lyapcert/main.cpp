@@ -90,6 +90,7 @@ struct LearnFlags {
   int threads = 0;
   double violation_budget = lyapcert::VerifyOptions{}.violation_budget;
   double confidence = lyapcert::VerifyOptions{}.confidence;
+  bool no_cross_check = false;
 
   void Add(CLI::App& app) {
     app.add_option("--method", method, "learner: neural (default), paper (the reference method), convex")
@@ -106,6 +107,7 @@ struct LearnFlags {
     app.add_option("--threads", threads, "threads for restarts (0 = all cores)");
     app.add_option("--violation-budget", violation_budget, "allowed share of violations outside the claimed set");
     app.add_option("--confidence", confidence, "confidence level of the violation-rate bound");
+    app.add_flag("--no-cross-check", no_cross_check, "skip the exact convex optimum beside the learner");
   }
 
   lyapcert::CertifyOptions Options() const {
@@ -131,6 +133,7 @@ struct LearnFlags {
     o.neural.optimizer = optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
     o.verify.violation_budget = violation_budget;
     o.verify.confidence = confidence;
+    o.cross_check = !no_cross_check;
     return o;
   }
 };
