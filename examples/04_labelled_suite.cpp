@@ -7,8 +7,8 @@
 
 int main() {
   int wrong = 0;
-  std::printf("%-28s %-14s %-14s %-14s %10s %8s\n", "case", "expected", "positions", "errors",
-              "lambda_max", "ratio");
+  std::printf("%-28s %-14s %-14s %-14s %10s %8s %12s %12s %10s\n", "case", "expected", "positions",
+              "errors", "lambda_max", "ratio", "eps_convex", "eps_neural", "cvx_lmax");
   for (const lyapcert::LabelledCase& c : lyapcert::LabelledSuite()) {
     const lyapcert::RawSeries raw = lyapcert::Simulate(c.spec);
     const lyapcert::CertifyResult p = lyapcert::Certify(lyapcert::MakeDataset(raw));
@@ -16,10 +16,13 @@ int main() {
     double ratio = 0;
     for (const auto& a : p.verification.axes) ratio = std::max(ratio, a.bound_ratio);
     wrong += (p.verdict != c.expected) + (e.verdict != c.expected);
-    std::printf("%-28s %-14s %-14s %-14s %10.4g %8.3f\n", c.spec.name.c_str(),
+    // The learner against the exact optimum of the same programme (scaled units).
+    const double eps_convex = p.convex.epsilon_scaled;
+    std::printf("%-28s %-14s %-14s %-14s %10.4g %8.3f %12.4g %12.4g %10.4g\n", c.spec.name.c_str(),
                 std::string(lyapcert::to_string(c.expected)).c_str(),
                 std::string(lyapcert::to_string(p.verdict)).c_str(),
-                std::string(lyapcert::to_string(e.verdict)).c_str(), p.verification.lambda_max, ratio);
+                std::string(lyapcert::to_string(e.verdict)).c_str(), p.verification.lambda_max, ratio,
+                eps_convex, eps_convex + p.convex.gap_scaled, p.convex.lambda_max);
     for (const lyapcert::CertifyResult* r : {&p, &e}) {
       if (r->verdict != c.expected) std::printf("    why: %s\n", r->verification.reason.c_str());
     }
