@@ -4,7 +4,11 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 DEBIAN_PACKAGES := cmake g++ make libeigen3-dev nlohmann-json3-dev libcli11-dev \
   libcpp-httplib-dev libgtest-dev libgmock-dev libbenchmark-dev libdsdp-dev \
-  python3-numpy python3-cvxopt nodejs npm chromium
+  python3 python3-numpy python3-cvxopt chromium
+# Node.js and npm (for the report's chart library and the browser tests): Debian's
+# packages only where the machine has no node/npm of its own (a preinstalled Node
+# conflicts with Debian's npm package).
+NODE_PACKAGES := $(if $(shell command -v node),,nodejs) $(if $(shell command -v npm),,npm)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all deps build test demo bench clean format
@@ -12,7 +16,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 all: build
 
 deps:
-	@missing=$$(for p in $(DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	@missing=$$(for p in $(DEBIAN_PACKAGES) $(NODE_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 	  echo "Installing Debian packages:" $$missing; \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
