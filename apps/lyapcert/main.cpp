@@ -212,19 +212,24 @@ int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string&
   return ExitFor(result.verdict);
 }
 
-int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
-  const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
+// Reads FILE with the given column flags or, when none are given, the way the
+// certificate's own data was read (columns, window, delimiter as recorded).
+lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, InputFlags in) {
   const bool no_columns = in.columns.reference.empty() && in.columns.state.empty() && in.columns.error.empty();
   lyapcert::LoadOptions load = in.Load();
   if (no_columns) {
-    // Read the new data the way the certificate's data was read.
     const std::string time = in.columns.time;
     in.columns = cert.columns;
     if (!time.empty()) in.columns.time = time;
     if (!in.smooth) load.smooth_seconds = cert.load.smooth_seconds;
-    if (!in.delimiter.size()) load.delimiter = cert.load.delimiter;
+    if (in.delimiter.empty()) load.delimiter = cert.load.delimiter;
   }
-  const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
+  return lyapcert::LoadCsv(in.file, in.columns, load);
+}
+
+int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
+  const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
+  const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   if (data.dimension() != cert.q.rows()) {
     throw lyapcert::InputError(in.file, 0, "", "the certificate has dimension " + std::to_string(cert.q.rows()) +
                                                    " but the data has dimension " +
@@ -254,16 +259,7 @@ int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
 // certificate on its log (columns as recorded in the certificate unless given).
 int RunReport(const std::string& cert_path, InputFlags in, ReportFlags report, bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
-  const bool no_columns = in.columns.reference.empty() && in.columns.state.empty() && in.columns.error.empty();
-  lyapcert::LoadOptions load = in.Load();
-  if (no_columns) {
-    const std::string time = in.columns.time;
-    in.columns = cert.columns;
-    if (!time.empty()) in.columns.time = time;
-    if (!in.smooth) load.smooth_seconds = cert.load.smooth_seconds;
-    if (!in.delimiter.size()) load.delimiter = cert.load.delimiter;
-  }
-  const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
+  const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   if (!cert.input_sha256.empty() && cert.input_sha256 != data.input_sha256 && !quiet) {
     std::cerr << "lyapcert: note: " << in.file << " is not the certificate's input (sha256 differs)\n";
   }
