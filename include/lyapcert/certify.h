@@ -30,10 +30,11 @@ struct CertifyOptions {
   PaperOptions paper;
   ConvexOptions convex;
   /// Solve the convex programme beside the learner and report the gap. Skipped
-  /// (with a note) above `cross_check_max_work` = samples × n² (the n = 12
+  /// (with a note) above `cross_check_max_work` = samples × n² (≈ 1.25·10⁶ samples at n = 2,
+  /// 3·10⁵ at n = 4, 3.5·10⁴ at n = 12; the n = 12
   /// programme on 10⁶ samples takes minutes).
   bool cross_check = true;
-  double cross_check_max_work = 2e7;
+  double cross_check_max_work = 5e6;
   VerifyOptions verify;
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all cores
