@@ -69,5 +69,5 @@ add_test(NAME cli.monitor.replay_stable
   COMMAND ${_case} --exit 0 --stdout "\"status\":\"certified\"" --stderr "0 alerts"
           -- ${_cli} monitor ${_suite}/stable_1axis.csv --reference x_ref --state x --window 10 --every 2 --replay max)
 add_test(NAME cli.monitor.bad_replay
-  COMMAND ${_case} --exit 2 --stderr "--replay.*fast"
+  COMMAND ${_case} --exit 2 "--stderr=--replay.*fast"
           -- ${_cli} monitor ${_suite}/stable_1axis.csv --reference x_ref --state x --replay fast)
