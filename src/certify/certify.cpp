@@ -380,7 +380,7 @@ std::string CertifyResult::BriefReport() const {
     }
     if (convex.status != ConvexStatus::kOptimal) s << " [" << to_string(convex.status) << "]";
     s << "\n";
-    if (!convex.witness.empty()) {
+    if (!convex.witness.empty() && verdict != Verdict::kCertified) {
       s << "  witness: no quadratic V decreases at that rate on every sample; decisive spans:";
       for (std::size_t i = 0; i < std::min<std::size_t>(3, convex.witness.size()); ++i) {
         s << " [" << convex.witness[i].begin << ", " << convex.witness[i].end << "]";
