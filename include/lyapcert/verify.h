@@ -30,6 +30,9 @@ struct VerifyOptions {
   double min_effective_samples = 4.0;
   /// How many worst violations to list.
   int worst_count = 10;
+  /// Also search the best certifiable rate λ_max (≈ 20 verdicts by bisection);
+  /// false leaves Verification::lambda_max at 0 (callers that know it already).
+  bool compute_rate = true;
 };
 
 /// A sample outside the claimed set where the decrease condition fails.

@@ -281,11 +281,13 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.q = Eigen::MatrixXd::Zero(data.dimension(), data.dimension());
     result.l = result.q;
   } else {
-    // The best verified candidate wins.
+    // The best verified candidate wins. Each rate search costs ≈ 20 verdicts,
+    // so it runs once per candidate only when candidates are ranked by it.
+    VerifyOptions rank_options = options.verify;
+    rank_options.compute_rate = false;
     for (Candidate& c : candidates) {
       if (given_lambda) {
-        c.verification = Verify(data, c.q, *given_lambda, options.verify);
-        c.rate = c.verification.lambda_max;
+        c.verification = Verify(data, c.q, *given_lambda, rank_options);
       } else {
         c.rate = CertifiableRate(data, c.q, options.verify);
       }
@@ -314,9 +316,11 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     if (given_lambda) {
       result.lambda = *given_lambda;
       result.verification = best->verification;
+      result.verification.lambda_max = CertifiableRate(data, result.q, options.verify);
     } else {
       result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
-      result.verification = Verify(data, result.q, result.lambda, options.verify);
+      result.verification = Verify(data, result.q, result.lambda, rank_options);
+      result.verification.lambda_max = best->rate;
     }
     result.verdict = result.verification.verdict;
     result.l = result.q.llt().matrixL();

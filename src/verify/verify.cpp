@@ -337,7 +337,7 @@ Verification Verify(const Dataset& data, const Eigen::MatrixXd& q, double lambda
   }
   const Evaluated ev = Evaluate(data, q);
   Verification out = VerifyEvaluated(data, ev, lambda, options, true);
-  out.lambda_max = RateOf(data, ev, options);
+  if (options.compute_rate) out.lambda_max = RateOf(data, ev, options);
   return out;
 }
 
