@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -80,10 +81,13 @@ double ScaledEpsilon(const ScaledData& scaled, const Eigen::MatrixXd& q, double 
   return c.maxCoeff();
 }
 
+// `solved`: the max-objective solve at the same rate, when the learner already ran it.
 ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, double lambda_scaled,
-                            const Eigen::MatrixXd& learned_q, const CertifyOptions& options) {
+                            const Eigen::MatrixXd& learned_q, const CertifyOptions& options,
+                            const std::optional<ConvexResult>& solved) {
   ConvexCrossCheck check;
-  const ConvexResult convex = SolveConvex(scaled, data.time, lambda_scaled, options.convex);
+  const ConvexResult convex =
+      solved ? *solved : SolveConvex(scaled, data.time, lambda_scaled, options.convex);
   check.status = convex.status;
   check.message = convex.message;
   check.epsilon_scaled = convex.epsilon_scaled;
@@ -204,6 +208,7 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
       given_lambda ? *given_lambda / scaled.rate_scale : kDefaultTrainingRateScaled;
 
   std::vector<Candidate> candidates;
+  std::optional<ConvexResult> convex_max;  // reused by the cross-check
   switch (options.method) {
     case Method::kNeural: {
       result.learning = LearnNeural(scaled, lambda_train_scaled, options.neural, options.seed,
@@ -253,13 +258,14 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
         ConvexOptions co = options.convex;
         co.objective = objective;
         co.cvar_beta = std::max(options.verify.violation_budget, 1e-3);
-        const ConvexResult convex = SolveConvex(scaled, data.time, lambda_train_scaled, co);
+        ConvexResult convex = SolveConvex(scaled, data.time, lambda_train_scaled, co);
         if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
           Candidate c;
           c.q = ToPhysical(scaled, convex.q_scaled);
           c.final_loss = convex.objective_scaled;
           candidates.push_back(std::move(c));
         }
+        if (objective == ConvexObjective::kMax) convex_max = convex;
         if (convex.status != ConvexStatus::kOptimal) {
           result.notes.push_back(std::string("convex (") +
                                  (objective == ConvexObjective::kMax ? "max" : "cvar") + "): " +
@@ -335,7 +341,7 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   result.lambda_train = lambda_train_scaled * scaled.rate_scale;
   const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
   if (options.cross_check && work <= options.cross_check_max_work) {
-    result.convex = CrossCheck(data, scaled, lambda_train_scaled, result.q, options);
+    result.convex = CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max);
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +
