@@ -34,6 +34,7 @@ struct InputFlags {
   lyapcert::ColumnSpec columns;
   std::string delimiter;
   std::optional<double> smooth, from, to;
+  double gap_factor = lyapcert::LoadOptions{}.gap_factor;
   bool skip_bad_rows = false;
 
   void Add(CLI::App& app, bool monitor = false) {
@@ -54,6 +55,8 @@ struct InputFlags {
         ->delimiter(',');
     app.add_option("--delimiter", delimiter, "field separator: ',', ';' or 'tab' (default: sniffed)");
     app.add_option("--smooth", smooth, "differentiator window in seconds (default: from the sampling rate)");
+    app.add_option("--gap-factor", gap_factor,
+                   "a time step above this many median steps splits the log (raise it for mixed rates)");
     if (monitor) return;  // a stream has no window to select; malformed lines are always skipped
     app.add_option("--from", from, "first time stamp to use");
     app.add_option("--to", to, "last time stamp to use");
@@ -70,6 +73,7 @@ struct InputFlags {
       throw lyapcert::InputError("", 0, "--delimiter", "expected one character or 'tab', got '" + delimiter + "'");
     }
     o.smooth_seconds = smooth;
+    o.gap_factor = gap_factor;
     o.from = from;
     o.to = to;
     o.skip_bad_rows = skip_bad_rows;
@@ -223,6 +227,7 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
     if (!time.empty()) in.columns.time = time;
     if (!in.smooth) load.smooth_seconds = cert.load.smooth_seconds;
     if (in.delimiter.empty()) load.delimiter = cert.load.delimiter;
+    if (in.gap_factor == lyapcert::LoadOptions{}.gap_factor) load.gap_factor = cert.load.gap_factor;
   }
   return lyapcert::LoadCsv(in.file, in.columns, load);
 }
