@@ -23,6 +23,7 @@ add_custom_command(
           -DASSET_DIR=${CMAKE_CURRENT_SOURCE_DIR}/dashboard "-DASSETS=${monitor_assets}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   DEPENDS ${monitor_asset_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
+          ${CMAKE_SOURCE_DIR}/cmake/embed_bytes.cmake
   COMMENT "Embedding the monitor dashboard page"
   VERBATIM)
 # The rule lives in this directory while lyapcert is defined at the top: a

@@ -56,6 +56,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${report_assets_cpp} "-DASSETS=${report_assets}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   DEPENDS ${report_asset_files} ${report_modules_stamp} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+          ${CMAKE_SOURCE_DIR}/cmake/embed_bytes.cmake
   COMMENT "Embedding the report page and the chart library"
   VERBATIM)
 # The rule lives in this directory while lyapcert is defined at the top: a
