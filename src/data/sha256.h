@@ -1,10 +1,12 @@
-// lyapcert — SHA-256 (FIPS 180-4), streamed; used to hash input files.
+// lyapcert — SHA-256 (FIPS 180-4), streamed; used to hash input files. A thin
+// wrapper over OpenSSL's libcrypto (EVP interface: SHA-NI / AVX2 code paths).
 #pragma once
 
-#include <array>
 #include <cstddef>
-#include <cstdint>
+#include <memory>
 #include <string>
+
+struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX, kept out of this header
 
 namespace lyapcert::data {
 
@@ -17,12 +19,10 @@ class Sha256 {
   std::string HexDigest();
 
  private:
-  void Compress(const unsigned char* block);
-
-  std::array<std::uint32_t, 8> state_;
-  std::array<unsigned char, 64> buffer_{};
-  std::size_t buffered_ = 0;
-  std::uint64_t total_bytes_ = 0;
+  struct Free {
+    void operator()(evp_md_ctx_st* context) const;
+  };
+  std::unique_ptr<evp_md_ctx_st, Free> context_;
   bool finished_ = false;
 };
 
