@@ -9,6 +9,8 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "lyapcert/error.h"
 
@@ -51,7 +53,7 @@ std::vector<std::string> StateNames(const std::vector<std::string>& axes) {
 struct Candidate {
   Eigen::MatrixXd q;
   int run = -1;
-  double rate = 0;         // best certifiable λ of this Q
+  double rate = 0;  // best certifiable λ of this Q
   Verification verification;
   double final_loss = std::numeric_limits<double>::infinity();
 };
@@ -64,27 +66,54 @@ double WorstBoundRatio(const Verification& v) {
 
 int VerdictRank(Verdict v) {
   switch (v) {
-    case Verdict::kCertified: return 0;
-    case Verdict::kInconclusive: return 1;
-    case Verdict::kNotCertified: return 2;
-    case Verdict::kNotRun: return 3;
+    case Verdict::kCertified:
+      return 0;
+    case Verdict::kInconclusive:
+      return 1;
+    case Verdict::kNotCertified:
+      return 2;
+    case Verdict::kNotRun:
+      return 3;
   }
   return 3;
 }
+
+// Best certifiable rates already searched, by exact Q: a rate search costs
+// ≈ 20 verdicts, and the same Q often comes back (the chosen candidate, the
+// convex cross-check's Q under --method convex).
+class RateMemo {
+ public:
+  RateMemo(const Dataset& data, const VerifyOptions& options) : data_(data), options_(options) {}
+  double operator()(const Eigen::MatrixXd& q) {
+    for (const auto& [known, rate] : known_) {
+      if (known.rows() == q.rows() && known.cols() == q.cols() && known == q) return rate;
+    }
+    const double rate = CertifiableRate(data_, q, options_);
+    Remember(q, rate);
+    return rate;
+  }
+  void Remember(const Eigen::MatrixXd& q, double rate) { known_.emplace_back(q, rate); }
+
+ private:
+  const Dataset& data_;
+  const VerifyOptions& options_;
+  std::vector<std::pair<Eigen::MatrixXd, double>> known_;
+};
 
 // max_i c̃_i of Q̃ = ToScaled(q) normalised to tr Q̃ = n (c̃ is linear in Q̃).
 double ScaledEpsilon(const ScaledData& scaled, const Eigen::MatrixXd& q, double lambda_scaled) {
   Eigen::MatrixXd qs = ToScaled(scaled, q);
   qs *= static_cast<double>(qs.rows()) / qs.trace();
   const Eigen::MatrixXd xq = scaled.xi * qs;
-  const Eigen::VectorXd c = (xq.cwiseProduct(2.0 * scaled.xi_dot + lambda_scaled * scaled.xi)).rowwise().sum();
+  const Eigen::VectorXd c =
+      (xq.cwiseProduct(2.0 * scaled.xi_dot + lambda_scaled * scaled.xi)).rowwise().sum();
   return c.maxCoeff();
 }
 
 // `solved`: the max-objective solve at the same rate, when the learner already ran it.
 ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, double lambda_scaled,
                             const Eigen::MatrixXd& learned_q, const CertifyOptions& options,
-                            const std::optional<ConvexResult>& solved) {
+                            const std::optional<ConvexResult>& solved, RateMemo& rate_of) {
   ConvexCrossCheck check;
   const ConvexResult convex =
       solved ? *solved : SolveConvex(scaled, data.time, lambda_scaled, options.convex);
@@ -93,7 +122,7 @@ ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, doubl
   check.epsilon_scaled = convex.epsilon_scaled;
   if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
     check.q = ToPhysical(scaled, convex.q_scaled);
-    check.lambda_max = CertifiableRate(data, check.q, options.verify);
+    check.lambda_max = rate_of(check.q);
     check.hinge_loss = HingeLoss(scaled, convex.q_scaled, lambda_scaled, options.neural.gamma);
     if (learned_q.size() > 0 && learned_q.allFinite() && learned_q.trace() > 0) {
       check.gap_scaled = ScaledEpsilon(scaled, learned_q, lambda_scaled) - convex.epsilon_scaled;
@@ -112,9 +141,12 @@ ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, doubl
 
 std::string_view to_string(Method method) {
   switch (method) {
-    case Method::kNeural: return "neural";
-    case Method::kPaper: return "paper";
-    case Method::kConvex: return "convex";
+    case Method::kNeural:
+      return "neural";
+    case Method::kPaper:
+      return "paper";
+    case Method::kConvex:
+      return "convex";
   }
   return "neural";
 }
@@ -143,7 +175,8 @@ void CertifyOptions::Validate() const {
   }
   if (neural.hidden.empty()) fail("hidden", "needs at least one hidden layer");
   for (int w : neural.hidden) {
-    if (w < 1 || w > 4096) fail("hidden", "layer width must be in [1, 4096], got " + std::to_string(w));
+    if (w < 1 || w > 4096)
+      fail("hidden", "layer width must be in [1, 4096], got " + std::to_string(w));
   }
   if (!(neural.max_condition > 1)) {
     fail("max_condition", "must be > 1, got " + Number(neural.max_condition));
@@ -192,8 +225,8 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   options.Validate();
   const auto t0 = Clock::now();
   if (data.dimension() == 0 || data.samples() < 4) {
-    throw InputError(data.source, 0, "", "too few samples to certify (" +
-                                             std::to_string(data.samples()) + ")");
+    throw InputError(data.source, 0, "",
+                     "too few samples to certify (" + std::to_string(data.samples()) + ")");
   }
   CertifyResult result;
   result.method = options.method;
@@ -201,14 +234,20 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   ScaledData scaled = Scale(data);
   // The reference method asks its own fixed question (λ = 0.1 /s) unless told otherwise.
   const std::optional<double> given_lambda =
-      options.lambda ? options.lambda
-                     : (options.method == Method::kPaper ? std::optional<double>(options.paper.lambda)
-                                                         : std::nullopt);
+      options.lambda
+          ? options.lambda
+          : (options.method == Method::kPaper ? std::optional<double>(options.paper.lambda)
+                                              : std::nullopt);
   const double lambda_train_scaled =
       given_lambda ? *given_lambda / scaled.rate_scale : kDefaultTrainingRateScaled;
+  // A plain pair of values from here on (GCC 12 misreads the optional as
+  // maybe-uninitialised once the ranking lambda is inlined).
+  const bool lambda_given = given_lambda.has_value();
+  const double lambda_fixed = given_lambda.value_or(0.0);
 
   std::vector<Candidate> candidates;
   std::optional<ConvexResult> convex_max;  // reused by the cross-check
+  RateMemo rate_of(data, options.verify);
   switch (options.method) {
     case Method::kNeural: {
       result.learning = LearnNeural(scaled, lambda_train_scaled, options.neural, options.seed,
@@ -267,9 +306,9 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
         }
         if (objective == ConvexObjective::kMax) convex_max = convex;
         if (convex.status != ConvexStatus::kOptimal) {
-          result.notes.push_back(std::string("convex (") +
-                                 (objective == ConvexObjective::kMax ? "max" : "cvar") + "): " +
-                                 std::string(to_string(convex.status)) + ": " + convex.message);
+          result.notes.push_back(
+              std::string("convex (") + (objective == ConvexObjective::kMax ? "max" : "cvar") +
+              "): " + std::string(to_string(convex.status)) + ": " + convex.message);
         }
       }
       break;
@@ -283,23 +322,24 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.verdict = Verdict::kNotCertified;
     result.verification.verdict = Verdict::kNotCertified;
     result.verification.reason = "the learner produced no usable Q (diverged or failed)";
-    result.lambda = given_lambda.value_or(lambda_train_scaled * scaled.rate_scale);
+    result.lambda = (lambda_given ? lambda_fixed : lambda_train_scaled * scaled.rate_scale);
     result.q = Eigen::MatrixXd::Zero(data.dimension(), data.dimension());
     result.l = result.q;
   } else {
-    // The best verified candidate wins. Each rate search costs ≈ 20 verdicts,
-    // so it runs once per candidate only when candidates are ranked by it.
+    // The best verified candidate wins.
     VerifyOptions rank_options = options.verify;
     rank_options.compute_rate = false;
     for (Candidate& c : candidates) {
-      if (given_lambda) {
-        c.verification = Verify(data, c.q, *given_lambda, rank_options);
+      if (lambda_given) {
+        c.verification = Verify(data, c.q, lambda_fixed, options.verify);
+        c.rate = c.verification.lambda_max;
+        rate_of.Remember(c.q, c.rate);
       } else {
-        c.rate = CertifiableRate(data, c.q, options.verify);
+        c.rate = rate_of(c.q);
       }
     }
     const auto better = [&](const Candidate& a, const Candidate& b) {
-      if (given_lambda) {
+      if (lambda_given) {
         const int ra = VerdictRank(a.verification.verdict);
         const int rb = VerdictRank(b.verification.verdict);
         if (ra != rb) return ra < rb;
@@ -319,10 +359,9 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.q = best->q;
     // Without a given λ the certificate is stated at half the best
     // certifiable rate: a margin on the rate and a tighter bound (docs/verdict.md).
-    if (given_lambda) {
-      result.lambda = *given_lambda;
+    if (lambda_given) {
+      result.lambda = lambda_fixed;
       result.verification = best->verification;
-      result.verification.lambda_max = CertifiableRate(data, result.q, options.verify);
     } else {
       result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
       result.verification = Verify(data, result.q, result.lambda, rank_options);
@@ -341,7 +380,8 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   result.lambda_train = lambda_train_scaled * scaled.rate_scale;
   const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
   if (options.cross_check && work <= options.cross_check_max_work) {
-    result.convex = CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max);
+    result.convex =
+        CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max, rate_of);
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +
@@ -365,11 +405,11 @@ std::string CertifyResult::BriefReport() const {
   std::vector<std::string> axes;
   for (const auto& a : verification.axes) axes.push_back(a.name);
   if (q.size() > 0 && q.allFinite() && q.norm() > 0) s << "  " << FormatQuadratic(q, axes) << "\n";
-  s << "  decay rate lambda = " << lambda << " /s (best certifiable lambda_max = "
-    << verification.lambda_max << " /s)\n";
-  s << "  outside V <= " << verification.level << ": dV/dt + lambda V <= epsilon = "
-    << verification.epsilon << " (" << verification.violations << " of "
-    << verification.samples_outside << " samples violate, "
+  s << "  decay rate lambda = " << lambda
+    << " /s (best certifiable lambda_max = " << verification.lambda_max << " /s)\n";
+  s << "  outside V <= " << verification.level
+    << ": dV/dt + lambda V <= epsilon = " << verification.epsilon << " (" << verification.violations
+    << " of " << verification.samples_outside << " samples violate, "
     << 100 * verification.violation_rate << "%)\n";
   s << "  confidence: violation rate <= " << 100 * verification.violation_rate_upper << "% at "
     << 100 * verification.confidence << "% (" << verification.effective_samples
@@ -380,13 +420,14 @@ std::string CertifyResult::BriefReport() const {
   }
   s << "  paper's epsilon (max over all samples) = " << verification.epsilon_max << "\n";
   if (convex.status != ConvexStatus::kNotRun) {
-    s << "  convex optimum at lambda = " << lambda_train << " /s: epsilon~ = " << convex.epsilon_scaled
-      << " (learned Q: +" << convex.gap_scaled << ", scaled units); its lambda_max = " << convex.lambda_max
-      << " /s; ";
+    s << "  convex optimum at lambda = " << lambda_train
+      << " /s: epsilon~ = " << convex.epsilon_scaled << " (learned Q: +" << convex.gap_scaled
+      << ", scaled units); its lambda_max = " << convex.lambda_max << " /s; ";
     if (convex.lambda_strict > 0) {
       s << "strict decrease on every sample up to " << convex.lambda_strict << " /s";
     } else {
-      s << "no constant Q decreases on every sample (noise: worst growth " << -convex.lambda_strict << " /s)";
+      s << "no constant Q decreases on every sample (noise: worst growth " << -convex.lambda_strict
+        << " /s)";
     }
     if (convex.status != ConvexStatus::kOptimal) s << " [" << to_string(convex.status) << "]";
     s << "\n";

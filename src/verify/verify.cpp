@@ -45,7 +45,8 @@ double CorrelationLength(const Dataset& data) {
   std::vector<double> steps;
   steps.reserve(static_cast<std::size_t>(n));
   for (const Segment& s : data.segments) {
-    for (Eigen::Index i = s.begin + 1; i < s.end; ++i) steps.push_back(data.time[i] - data.time[i - 1]);
+    for (Eigen::Index i = s.begin + 1; i < s.end; ++i)
+      steps.push_back(data.time[i] - data.time[i - 1]);
   }
   if (data.segments.empty()) {
     for (Eigen::Index i = 1; i < n; ++i) steps.push_back(data.time[i] - data.time[i - 1]);
@@ -65,19 +66,24 @@ struct LevelScan {
 
 // Smallest level v such that for every w ≥ v the violations above w are
 // within the budget (docs/verdict.md, "claimed level").
-LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs, const Eigen::VectorXd& u,
-                    double budget, double min_outside) {
+LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs,
+                    const Eigen::VectorXd& u, double budget, double min_outside) {
   const Eigen::Index n = v.size();
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     if (u[i] > 0) us.push_back(u[i]);  // u ≤ 0 never violates a level ≥ 0
   }
-  std::sort(us.begin(), us.end(), std::greater<>());
+  // Descending order, lazily: a max-heap pops only the thresholds above the
+  // level found (a few % of N when the certificate holds), not all of them.
+  std::make_heap(us.begin(), us.end());
   LevelScan scan;
   std::size_t iv = 0;
   Eigen::Index violations = 0;
-  for (double uj : us) {
+  while (!us.empty()) {
+    std::pop_heap(us.begin(), us.end());
+    const double uj = us.back();
+    us.pop_back();
     // All samples with V ≥ u_j lie outside any level just below u_j.
     while (iv < vs.size() && vs[iv] >= uj) ++iv;
     ++violations;
@@ -143,9 +149,14 @@ double ScaledCondition(const Dataset& data, const Eigen::MatrixXd& q) {
 
 Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda) {
   const Eigen::MatrixXd xq = data.xi * q;  // N x n; Q symmetric
-  Eigen::MatrixXd vc(data.samples(), 2);
-  vc.col(0) = xq.cwiseProduct(data.xi).rowwise().sum();
-  vc.col(1) = 2.0 * xq.cwiseProduct(data.xi_dot).rowwise().sum() + lambda * vc.col(0);
+  Eigen::MatrixXd vc = Eigen::MatrixXd::Zero(data.samples(), 2);
+  // Column by column: contiguous and vectorised (a row-wise reduction of a
+  // column-major N x n product is neither).
+  for (Eigen::Index j = 0; j < xq.cols(); ++j) {
+    vc.col(0).array() += xq.col(j).array() * data.xi.col(j).array();
+    vc.col(1).array() += xq.col(j).array() * data.xi_dot.col(j).array();
+  }
+  vc.col(1) = 2.0 * vc.col(1) + lambda * vc.col(0);
   return vc;
 }
 
@@ -154,8 +165,8 @@ namespace {
 // What does not depend on λ: computed once per (data, Q), reused by the rate search.
 struct Evaluated {
   Eigen::MatrixXd q;
-  Eigen::MatrixXd vd;             // N x 2: V, V̇
-  std::vector<double> v_sorted;   // V, descending
+  Eigen::MatrixXd vd;            // N x 2: V, V̇
+  std::vector<double> v_sorted;  // V, descending
   Eigen::MatrixXd q_inv;
   Eigen::VectorXd max_abs_error;  // per axis
   double condition = 0;
@@ -208,19 +219,21 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
 
   const double min_outside = kScanFloorEffectiveSamples * ev.correlation;
   const Eigen::VectorXd u = ThresholdLevels(ev.vd, lambda);
-  const LevelScan scan = ScanLevel(ev.vd.col(0), ev.v_sorted, u, options.violation_budget, min_outside);
+  const LevelScan scan =
+      ScanLevel(ev.vd.col(0), ev.v_sorted, u, options.violation_budget, min_outside);
   out.level = scan.level;
   out.epsilon = lambda * scan.level;
   out.samples_outside = scan.outside;
   out.violations = scan.violations;
-  out.violation_rate = scan.outside > 0
-                           ? static_cast<double>(scan.violations) / static_cast<double>(scan.outside)
-                           : 0.0;
+  out.violation_rate =
+      scan.outside > 0 ? static_cast<double>(scan.violations) / static_cast<double>(scan.outside)
+                       : 0.0;
   out.effective_samples = static_cast<double>(scan.outside) / ev.correlation;
   {
     const auto trials = static_cast<long>(std::floor(out.effective_samples));
     const auto failures = std::min(
-        trials, static_cast<long>(std::ceil(static_cast<double>(scan.violations) / ev.correlation)));
+        trials,
+        static_cast<long>(std::ceil(static_cast<double>(scan.violations) / ev.correlation)));
     out.violation_rate_upper = ClopperPearsonUpper(failures, trials, options.confidence);
   }
 
@@ -231,8 +244,8 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
       if (u[i] > scan.level) idx.push_back(i);
     }
     const auto excess = [&](Eigen::Index i) { return c(i) - out.epsilon; };
-    const auto k = std::min<std::size_t>(idx.size(),
-                                         static_cast<std::size_t>(std::max(0, options.worst_count)));
+    const auto k = std::min<std::size_t>(
+        idx.size(), static_cast<std::size_t>(std::max(0, options.worst_count)));
     std::partial_sort(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(k), idx.end(),
                       [&](Eigen::Index a, Eigen::Index b) { return excess(a) > excess(b); });
     for (std::size_t j = 0; j < k; ++j) {
@@ -341,7 +354,8 @@ Verification Verify(const Dataset& data, const Eigen::MatrixXd& q, double lambda
   return out;
 }
 
-double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q, const VerifyOptions& options) {
+double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q,
+                       const VerifyOptions& options) {
   return RateOf(data, Evaluate(data, q), options);
 }
 

@@ -293,8 +293,19 @@ double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda
   // The objective reads the lower triangle; symmetrise so an asymmetric Q
   // means its symmetric part, as it does in ξᵀQξ.
   const Eigen::MatrixXd symmetric = 0.5 * (q + q.transpose());
-  internal::HingeObjective objective(data.xi, data.xi_dot, lambda_scaled, gamma);
-  return objective.Evaluate(symmetric, gradient);
+  if (gradient != nullptr) {
+    internal::HingeObjective objective(data.xi, data.xi_dot, lambda_scaled, gamma);
+    return objective.Evaluate(symmetric, gradient);
+  }
+  // The value alone: c_i = ξ_iᵀQ(2ξ̇_i + λξ_i) column by column, without the
+  // N x n(n+1)/2 feature matrix the gradient needs.
+  const Eigen::MatrixXd xq = data.xi * symmetric;
+  Eigen::ArrayXd c = Eigen::ArrayXd::Constant(data.xi.rows(), gamma);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    c += xq.col(j).array() *
+         (2.0 * data.xi_dot.col(j).array() + lambda_scaled * data.xi.col(j).array());
+  }
+  return c.max(0.0).sum() / static_cast<double>(c.size());
 }
 
 }  // namespace lyapcert
