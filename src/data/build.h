@@ -28,6 +28,6 @@ Dataset BuildDataset(RawSeries series, const LoadOptions& options, const RowCoun
 
 /// Smallest step q such that (almost) every change between consecutive
 /// samples is a whole multiple of q; 0 when the series is not quantised.
-double QuantisationStep(const Eigen::VectorXd& x);
+double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x);
 
 }  // namespace lyapcert::data

@@ -21,6 +21,9 @@ constexpr double kMadToStd = 1.4826;
 constexpr double kQuantisedShare = 0.99;
 constexpr double kQuantumTolerance = 1e-6;
 constexpr Eigen::Index kQuantumMinChanges = 20;
+// Residuals behind noise_std when no derivative is estimated: a 1 % (1σ)
+// statistical error of the MAD estimate (asymptotic variance 1.36σ²/n).
+constexpr Eigen::Index kNoiseCentres = 1 << 14;
 
 std::string Number(double x) {
   std::ostringstream out;
@@ -106,15 +109,14 @@ double Median(std::vector<double> v) {
 }
 
 // Robust standard deviation of the leverage-corrected residuals of one column.
-double RobustResidualStd(const Eigen::VectorXd& y, const LocalFit& fit, Eigen::Index k) {
+double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const LocalFit& fit,
+                         Eigen::Index k) {
   std::vector<double> r(static_cast<std::size_t>(y.size()));
   for (Eigen::Index i = 0; i < y.size(); ++i) {
     const double dof = std::max(1.0 - fit.leverage[i], 1e-3);
     r[static_cast<std::size_t>(i)] = (y[i] - fit.value(i, k)) / std::sqrt(dof);
   }
-  const double centre = Median(r);
-  for (double& x : r) x = std::abs(x - centre);
-  return kMadToStd * Median(std::move(r));
+  return RobustStd(std::move(r));
 }
 
 // Jumps: sample-to-sample changes far larger than the series' typical change
@@ -177,7 +179,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::MatrixXd& y, const std::vector<Se
 
 }  // namespace
 
-double QuantisationStep(const Eigen::VectorXd& x) {
+double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
   double q = std::numeric_limits<double>::infinity();
   Eigen::Index changes = 0;
   for (Eigen::Index i = 1; i < x.size(); ++i) {
@@ -357,33 +359,45 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   // jump while x stays continuous): the derivative there is one-sided.
   const std::vector<Segment> pieces =
       SplitAtJumps(positions ? s.reference : error, out.segments, !positions, &out.jumps);
-  const double window = options.smooth_seconds
-                            ? *options.smooth_seconds
-                            : SelectWindow(s.time, error, pieces, kFitDegree, median_step);
-  const LocalFit fit = FitLocalPolynomial(s.time, error, pieces, window, kFitDegree);
-  out.smoothing_window = window;
-
-  // Noise floor per axis: robust spread of the residuals about the local
-  // fit, never below the quantisation noise q/sqrt(12) of the inputs.
+  const bool rate_given = Given(s.error_rate);
+  const bool accel_given = Given(s.error_accel);
   out.noise_std.resize(m);
+  LocalFit fit;
+  if (rate_given && accel_given) {
+    // Nothing to differentiate: the noise floor comes from one local fit at
+    // the narrowest window W0 = 2d·h (docs/data.md), on strided centres.
+    const double window =
+        options.smooth_seconds ? *options.smooth_seconds : 2.0 * kFitDegree * median_step;
+    out.noise_std = ResidualNoiseStd(s.time, error, pieces, window, kFitDegree, kNoiseCentres);
+    out.smoothing_window = window;
+  } else {
+    const double window = options.smooth_seconds
+                              ? *options.smooth_seconds
+                              : SelectWindow(s.time, error, pieces, kFitDegree, median_step);
+    fit = FitLocalPolynomial(s.time, error, pieces, window, kFitDegree);
+    out.smoothing_window = window;
+    for (Eigen::Index k = 0; k < m; ++k) out.noise_std[k] = RobustResidualStd(error.col(k), fit, k);
+  }
+
+  // Noise floor per axis: never below the quantisation noise q/sqrt(12) of
+  // the inputs.
   for (Eigen::Index k = 0; k < m; ++k) {
     // The measurement's grid: the state's in positions mode (a reference is
     // a command; its steps are not measurement noise), else the error's.
-    const double q = QuantisationStep(positions ? Eigen::VectorXd(s.state.col(k))
-                                                : Eigen::VectorXd(error.col(k)));
-    out.noise_std[k] = std::max(RobustResidualStd(error.col(k), fit, k), q / std::sqrt(12.0));
+    const double q = QuantisationStep(positions ? s.state.col(k) : error.col(k));
+    out.noise_std[k] = std::max(out.noise_std[k], q / std::sqrt(12.0));
   }
 
   // ξ = [e; ė], ξ̇ = [ė; ë], written in place.
   out.xi.resize(n, 2 * m);
   out.xi.leftCols(m) = error;
   error.resize(0, 0);
-  out.xi.rightCols(m) = Given(s.error_rate) ? s.error_rate : fit.first;
+  out.xi.rightCols(m) = rate_given ? s.error_rate : fit.first;
   out.xi_dot.resize(n, 2 * m);
   out.xi_dot.leftCols(m) = out.xi.rightCols(m);
-  if (Given(s.error_accel)) {
+  if (accel_given) {
     out.xi_dot.rightCols(m) = s.error_accel;
-  } else if (Given(s.error_rate)) {
+  } else if (rate_given) {
     // ë is the derivative of the given ė, fitted on its own window.
     const double rate_window = options.smooth_seconds ? *options.smooth_seconds
                                                       : SelectWindow(s.time, s.error_rate, pieces,

@@ -15,6 +15,8 @@ namespace data {
 namespace {
 
 constexpr int kMaxDegree = 6;
+// 1.4826 · MAD is the standard deviation of a normal distribution.
+constexpr double kMadToStd = 1.4826;
 
 // Residual RMS may grow by this factor over the narrowest window before the
 // fit is judged biased: a bias RMS of sqrt(1.05^2 - 1) = 0.32 noise std. On
@@ -101,11 +103,11 @@ struct Scratch {
   }
 };
 
-// Fits the degree-D polynomial around sample i over [a, b); writes row i of
+// Fits the degree-D polynomial around sample i over [a, b); writes `row` of
 // `fit`. Cost O((b - a) · (D + columns)); fixed sizes let the compiler unroll.
 template <int D>
 void FitOne(const Eigen::VectorXd& t, const Eigen::MatrixXd& values, Eigen::Index i, Eigen::Index a,
-            Eigen::Index b, Scratch* scratch, LocalFit* fit) {
+            Eigen::Index b, Eigen::Index row, Scratch* scratch, LocalFit* fit) {
   const Eigen::Index n = b - a;
   scratch->Reserve(n);
   double* s = scratch->s.data();
@@ -147,7 +149,7 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::MatrixXd& values, Eigen::Inde
     w1[j] = p1;
     w2[j] = p2;
   }
-  fit->leverage[i] = c(0, 0);
+  fit->leverage[row] = c(0, 0);
   const double to_first = inv_scale;
   const double to_second = 2.0 * inv_scale * inv_scale;
   for (Eigen::Index k = 0; k < values.cols(); ++k) {
@@ -162,14 +164,14 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::MatrixXd& values, Eigen::Inde
       d1 += w1[j] * dy;
       d2 += w2[j] * dy;
     }
-    fit->value(i, k) = yi + v;
-    fit->first(i, k) = to_first * d1;
-    fit->second(i, k) = to_second * d2;
+    fit->value(row, k) = yi + v;
+    fit->first(row, k) = to_first * d1;
+    fit->second(row, k) = to_second * d2;
   }
 }
 
 using FitFunction = void (*)(const Eigen::VectorXd&, const Eigen::MatrixXd&, Eigen::Index,
-                             Eigen::Index, Eigen::Index, Scratch*, LocalFit*);
+                             Eigen::Index, Eigen::Index, Eigen::Index, Scratch*, LocalFit*);
 
 FitFunction FitFor(int degree) {
   switch (degree) {
@@ -197,65 +199,107 @@ LocalFit FitLocalPolynomial(const Eigen::VectorXd& time, const Eigen::MatrixXd& 
                             const std::vector<Segment>& segments, double window, int degree,
                             const std::vector<Eigen::Index>* centres) {
   CheckArguments(time, values, segments, window, degree);
-  const Eigen::Index n = time.size();
+  const Eigen::Index rows =
+      centres == nullptr ? time.size() : static_cast<Eigen::Index>(centres->size());
   LocalFit fit;
-  fit.value = Eigen::MatrixXd::Zero(n, values.cols());
-  fit.first = Eigen::MatrixXd::Zero(n, values.cols());
-  fit.second = Eigen::MatrixXd::Zero(n, values.cols());
-  fit.leverage = Eigen::VectorXd::Zero(n);
+  fit.value = Eigen::MatrixXd::Zero(rows, values.cols());
+  fit.first = Eigen::MatrixXd::Zero(rows, values.cols());
+  fit.second = Eigen::MatrixXd::Zero(rows, values.cols());
+  fit.leverage = Eigen::VectorXd::Zero(rows);
   Scratch scratch;
   const int min_samples = MinFitSamples(degree);
   const FitFunction fit_one = FitFor(degree);
-  auto fit_at = [&](const Segment& s, Eigen::Index i) {
+  auto fit_at = [&](const Segment& s, Eigen::Index i, Eigen::Index row) {
     Eigen::Index a = 0, b = 0;
     FitSet(time, s, i, window, min_samples, &a, &b);
-    fit_one(time, values, i, a, b, &scratch, &fit);
+    fit_one(time, values, i, a, b, row, &scratch, &fit);
   };
   if (centres == nullptr) {
     for (const Segment& s : segments) {
-      for (Eigen::Index i = s.begin; i < s.end; ++i) fit_at(s, i);
+      for (Eigen::Index i = s.begin; i < s.end; ++i) fit_at(s, i, i);
     }
   } else {
     // Centres are sorted; walk the segments alongside. Centres outside every
-    // segment are skipped.
+    // segment are skipped (their rows stay zero).
     auto seg = segments.begin();
-    for (Eigen::Index i : *centres) {
+    for (std::size_t j = 0; j < centres->size(); ++j) {
+      const Eigen::Index i = (*centres)[j];
       while (seg != segments.end() && seg->end <= i) ++seg;
       if (seg == segments.end()) break;
-      if (i >= seg->begin) fit_at(*seg, i);
+      if (i >= seg->begin) fit_at(*seg, i, static_cast<Eigen::Index>(j));
     }
   }
   return fit;
 }
 
-double SelectWindow(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
-                    const std::vector<Segment>& segments, int degree, double median_dt) {
-  const double narrowest = 2.0 * degree * median_dt;
-  double longest_span = 0;
+std::vector<Eigen::Index> StridedCentres(const std::vector<Segment>& segments,
+                                         Eigen::Index max_centres) {
   Eigen::Index total = 0;
-  for (const Segment& s : segments) {
-    longest_span = std::max(longest_span, time[s.end - 1] - time[s.begin]);
-    total += s.end - s.begin;
-  }
-  const double widest = std::min(longest_span, kMaxWindowSteps * median_dt);
-  if (!(narrowest < widest)) return narrowest;
-
-  // Evenly strided centres over the samples inside segments.
+  for (const Segment& s : segments) total += s.end - s.begin;
+  const Eigen::Index stride =
+      std::max<Eigen::Index>(1, total / std::max<Eigen::Index>(1, max_centres));
   std::vector<Eigen::Index> centres;
-  const Eigen::Index stride = std::max<Eigen::Index>(1, total / kScoreCentres);
+  centres.reserve(static_cast<std::size_t>(total / stride + 1));
   Eigen::Index counter = 0;
   for (const Segment& s : segments) {
     for (Eigen::Index i = s.begin; i < s.end; ++i, ++counter) {
       if (counter % stride == 0) centres.push_back(i);
     }
   }
+  return centres;
+}
+
+double RobustStd(std::vector<double> r) {
+  if (r.empty()) return 0;
+  const auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
+  std::nth_element(r.begin(), mid, r.end());
+  const double centre = *mid;
+  for (double& x : r) x = std::abs(x - centre);
+  std::nth_element(r.begin(), mid, r.end());
+  return kMadToStd * *mid;
+}
+
+Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                                 const std::vector<Segment>& segments, double window, int degree,
+                                 Eigen::Index max_centres) {
+  const std::vector<Eigen::Index> centres = StridedCentres(segments, max_centres);
+  const LocalFit fit = FitLocalPolynomial(time, values, segments, window, degree, &centres);
+  Eigen::VectorXd out(values.cols());
+  std::vector<double> r(centres.size());
+  for (Eigen::Index k = 0; k < values.cols(); ++k) {
+    for (std::size_t j = 0; j < centres.size(); ++j) {
+      const auto row = static_cast<Eigen::Index>(j);
+      // E[(y_i - fit_i)^2] = sigma^2 (1 - h_ii) for white noise.
+      const double dof = std::max(1.0 - fit.leverage[row], 1e-3);
+      r[j] = (values(centres[j], k) - fit.value(row, k)) / std::sqrt(dof);
+    }
+    out[k] = RobustStd(r);
+  }
+  return out;
+}
+
+double SelectWindow(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                    const std::vector<Segment>& segments, int degree, double median_dt) {
+  const double narrowest = 2.0 * degree * median_dt;
+  double longest_span = 0;
+  for (const Segment& s : segments) {
+    longest_span = std::max(longest_span, time[s.end - 1] - time[s.begin]);
+  }
+  const double widest = std::min(longest_span, kMaxWindowSteps * median_dt);
+  if (!(narrowest < widest)) return narrowest;
+
+  // Evenly strided centres over the samples inside segments.
+  const std::vector<Eigen::Index> centres = StridedCentres(segments, kScoreCentres);
   auto residual_rms = [&](double window) {
     const LocalFit fit = FitLocalPolynomial(time, values, segments, window, degree, &centres);
     Eigen::VectorXd sum = Eigen::VectorXd::Zero(values.cols());
-    for (Eigen::Index i : centres) {
+    for (std::size_t j = 0; j < centres.size(); ++j) {
+      const auto row = static_cast<Eigen::Index>(j);
       // E[(y_i - fit_i)^2] = sigma^2 (1 - h_ii) for white noise.
-      const double dof = std::max(1.0 - fit.leverage[i], 1e-3);
-      sum += ((values.row(i) - fit.value.row(i)).array().square() / dof).matrix().transpose();
+      const double dof = std::max(1.0 - fit.leverage[row], 1e-3);
+      sum += ((values.row(centres[j]) - fit.value.row(row)).array().square() / dof)
+                 .matrix()
+                 .transpose();
     }
     return Eigen::VectorXd((sum / static_cast<double>(centres.size())).cwiseSqrt());
   };

@@ -24,12 +24,30 @@ int MinFitSamples(int degree);
 /// Shortest segment that is kept: 2·degree + 2 samples.
 Eigen::Index MinSegmentSamples(int degree);
 
-/// Fits all columns at every sample (or only at `centres`, when given; the
-/// other rows of the result are then left zero). Throws InputError for an
-/// invalid window, degree or segment list.
+/// Fits all columns at every sample: row i of the result is sample i. With
+/// `centres` (sorted sample indices), only there: row j is centres[j] (rows of
+/// centres outside every segment stay zero). Throws InputError for an invalid
+/// window, degree or segment list.
 LocalFit FitLocalPolynomial(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
                             const std::vector<Segment>& segments, double window, int degree,
                             const std::vector<Eigen::Index>* centres = nullptr);
+
+/// At most about `max_centres` sample indices, evenly strided over the
+/// samples inside `segments` (all of them when there are fewer).
+std::vector<Eigen::Index> StridedCentres(const std::vector<Segment>& segments,
+                                         Eigen::Index max_centres);
+
+/// 1.4826 · median |r_j − median r|: the standard deviation of normal data,
+/// robust to outliers; 0 for an empty vector.
+double RobustStd(std::vector<double> r);
+
+/// Per column of `values`, the noise standard deviation estimated from one
+/// local fit at `window`: RobustStd of the leverage-corrected residuals
+/// r_i = (y_i − ŷ_i)/sqrt(1 − h_ii) at StridedCentres(segments, max_centres).
+/// For white noise of std σ, E[(y_i − ŷ_i)²] = σ²(1 − h_ii) (docs/data.md).
+Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                                 const std::vector<Segment>& segments, double window, int degree,
+                                 Eigen::Index max_centres);
 
 /// Default window (time units) for `values`: the widest window on a
 /// geometric ladder from 2·degree·median_dt whose leverage-corrected residual
