@@ -76,6 +76,9 @@ void BM_SolveConvexCvar(benchmark::State& state) {
     benchmark::DoNotOptimize(result.q_scaled.data());
   }
   state.counters["rounds"] = result.rounds;
+  state.counters["iterations"] = result.iterations;
+  state.counters["working_set"] = static_cast<double>(result.working_set);
+  state.counters["gap"] = result.objective_scaled - result.lower_bound;
   state.counters["optimal"] = result.status == ConvexStatus::kOptimal;
 }
 BENCHMARK(BM_SolveConvexCvar)

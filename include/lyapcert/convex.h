@@ -36,7 +36,11 @@ enum class ConvexObjective {
   /// CVaR_β(c̃) = min_t t + 1/(βN) Σ_i max(0, c̃_i − t) (Rockafellar–Uryasev):
   /// the mean of the worst β-share of the c̃_i, a convex bound on the
   /// (1−β)-quantile, i.e. on what a violation budget β forgives.
-  kCvar
+  kCvar,
+  /// (1/N) Σ_i max(0, c̃_i + γ), γ = hinge_gamma: the neural learner's loss
+  /// (HingeLoss in learn.h; its Q̃ = a·P/tr P + δI spans exactly F), so
+  /// its optimum is the best that learner's optimiser could reach.
+  kHinge
 };
 
 struct ConvexOptions {
@@ -53,11 +57,16 @@ struct ConvexOptions {
   ConvexObjective objective = ConvexObjective::kMax;
   /// β of kCvar, the share of samples whose mean is minimised, in (0, 1].
   double cvar_beta = 0.05;
-  /// Solve on a working set of samples, adding the most violated ones until
-  /// none is violated (kMax), or by cutting planes (kCvar). False: one solve
-  /// with every sample in the programme (for tests; slow for large N).
+  /// γ of kHinge (scaled units), finite; the neural learner's default
+  /// (NeuralOptions::gamma).
+  double hinge_gamma = 1e-2;
+  /// Solve on a working set of samples: for kMax the most violated samples
+  /// join until none exceeds ε; for kCvar and kHinge the samples whose term
+  /// can be positive (c̃_i above t, resp. −γ) join until no other one is.
+  /// False: one DSDP solve with every sample in the programme (for tests;
+  /// slow for large N, and for kCvar/kHinge one variable per sample).
   bool constraint_generation = true;
-  /// Most constraint-generation rounds (kMax) or cutting planes (kCvar).
+  /// Most constraint-generation rounds (working-set solves).
   int max_rounds = 400;
 };
 
@@ -76,11 +85,14 @@ struct ConvexResult {
   /// max_i c̃_i(Q̃) over ALL samples at the returned Q̃ (scaled units), an
   /// upper bound on the optimum of kMax.
   double epsilon_scaled = 0;
-  /// The objective at Q̃: epsilon_scaled for kMax, CVaR_β(c̃) for kCvar.
+  /// The objective at Q̃ over ALL samples: epsilon_scaled for kMax,
+  /// CVaR_β(c̃) for kCvar, (1/N) Σ max(0, c̃_i + γ) for kHinge.
   double objective_scaled = 0;
-  /// A proven lower bound on the optimal objective over F (from the dual
-  /// weights, or the cutting-plane model): objective_scaled − lower_bound
-  /// is the remaining optimality gap.
+  /// A proven lower bound on the optimal objective over F, recomputed from
+  /// the multipliers w of the working set (any w with 0 ≤ w_i ≤ κ, and
+  /// Σw_i = 1 for kMax/kCvar, gives min_F ⟨Σw_i M_i, Q̃⟩ + γΣw_i [kHinge]
+  /// = δ·tr G + n(1−δ)·λ_min(G) + γΣw_i): objective_scaled − lower_bound is
+  /// the remaining optimality gap.
   double lower_bound = 0;
   /// μ_i ≥ 0 per sample, Σμ_i = 1 (kMax only; empty otherwise): the dual
   /// solution. With G = Σμ_i M_i, every Q̃ ∈ F has

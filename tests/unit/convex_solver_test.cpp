@@ -393,12 +393,15 @@ TEST(ConvexOutcomes, IterationLimitIsAnOutcome) {
     EXPECT_NE(rounds.message.find("after max_rounds = 1 rounds"), std::string::npos)
         << rounds.message;
   }
-  options.max_rounds = 400;
-  options.objective = ConvexObjective::kCvar;
-  options.max_rounds = 2;
-  const ConvexResult cuts = SolveConvex(log.data, 0.2, options);
-  EXPECT_EQ(cuts.status, ConvexStatus::kIterationLimit) << cuts.message;
-  EXPECT_NE(cuts.message.find("cutting planes: gap"), std::string::npos) << cuts.message;
+  // The interior point's own limit, for each objective.
+  options.max_iterations = 3;
+  for (ConvexObjective objective : {ConvexObjective::kCvar, ConvexObjective::kHinge}) {
+    options.objective = objective;
+    const ConvexResult slacked = SolveConvex(log.data, 0.2, options);
+    EXPECT_EQ(slacked.status, ConvexStatus::kIterationLimit) << slacked.message;
+    EXPECT_NE(slacked.message.find("interior point stopped after 3 iterations"), std::string::npos)
+        << slacked.message;
+  }
 }
 
 TEST(ConvexOutcomes, BadInputThrows) {

@@ -3,7 +3,6 @@
 // ones cannot hide behind the others — for the neural and the convex learner.
 #include <gtest/gtest.h>
 
-
 #include "lyapcert/certify.h"
 #include "lyapcert/simulate.h"
 
@@ -45,7 +44,6 @@ TEST(SixAxes, AllStableIsCertifiedByBothLearners) {
     CertifyOptions options;
     options.method = method;
     options.cross_check = false;  // the convex learner itself is under test here
-    options.convex.max_rounds = 40;  // n = 12 is slow (docs/convex.md); the verifier judges what it finds
     const CertifyResult r = Certify(data, options);
     EXPECT_EQ(r.verdict, Verdict::kCertified) << to_string(method) << "\n" << r.FullReport();
   }
@@ -57,7 +55,6 @@ TEST(SixAxes, OneSlowlyUnstableAxisIsNotCertified) {
     CertifyOptions options;
     options.method = method;
     options.cross_check = false;  // the convex learner itself is under test here
-    options.convex.max_rounds = 40;  // n = 12 is slow (docs/convex.md); the verifier judges what it finds
     const CertifyResult r = Certify(data, options);
     EXPECT_EQ(r.verdict, Verdict::kNotCertified) << to_string(method) << "\n" << r.FullReport();
     bool flagged = false;

@@ -37,6 +37,13 @@ constexpr double kViolationSlack = 0.5;
 // The interior-point solver is asked for this fraction of the tolerance, so
 // that the certified gap (solver + constraint generation) stays within it.
 constexpr double kSolverShare = 0.1;
+// Samples added in one round are at least this many indices apart: the most
+// violated samples are neighbours in time with nearly the same row, and one
+// of them per round is enough (the others join later if still violated).
+constexpr Index kSpread = 8;
+// kCvar and kHinge: logs up to this many samples are solved whole; larger
+// ones start from a solve on this many evenly spaced samples.
+constexpr Index kSubsample = 4000;
 
 std::string Format(const char* format, double a, double b = 0, double c = 0) {
   char buffer[256];
@@ -75,6 +82,9 @@ void Validate(const ScaledData& data, double lambda, const ConvexOptions& option
   }
   if (!(options.cvar_beta > 0 && options.cvar_beta <= 1)) {
     throw InputError(Format("convex: cvar_beta = %g must be in (0, 1]", options.cvar_beta));
+  }
+  if (!std::isfinite(options.hinge_gamma)) {
+    throw InputError(Format("convex: hinge_gamma = %g is not finite", options.hinge_gamma));
   }
 }
 
@@ -192,6 +202,23 @@ std::vector<Index> Largest(const VectorXd& c, std::vector<Index> candidates, std
   return candidates;
 }
 
+// Up to `count` of the candidates with the largest c, each at least kSpread
+// indices from the others chosen.
+std::vector<Index> LargestSpread(const VectorXd& c, std::vector<Index> candidates,
+                                 std::size_t count) {
+  const std::size_t pool = std::min(candidates.size(), count * (2 * kSpread + 1));
+  candidates = Largest(c, std::move(candidates), pool);
+  std::sort(candidates.begin(), candidates.end(), [&](Index a, Index b) { return c(a) > c(b); });
+  std::vector<Index> chosen;
+  for (Index i : candidates) {
+    if (chosen.size() >= count) break;
+    const bool near = std::any_of(chosen.begin(), chosen.end(),
+                                  [&](Index j) { return std::abs(i - j) < kSpread; });
+    if (!near) chosen.push_back(i);
+  }
+  return chosen;
+}
+
 // The samples do not determine Q̃ when they span fewer than n directions or
 // give fewer constraints than unknowns: the optimum is then not unique.
 std::string Degeneracy(const ScaledData& data) {
@@ -289,13 +316,20 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
       PackRow(data, i, lambda, weights ? (*weights)(i) : 1.0, rows.row(r));
     }
     rows_built = k;
-    internal::SdpParams round_params = params;
-    if (economical && solution.q.size() > 0) round_params.start = &solution.q;
-    solution = internal::SolveEpigraph(rows, round_params);
-    if (round_params.start != nullptr && solution.status != ConvexStatus::kOptimal) {
-      // The warm start can stall DSDP near a degenerate optimum: retry cold.
-      result.iterations += solution.iterations;
+    if (!options.constraint_generation) {
+      // The reference: DSDP on every sample, independent of the interior
+      // point below.
       solution = internal::SolveEpigraph(rows, params);
+    } else {
+      internal::SdpParams round_params = params;
+      const MatrixXd previous = solution.q;
+      if (economical && previous.size() > 0) round_params.start = &previous;
+      solution = internal::SolveInteriorPoint(rows, ConvexObjective::kMax, 0, 0, round_params);
+      if (!Usable(solution.status)) {
+        // Should not happen; DSDP (dual scaling) is the safety net.
+        result.iterations += solution.iterations;
+        solution = internal::SolveEpigraph(rows, params);
+      }
     }
     result.rounds = round;
     result.iterations += solution.iterations;
@@ -338,7 +372,8 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
       set.samples = std::move(kept);
       rows_built = 0;  // rebuild the rows in the new order
     }
-    for (Index i : Largest(c, violated, static_cast<std::size_t>(kAddPerUnknown * packed))) {
+    for (Index i :
+         LargestSpread(c, std::move(violated), static_cast<std::size_t>(kAddPerUnknown * packed))) {
       set.Add(i);
     }
   }
@@ -409,73 +444,179 @@ double Cvar(const VectorXd& c, double beta, std::vector<std::pair<Index, double>
   return sum / mass;
 }
 
-// min_Q CVaR_β(c(Q)) on F by Kelley's cutting planes: CVaR_β(c(Q)) is convex,
-// piecewise linear and positively homogeneous in Q, so the cut at Q_k,
-// ⟨Σ w_i M_i, Q⟩, is exact at Q_k and below everywhere: the model is again
-// an epigraph SDP, on the cuts instead of the samples.
-ConvexResult SolveCvarCuts(const ScaledData& data, double lambda, const ConvexOptions& options) {
+// The objective of kCvar / kHinge at c over all samples.
+double SlackedObjective(const VectorXd& c, const ConvexOptions& options) {
+  if (options.objective == ConvexObjective::kCvar) return Cvar(c, options.cvar_beta, nullptr);
+  return (c.array() + options.hinge_gamma).max(0.0).sum() / static_cast<double>(c.size());
+}
+
+// Weight κ of each sample's slack: 1/(βN) for kCvar, 1/N for kHinge.
+double Kappa(Index count, const ConvexOptions& options) {
+  const double total = static_cast<double>(count);
+  return options.objective == ConvexObjective::kCvar ? 1 / (options.cvar_beta * total) : 1 / total;
+}
+
+// A proven lower bound on min_F of the kCvar / kHinge objective from any
+// multipliers of the working-set samples: w is moved into the dual set
+// (0 ≤ w_i ≤ κ; Σw_i = 1 for kCvar), where for every Q̃ ∈ F
+//   CVaR_β(c̃(Q̃)) ≥ Σ w_i c̃_i(Q̃),  (1/N)Σ max(0, c̃_i + γ) ≥ Σ w_i (c̃_i + γ),
+// and Σ w_i c̃_i(Q̃) = ⟨G, Q̃⟩ ≥ δ·tr G + n(1−δ)·λ_min(G), G = Σ w_i M_i.
+double SlackedBound(const ScaledData& data, double lambda, const ConvexOptions& options,
+                    const std::vector<Index>& samples, const VectorXd& mu) {
   const int n = static_cast<int>(data.xi.cols());
+  const double kappa = Kappa(data.xi.rows(), options);
+  const double delta = n / options.max_condition;
+  VectorXd w = mu.cwiseMax(0.0).cwiseMin(kappa);
+  if (options.objective == ConvexObjective::kCvar) {
+    const double sum = w.sum();
+    if (sum > 1) {
+      w /= sum;
+    } else {
+      const double room = (kappa - w.array()).sum();
+      if (room < 1 - sum) return -std::numeric_limits<double>::infinity();
+      w.array() += (1 - sum) / room * (kappa - w.array());
+    }
+  }
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(n * (n + 1) / 2);
+  Eigen::RowVectorXd a(n * (n + 1) / 2);
+  for (std::size_t r = 0; r < samples.size(); ++r) {
+    if (w(static_cast<Index>(r)) == 0) continue;
+    PackRow(data, samples[r], lambda, 1.0, a);
+    g += w(static_cast<Index>(r)) * a;
+  }
+  const MatrixXd gm = RowToMatrix(g, n);
+  const double lowest =
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(gm, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  double bound = delta * gm.trace() + n * (1 - delta) * lowest;
+  if (options.objective == ConvexObjective::kHinge) bound += options.hinge_gamma * w.sum();
+  return bound;
+}
+
+// kCvar and kHinge on a working set W: dropping samples from either sum of
+// nonnegative terms gives a lower bound, and W is exact once no sample
+// outside it has a positive term (c̃_i > t, resp. c̃_i > −γ) at its optimum.
+// Each round solves the exact LP of W (one slack per member) by the interior
+// point and adds every sample outside W whose term is positive.
+ConvexResult SolveSlacked(const ScaledData& data, double lambda, const ConvexOptions& options) {
+  const int n = static_cast<int>(data.xi.cols());
+  const Index count = data.xi.rows();
   const int packed = n * (n + 1) / 2;
   const internal::SdpParams params = Params(n, options);
+  const double kappa = Kappa(count, options);
+  const bool cvar = options.objective == ConvexObjective::kCvar;
   ConvexResult result;
+  WorkingSet set;
+  set.member.assign(count, 0);
+  // Start: small logs go into the programme whole. Larger ones are first
+  // solved on an evenly spaced subsample (the same objective on fewer
+  // samples, a good Q̃); W then holds the samples largest at that Q̃: those
+  // with a positive term and a fifth more, at least 2p + 16.
   MatrixXd q = MatrixXd::Identity(n, n);
+  VectorXd c;
+  std::vector<Index> all(count);
+  std::iota(all.begin(), all.end(), Index{0});
+  if (count <= kSubsample) {
+    set.samples = all;
+    std::fill(set.member.begin(), set.member.end(), 1);
+  } else {
+    const Index stride = (count + kSubsample - 1) / kSubsample;
+    std::vector<Index> sub;
+    for (Index i = 0; i < count; i += stride) sub.push_back(i);
+    MatrixXd sub_rows(static_cast<Index>(sub.size()), packed);
+    for (Index r = 0; r < sub_rows.rows(); ++r) PackRow(data, sub[r], lambda, 1.0, sub_rows.row(r));
+    const double sub_kappa = kappa * static_cast<double>(count) / static_cast<double>(sub.size());
+    const internal::SdpSolution start = internal::SolveInteriorPoint(
+        sub_rows, options.objective, sub_kappa, options.hinge_gamma, params);
+    result.rounds = 1;
+    result.iterations += start.iterations;
+    if (Usable(start.status)) q = start.q;
+    c = Evaluate(data, q, lambda);
+    const double level = cvar && Usable(start.status) ? start.t : -options.hinge_gamma;
+    double above = static_cast<double>((c.array() > level).count());
+    if (cvar) above = std::max(above, options.cvar_beta * static_cast<double>(count));
+    const std::size_t initial = static_cast<std::size_t>(
+        std::min<double>(static_cast<double>(count), 1.2 * above + 2 * packed + 16));
+    for (Index i : Largest(c, all, initial)) set.Add(i);
+  }
+  if (c.size() != count) c = Evaluate(data, q, lambda);
   MatrixXd best_q = q;
-  double best = std::numeric_limits<double>::infinity();
+  double best = SlackedObjective(c, options);
   double lower = -std::numeric_limits<double>::infinity();
-  MatrixXd cuts(0, packed);
-  Eigen::RowVectorXd a(packed);
-  std::vector<std::pair<Index, double>> weights;
+  MatrixXd rows;
+  Index rows_built = 0;
   internal::SdpSolution solution;
-  for (int round = 1;; ++round) {
-    const double value = Cvar(Evaluate(data, q, lambda), options.cvar_beta, &weights);
+  std::string solver_message;
+  for (int round = result.rounds + 1;; ++round) {
+    const Index k = static_cast<Index>(set.samples.size());
+    rows.conservativeResize(k, packed);
+    for (Index r = rows_built; r < k; ++r) PackRow(data, set.samples[r], lambda, 1.0, rows.row(r));
+    rows_built = k;
+    internal::SdpParams round_params = params;
+    round_params.start = &q;
+    solution = internal::SolveInteriorPoint(rows, options.objective, kappa, options.hinge_gamma,
+                                            round_params);
+    result.rounds = round;
+    result.iterations += solution.iterations;
+    result.working_set = k;
+    if (!Usable(solution.status)) {
+      result.status = solution.status;
+      solver_message = solution.message;
+      break;
+    }
+    q = solution.q;
+    c = Evaluate(data, q, lambda);
+    const double value = SlackedObjective(c, options);
     if (value < best) {
       best = value;
       best_q = q;
     }
-    if (best - lower <= kViolationSlack * options.tolerance * (1 + std::abs(best))) {
-      result.status = ConvexStatus::kOptimal;
-      break;
+    lower = std::max(lower, SlackedBound(data, lambda, options, set.samples, solution.mu));
+    result.status = solution.status;
+    solver_message = solution.message;
+    if (best - lower <= options.tolerance * (1 + std::abs(best))) break;
+    // Positive terms outside W (beyond the solver's own error).
+    const double level = (cvar ? solution.t : -options.hinge_gamma) +
+                         kViolationSlack * options.tolerance * (1 + std::abs(best));
+    std::vector<Index> violated;
+    for (Index i = 0; i < count; ++i) {
+      if (!set.member[i] && c(i) > level) violated.push_back(i);
     }
-    if (round > options.max_rounds) {
+    if (violated.empty()) break;  // W is exact: the gap is the solver's (JudgeGap)
+    if (round >= options.max_rounds) {
       result.status = ConvexStatus::kIterationLimit;
-      result.message = Format("cutting planes: gap %.3g (CVaR %.9g, bound %.9g) after max_rounds",
-                              best - lower, best, lower);
+      solver_message =
+          "working set: " + std::to_string(violated.size()) +
+          " samples still outside after max_rounds = " + std::to_string(options.max_rounds) +
+          " rounds";
       break;
     }
-    Eigen::RowVectorXd cut = Eigen::RowVectorXd::Zero(packed);
-    for (const auto& [i, w] : weights) {
-      PackRow(data, i, lambda, 1.0, a);
-      cut += w * a;
-    }
-    cuts.conservativeResize(cuts.rows() + 1, packed);
-    cuts.row(cuts.rows() - 1) = cut;
-    solution = internal::SolveEpigraph(cuts, params);
-    result.rounds = round;
-    result.iterations += solution.iterations;
-    result.working_set = cuts.rows();
-    if (!Usable(solution.status) || !solution.q.allFinite()) {
-      result.status = Usable(solution.status) ? ConvexStatus::kNumericalError : solution.status;
-      result.message = "cutting plane " + std::to_string(round) + ": " + solution.message;
-      break;
-    }
-    lower = std::max(lower, solution.dual);
-    q = solution.q;
+    for (Index i : violated) set.Add(i);
   }
   result.q_scaled = best_q;
-  result.epsilon_scaled = Evaluate(data, best_q, lambda).maxCoeff();
-  result.objective_scaled = best;
+  const VectorXd c_best = Evaluate(data, best_q, lambda);
+  result.epsilon_scaled = c_best.maxCoeff();
+  result.objective_scaled = SlackedObjective(c_best, options);
   result.lower_bound = lower;
+  if (result.status == ConvexStatus::kIterationLimit) {
+    result.message = solver_message +
+                     Format(" (gap %.3g, objective %.9g, bound %.9g)", best - lower, best, lower);
+    return result;
+  }
+  JudgeGap(options, solver_message, result);
   return result;
 }
 
-ConvexResult SolveCvarFull(const ScaledData& data, double lambda, const ConvexOptions& options) {
+// kCvar / kHinge with every sample in one DSDP programme (the reference).
+ConvexResult SolveSlackedFull(const ScaledData& data, double lambda, const ConvexOptions& options) {
   const int n = static_cast<int>(data.xi.cols());
   const Index count = data.xi.rows();
   const int packed = n * (n + 1) / 2;
   MatrixXd rows(count, packed);
   for (Index i = 0; i < count; ++i) PackRow(data, i, lambda, 1.0, rows.row(i));
-  const internal::SdpSolution solution = internal::SolveCvarExact(
-      rows, options.cvar_beta, static_cast<double>(count), Params(n, options));
+  const double fixed_t = -options.hinge_gamma;
+  const internal::SdpSolution solution =
+      internal::SolveCvarExact(rows, Kappa(count, options), Params(n, options),
+                               options.objective == ConvexObjective::kHinge ? &fixed_t : nullptr);
   ConvexResult result;
   result.status = solution.status;
   result.message = solution.message;
@@ -489,8 +630,12 @@ ConvexResult SolveCvarFull(const ScaledData& data, double lambda, const ConvexOp
   result.q_scaled = solution.q;
   const VectorXd c = Evaluate(data, solution.q, lambda);
   result.epsilon_scaled = c.maxCoeff();
-  result.objective_scaled = Cvar(c, options.cvar_beta, nullptr);
-  result.lower_bound = solution.dual;
+  result.objective_scaled = SlackedObjective(c, options);
+  std::vector<Index> all(count);
+  std::iota(all.begin(), all.end(), Index{0});
+  result.lower_bound = solution.mu.size() == count
+                           ? SlackedBound(data, lambda, options, all, solution.mu)
+                           : -std::numeric_limits<double>::infinity();
   JudgeGap(options, solution.message, result);
   return result;
 }
@@ -546,9 +691,10 @@ ConvexResult SolveConvex(const ScaledData& data, double lambda_scaled,
                          const ConvexOptions& options) {
   Validate(data, lambda_scaled, options);
   ConvexResult result;
-  if (options.objective == ConvexObjective::kCvar) {
-    result = options.constraint_generation ? SolveCvarCuts(data, lambda_scaled, options)
-                                           : SolveCvarFull(data, lambda_scaled, options);
+  internal::UseSingleThreadedBlas();
+  if (options.objective != ConvexObjective::kMax) {
+    result = options.constraint_generation ? SolveSlacked(data, lambda_scaled, options)
+                                           : SolveSlackedFull(data, lambda_scaled, options);
   } else {
     WorkingSet set;
     result = SolveMaxRobust(data, lambda_scaled, options, set, nullptr);
@@ -599,6 +745,7 @@ std::vector<WitnessSpan> WitnessSpans(const Eigen::VectorXd& time,
 
 ConvexRate SolveConvexRate(const ScaledData& data, const ConvexOptions& options) {
   Validate(data, 0.0, options);
+  internal::UseSingleThreadedBlas();
   const int n = static_cast<int>(data.xi.cols());
   ConvexOptions max_options = options;
   max_options.objective = ConvexObjective::kMax;

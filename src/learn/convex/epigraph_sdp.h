@@ -53,9 +53,27 @@ struct SdpSolution {
 /// min ε s.t. rows·q(Q) ≤ ε, Q ∈ F. rows: K x n(n+1)/2.
 SdpSolution SolveEpigraph(const Eigen::MatrixXd& rows, const SdpParams& params);
 
-/// min t + 1/(β·total) Σ_r max(0, rows_r·q(Q) − t), Q ∈ F, with one slack
-/// variable per row (the exact Rockafellar–Uryasev LP; for small K only).
-SdpSolution SolveCvarExact(const Eigen::MatrixXd& rows, double beta, double total,
-                           const SdpParams& params);
+/// min t + κ Σ_r max(0, rows_r·q(Q) − t), Q ∈ F, with one slack variable
+/// per row (the exact Rockafellar–Uryasev LP, κ = 1/(βN); for small K only).
+/// With fixed_t, t is a constant: min κ Σ_r max(0, rows_r·q(Q) − fixed_t),
+/// the hinge loss with γ = −fixed_t.
+SdpSolution SolveCvarExact(const Eigen::MatrixXd& rows, double kappa, const SdpParams& params,
+                           const double* fixed_t = nullptr);
+
+/// The programme of a working set of rows, by the project's own primal–dual
+/// interior point (docs/convex.md "Interior point"):
+///   kMax:   min ε                      s.t. rows_r·q(Q) ≤ ε
+///   kCvar:  min t + κ Σ_r u_r          s.t. u_r ≥ rows_r·q(Q) − t, u_r ≥ 0
+///   kHinge: min κ Σ_r u_r              s.t. u_r ≥ rows_r·q(Q) + γ, u_r ≥ 0
+/// over Q ∈ F. The slacks u are eliminated from the Newton system, so one
+/// iteration costs O(K·m²) (m = n(n+1)/2) whatever the objective.
+/// solution.mu holds the multiplier of each row (Σ = 1 for kMax and kCvar,
+/// each in [0, κ] for kCvar and kHinge), solution.primal the objective at
+/// solution.q on the rows, solution.dual the dual objective.
+SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective objective, double kappa,
+                               double gamma, const SdpParams& params);
+
+/// Once per process: OpenBLAS (behind DSDP's LAPACK calls) single-threaded.
+void UseSingleThreadedBlas();
 
 }  // namespace lyapcert::internal
