@@ -23,7 +23,9 @@ namespace lyapcert {
 namespace data {
 namespace {
 
-constexpr std::size_t kBlockBytes = 1 << 20;
+// Read block: large enough that read() calls cost nothing, small enough that
+// its first-touch page faults do not show on small files.
+constexpr std::size_t kBlockBytes = 1 << 18;
 constexpr std::size_t kShownValueChars = 40;
 constexpr std::size_t kRowsForEstimate = 1024;
 
@@ -70,7 +72,10 @@ std::string Shown(std::string_view cell) {
 class LineReader {
  public:
   LineReader(const std::string& path, Sha256* hash)
-      : file_(std::fopen(path.c_str(), "rb"), &std::fclose), hash_(hash), buffer_(kBlockBytes) {
+      : file_(std::fopen(path.c_str(), "rb"), &std::fclose),
+        hash_(hash),
+        buffer_(new char[kBlockBytes]),  // not zeroed: only the bytes read are touched
+        capacity_(kBlockBytes) {
     if (!file_)
       throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
     path_ = path;
@@ -82,7 +87,7 @@ class LineReader {
   // Next physical line without its line break; false at the end.
   bool Next(std::string_view* line) {
     for (;;) {
-      const char* start = buffer_.data() + pos_;
+      const char* start = buffer_.get() + pos_;
       const void* newline = std::memchr(start, '\n', end_ - pos_);
       if (newline != nullptr) {
         const auto len = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
@@ -116,14 +121,18 @@ class LineReader {
   void Refill() {
     // Keep the partial line, then read behind it (growing for long lines).
     const std::size_t rest = end_ - pos_;
-    std::memmove(buffer_.data(), buffer_.data() + pos_, rest);
+    std::memmove(buffer_.get(), buffer_.get() + pos_, rest);
     read_before_ += pos_;
     pos_ = 0;
     end_ = rest;
-    if (buffer_.size() - end_ < kBlockBytes / 2) buffer_.resize(buffer_.size() * 2);
-    const std::size_t got =
-        std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
-    if (got > 0) hash_->Update(buffer_.data() + end_, got);
+    if (capacity_ - end_ < kBlockBytes / 2) {
+      std::unique_ptr<char[]> bigger(new char[2 * capacity_]);
+      std::memcpy(bigger.get(), buffer_.get(), end_);
+      buffer_ = std::move(bigger);
+      capacity_ *= 2;
+    }
+    const std::size_t got = std::fread(buffer_.get() + end_, 1, capacity_ - end_, file_.get());
+    if (got > 0) hash_->Update(buffer_.get() + end_, got);
     end_ += got;
     if (got == 0) {
       if (std::ferror(file_.get())) throw InputError(path_, line_number_, "", "read error");
@@ -134,7 +143,8 @@ class LineReader {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
   std::string path_;
   Sha256* hash_;
-  std::vector<char> buffer_;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t capacity_ = 0;
   std::size_t pos_ = 0;
   std::size_t end_ = 0;
   bool eof_ = false;
@@ -251,11 +261,16 @@ std::string CellMessage(Cell kind, std::string_view cell) {
   return "";
 }
 
-// One column of the file that is read: its field index and values.
+// One column of the file that is read: its field index and values. The
+// values are stored as a 1 x capacity matrix: Eigen grows and shrinks that
+// shape by realloc (conservativeResize keeps the rows), and reshaping it to
+// N x 1 (resize, same size) keeps the values, so a column becomes a matrix
+// of the dataset without a copy and growth does not re-touch its pages.
 struct Slot {
   std::size_t field = 0;
   std::string name;
-  std::vector<double> values;
+  Eigen::MatrixXd values;  // 1 x capacity
+  int uses = 0;            // axis quantities still to take their values from here
 };
 
 // Where an axis quantity comes from: a slot or a constant.
@@ -333,7 +348,7 @@ class Resolver {
     for (std::size_t s = 0; s < slots_.size(); ++s) {
       if (slots_[s].field == field) return static_cast<int>(s);
     }
-    slots_.push_back({field, header_[field], {}});
+    slots_.push_back({field, header_[field], {}, 0});
     return static_cast<int>(slots_.size()) - 1;
   }
 
@@ -426,6 +441,16 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
     slot_of_field[slots[s].field] = static_cast<int>(s);
   std::vector<std::string_view> cells(slots.size());
   std::vector<double> row(slots.size());
+  Eigen::Index kept = 0;  // rows stored in every slot
+  // The time column is kept as a vector (the dataset's time stamps).
+  Eigen::VectorXd times;
+  auto grow = [&](Eigen::Index capacity) {
+    times.conservativeResize(capacity);
+    for (std::size_t s = 0; s < slots.size(); ++s) {
+      if (static_cast<int>(s) != time_slot) slots[s].values.conservativeResize(1, capacity);
+    }
+  };
+  grow(static_cast<Eigen::Index>(data::kRowsForEstimate));
 
   std::size_t rows_read = 0, rows_skipped = 0, rows_outside = 0;
   const std::size_t data_start = reader.consumed();
@@ -439,9 +464,9 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
       // Reserve for the whole file from the mean row length so far.
       const double per_row =
           static_cast<double>(reader.consumed() - data_start) / static_cast<double>(rows_read);
-      const auto estimate = static_cast<std::size_t>(
+      const auto estimate = static_cast<Eigen::Index>(
           1.05 * static_cast<double>(reader.file_bytes() - data_start) / std::max(per_row, 1.0));
-      for (auto& slot : slots) slot.values.reserve(estimate);
+      if (estimate > kept) grow(estimate);
     }
     const std::size_t line_no = reader.line_number();
     // Split up to the last needed field; quoted fields may hold delimiters.
@@ -535,30 +560,62 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
       ++rows_skipped;
       continue;
     }
-    for (std::size_t s = 0; s < slots.size(); ++s) slots[s].values.push_back(row[s]);
+    if (kept == times.size()) grow(2 * kept);
+    times[kept] = t;
+    for (std::size_t s = 0; s < slots.size(); ++s) {
+      if (static_cast<int>(s) != time_slot) slots[s].values(0, kept) = row[s];
+    }
+    ++kept;
   }
   if (rows_read == 0) {
     throw InputError(path, header_line, "", "header only: no data rows after the header");
   }
 
-  // Hand the columns over to the shared path.
-  const auto n =
-      static_cast<Eigen::Index>(slots[static_cast<std::size_t>(time_slot)].values.size());
-  auto column = [&](const data::Source& src) {
-    if (src.slot < 0) return Eigen::VectorXd::Constant(n, src.constant).eval();
-    const auto& v = slots[static_cast<std::size_t>(src.slot)].values;
-    return Eigen::Map<const Eigen::VectorXd>(v.data(), n).eval();
-  };
+  // Hand the columns over to the shared path. A slot's values are taken
+  // over by the first matrix that uses them when they are its first column
+  // (no copy), else copied; a slot is freed after its last use.
+  const Eigen::Index n = kept;
+  grow(n);
+  for (const auto* sources : {&reference, &state, &error, &rate, &accel}) {
+    for (const auto& src : *sources) {
+      if (src.slot >= 0) ++slots[static_cast<std::size_t>(src.slot)].uses;
+    }
+  }
   auto matrix = [&](const std::vector<data::Source>& sources) {
-    Eigen::MatrixXd out(n, static_cast<Eigen::Index>(sources.size()));
-    for (std::size_t k = 0; k < sources.size(); ++k)
-      out.col(static_cast<Eigen::Index>(k)) = column(sources[k]);
+    const auto m = static_cast<Eigen::Index>(sources.size());
+    Eigen::MatrixXd out;
+    std::size_t k = 0;
+    if (sources[0].slot >= 0 && sources[0].slot != time_slot &&
+        slots[static_cast<std::size_t>(sources[0].slot)].uses == 1) {
+      data::Slot& slot = slots[static_cast<std::size_t>(sources[0].slot)];
+      out = std::move(slot.values);
+      out.resize(n, 1);              // same size: a reshape, values kept
+      out.conservativeResize(n, m);  // more columns: values kept
+      slot.uses = 0;
+      k = 1;
+    } else {
+      out.resize(n, m);
+    }
+    for (; k < sources.size(); ++k) {
+      const data::Source& src = sources[k];
+      auto column = out.col(static_cast<Eigen::Index>(k));
+      if (src.slot < 0) {
+        column.setConstant(src.constant);
+        continue;
+      }
+      if (src.slot == time_slot) {
+        column = times;
+        continue;
+      }
+      data::Slot& slot = slots[static_cast<std::size_t>(src.slot)];
+      column = slot.values.row(0).transpose();
+      if (--slot.uses == 0) slot.values.resize(0, 0);
+    }
     return out;
   };
   RawSeries series;
   series.source = path;
   series.axes = positions ? columns.state : columns.error;
-  series.time = column({time_slot, 0});
   if (positions) {
     series.reference = matrix(reference);
     series.state = matrix(state);
@@ -567,7 +624,8 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
     if (!rate.empty()) series.error_rate = matrix(rate);
     if (!accel.empty()) series.error_accel = matrix(accel);
   }
-  for (auto& s : slots) std::vector<double>().swap(s.values);
+  series.time = std::move(times);
+  slots.clear();
 
   // Rows were windowed and validated above; the shared path finds nothing
   // more to drop.

@@ -102,9 +102,10 @@ void KeepRows(const std::vector<Eigen::Index>& keep, RawSeries* s) {
   compact(&s->error_accel);
 }
 
-double Median(std::vector<double> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
+// Median of [first, last), in place (reorders it); the range is not empty.
+double Median(double* first, double* last) {
+  double* mid = first + (last - first) / 2;
+  std::nth_element(first, mid, last);
   return *mid;
 }
 
@@ -124,25 +125,26 @@ double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const Local
 // For an error series (`noisy`), also larger than ten quantisation steps.
 // Each segment is split at its jumps; a piece too short for a fit stays
 // attached to its neighbour.
-std::vector<Segment> SplitAtJumps(const Eigen::MatrixXd& y, const std::vector<Segment>& segments,
-                                  bool noisy, std::size_t* jump_count) {
+// `scratch` holds at least N - 1 doubles.
+std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
+                                  const std::vector<Segment>& segments, bool noisy, double* scratch,
+                                  std::size_t* jump_count) {
   constexpr double kTypicalMultiple = 20;
   constexpr double kNeighbourMultiple = 5;
   constexpr double kQuantumMultiple = 10;
   const Eigen::Index n = y.rows();
   std::vector<char> jump(static_cast<std::size_t>(n), 0);
   for (Eigen::Index k = 0; k < y.cols(); ++k) {
-    std::vector<double> d;
-    d.reserve(static_cast<std::size_t>(n));
+    double* d = scratch;
+    double* d_end = scratch;
     for (const Segment& seg : segments) {
       for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i)
-        d.push_back(std::abs(y(i, k) - y(i - 1, k)));
+        *d_end++ = std::abs(y(i, k) - y(i - 1, k));
     }
-    if (d.empty()) continue;
-    const double median = Median(d);
-    std::vector<double> dev(d.size());
-    for (std::size_t j = 0; j < d.size(); ++j) dev[j] = std::abs(d[j] - median);
-    const double typical = median + kMadToStd * Median(std::move(dev));
+    if (d_end == d) continue;
+    const double median = Median(d, d_end);
+    for (double* x = d; x != d_end; ++x) *x = std::abs(*x - median);  // order no longer matters
+    const double typical = median + kMadToStd * Median(d, d_end);
     const double quantum = noisy ? QuantisationStep(y.col(k)) : 0.0;
     const double scale = y.col(k).cwiseAbs().maxCoeff();
     const double threshold =
@@ -257,18 +259,29 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
       {&s.error, "error"},
       {&s.error_rate, "error_rate"},
       {&s.error_accel, "error_accel"}};
+  // Indices of the kept rows, filled only once a row is dropped (LoadCsv
+  // has dropped its rows already: no N-sized index list then).
   std::vector<Eigen::Index> keep;
-  keep.reserve(static_cast<std::size_t>(n_in));
+  bool dropped = false;
+  Eigen::Index last_kept = -1;
+  auto drop = [&](Eigen::Index i) {
+    if (dropped) return;
+    dropped = true;
+    keep.reserve(static_cast<std::size_t>(n_in));
+    for (Eigen::Index j = 0; j < i; ++j) keep.push_back(j);
+  };
   for (Eigen::Index i = 0; i < n_in; ++i) {
     const double t = s.time[i];
     if (!std::isfinite(t)) {
       if (options.skip_bad_rows) {
+        drop(i);
         ++out.rows_skipped;
         continue;
       }
       RowError(s.source, i, "time", "not a finite time: " + Number(t));
     }
     if ((options.from && t < *options.from) || (options.to && t > *options.to)) {
+      drop(i);
       ++out.rows_outside_window;
       continue;
     }
@@ -287,19 +300,21 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
       }
     }
     if (bad) {
+      drop(i);
       ++out.rows_skipped;
       continue;
     }
-    if (!keep.empty() && !(t > s.time[keep.back()])) {
-      RowError(
-          s.source, i, "time",
-          std::string(t == s.time[keep.back()] ? "repeated time stamp" : "time goes backwards") +
-              ": " + Number(t) + " after " + Number(s.time[keep.back()]) +
-              " (time must be strictly increasing)");
+    if (last_kept >= 0 && !(t > s.time[last_kept])) {
+      RowError(s.source, i, "time",
+               std::string(t == s.time[last_kept] ? "repeated time stamp" : "time goes backwards") +
+                   ": " + Number(t) + " after " + Number(s.time[last_kept]) +
+                   " (time must be strictly increasing)");
     }
-    keep.push_back(i);
+    last_kept = i;
+    if (dropped) keep.push_back(i);
   }
-  if (static_cast<Eigen::Index>(keep.size()) < n_in) KeepRows(keep, &s);
+  if (dropped) KeepRows(keep, &s);
+  std::vector<Eigen::Index>().swap(keep);
   Eigen::Index n = s.time.size();
   auto too_few = [&](const std::string& why) {
     throw InputError(s.source, 0, "",
@@ -318,11 +333,17 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
     too_few(why);
   }
 
+  // ξ's storage: e in the left m columns (the error matrix itself, grown by
+  // realloc). Its right half is written last (ė); until then it is the
+  // scratch space of every median below, so no N-sized temporary is
+  // allocated and page-faulted for them.
+  out.xi = positions ? Eigen::MatrixXd(s.reference - s.state) : std::move(s.error);
+  out.xi.conservativeResize(n, 2 * m);
+  double* scratch = out.xi.data() + n * m;  // n·m >= n - 1 doubles
+
   // Segments: a step longer than gap_factor x the median step is a gap.
-  std::vector<double> steps(static_cast<std::size_t>(n - 1));
-  for (Eigen::Index i = 1; i < n; ++i)
-    steps[static_cast<std::size_t>(i - 1)] = s.time[i] - s.time[i - 1];
-  const double median_step = Median(steps);
+  for (Eigen::Index i = 1; i < n; ++i) scratch[i - 1] = s.time[i] - s.time[i - 1];
+  const double median_step = Median(scratch, scratch + (n - 1));
   const double gap = options.gap_factor * median_step;
   std::vector<Segment> raw_segments;
   Eigen::Index begin = 0;
@@ -334,18 +355,29 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   }
   // Drop segments too short for a fit.
   std::vector<Eigen::Index> keep_segments;
+  const bool any_short =
+      std::any_of(raw_segments.begin(), raw_segments.end(),
+                  [](const Segment& g) { return g.end - g.begin < MinSegmentSamples(kFitDegree); });
+  Eigen::Index kept_samples = 0;
   for (const Segment& seg : raw_segments) {
     if (seg.end - seg.begin < MinSegmentSamples(kFitDegree)) {
       out.samples_dropped_short_segments += static_cast<std::size_t>(seg.end - seg.begin);
       continue;
     }
-    for (Eigen::Index i = seg.begin; i < seg.end; ++i) keep_segments.push_back(i);
-    out.segments.push_back({static_cast<Eigen::Index>(keep_segments.size()) - (seg.end - seg.begin),
-                            static_cast<Eigen::Index>(keep_segments.size())});
+    if (any_short) {
+      for (Eigen::Index i = seg.begin; i < seg.end; ++i) keep_segments.push_back(i);
+    }
+    out.segments.push_back({kept_samples, kept_samples + (seg.end - seg.begin)});
+    kept_samples += seg.end - seg.begin;
   }
   if (out.samples_dropped_short_segments > 0) {
     KeepRows(keep_segments, &s);
+    Eigen::MatrixXd xi(static_cast<Eigen::Index>(keep_segments.size()), 2 * m);
+    for (Eigen::Index i = 0; i < xi.rows(); ++i)
+      xi.row(i).head(m) = out.xi.row(keep_segments[static_cast<std::size_t>(i)]).head(m);
+    out.xi = std::move(xi);
     n = s.time.size();
+    scratch = out.xi.data() + n * m;
     if (n < options.min_samples || out.segments.empty()) {
       too_few(" in segments of at least " + std::to_string(MinSegmentSamples(kFitDegree)) +
               " samples (" + std::to_string(out.samples_dropped_short_segments) +
@@ -354,11 +386,12 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   }
 
   // Errors and what must be differentiated.
-  Eigen::MatrixXd error = positions ? Eigen::MatrixXd(s.reference - s.state) : std::move(s.error);
+  const auto error = out.xi.leftCols(m);
   // Fits never straddle a jump of the reference (a setpoint step makes e
   // jump while x stays continuous): the derivative there is one-sided.
   const std::vector<Segment> pieces =
-      SplitAtJumps(positions ? s.reference : error, out.segments, !positions, &out.jumps);
+      positions ? SplitAtJumps(s.reference, out.segments, false, scratch, &out.jumps)
+                : SplitAtJumps(error, out.segments, true, scratch, &out.jumps);
   const bool rate_given = Given(s.error_rate);
   const bool accel_given = Given(s.error_accel);
   out.noise_std.resize(m);
@@ -384,26 +417,36 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   for (Eigen::Index k = 0; k < m; ++k) {
     // The measurement's grid: the state's in positions mode (a reference is
     // a command; its steps are not measurement noise), else the error's.
-    const double q = QuantisationStep(positions ? s.state.col(k) : error.col(k));
+    const double q = positions ? QuantisationStep(s.state.col(k)) : QuantisationStep(error.col(k));
     out.noise_std[k] = std::max(out.noise_std[k], q / std::sqrt(12.0));
   }
 
-  // ξ = [e; ė], ξ̇ = [ė; ë], written in place.
-  out.xi.resize(n, 2 * m);
-  out.xi.leftCols(m) = error;
-  error.resize(0, 0);
-  out.xi.rightCols(m) = rate_given ? s.error_rate : fit.first;
-  out.xi_dot.resize(n, 2 * m);
-  out.xi_dot.leftCols(m) = out.xi.rightCols(m);
-  if (accel_given) {
-    out.xi_dot.rightCols(m) = s.error_accel;
-  } else if (rate_given) {
-    // ë is the derivative of the given ė, fitted on its own window.
+  // With ė given but not ë, ë is the derivative of the given ė, fitted on
+  // its own window.
+  Eigen::MatrixXd accel_from_rate;
+  if (rate_given && !accel_given) {
     const double rate_window = options.smooth_seconds ? *options.smooth_seconds
                                                       : SelectWindow(s.time, s.error_rate, pieces,
                                                                      kFitDegree, median_step);
-    out.xi_dot.rightCols(m) =
+    accel_from_rate =
         FitLocalPolynomial(s.time, s.error_rate, pieces, rate_window, kFitDegree).first;
+  }
+
+  // ξ = [e; ė], ξ̇ = [ė; ë]; a given ė becomes ξ̇'s storage (grown by
+  // realloc, like ξ above), so it is not copied twice.
+  out.xi.rightCols(m) = rate_given ? s.error_rate : fit.first;
+  if (rate_given) {
+    out.xi_dot = std::move(s.error_rate);
+    out.xi_dot.conservativeResize(n, 2 * m);
+  } else {
+    out.xi_dot.resize(n, 2 * m);
+    out.xi_dot.leftCols(m) = out.xi.rightCols(m);
+  }
+  if (accel_given) {
+    out.xi_dot.rightCols(m) = s.error_accel;
+    s.error_accel.resize(0, 0);
+  } else if (rate_given) {
+    out.xi_dot.rightCols(m) = accel_from_rate;
   } else {
     out.xi_dot.rightCols(m) = fit.second;
   }

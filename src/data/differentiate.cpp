@@ -30,7 +30,7 @@ constexpr double kMaxWindowSteps = 1024;
 // Centres used to score a window: enough for a 2 % RMS estimate.
 constexpr Eigen::Index kScoreCentres = 2048;
 
-void CheckArguments(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+void CheckArguments(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::MatrixXd>& values,
                     const std::vector<Segment>& segments, double window, int degree) {
   if (degree < 2 || degree > kMaxDegree) {
     throw InputError("local polynomial degree must be in [2, " + std::to_string(kMaxDegree) +
@@ -106,8 +106,9 @@ struct Scratch {
 // Fits the degree-D polynomial around sample i over [a, b); writes `row` of
 // `fit`. Cost O((b - a) · (D + columns)); fixed sizes let the compiler unroll.
 template <int D>
-void FitOne(const Eigen::VectorXd& t, const Eigen::MatrixXd& values, Eigen::Index i, Eigen::Index a,
-            Eigen::Index b, Eigen::Index row, Scratch* scratch, LocalFit* fit) {
+void FitOne(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::MatrixXd>& values,
+            Eigen::Index i, Eigen::Index a, Eigen::Index b, Eigen::Index row, Scratch* scratch,
+            LocalFit* fit) {
   const Eigen::Index n = b - a;
   scratch->Reserve(n);
   double* s = scratch->s.data();
@@ -170,8 +171,9 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::MatrixXd& values, Eigen::Inde
   }
 }
 
-using FitFunction = void (*)(const Eigen::VectorXd&, const Eigen::MatrixXd&, Eigen::Index,
-                             Eigen::Index, Eigen::Index, Eigen::Index, Scratch*, LocalFit*);
+using FitFunction = void (*)(const Eigen::VectorXd&, const Eigen::Ref<const Eigen::MatrixXd>&,
+                             Eigen::Index, Eigen::Index, Eigen::Index, Eigen::Index, Scratch*,
+                             LocalFit*);
 
 FitFunction FitFor(int degree) {
   switch (degree) {
@@ -195,7 +197,8 @@ FitFunction FitFor(int degree) {
 int MinFitSamples(int degree) { return 2 * degree + 1; }
 Eigen::Index MinSegmentSamples(int degree) { return 2 * degree + 2; }
 
-LocalFit FitLocalPolynomial(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+LocalFit FitLocalPolynomial(const Eigen::VectorXd& time,
+                            const Eigen::Ref<const Eigen::MatrixXd>& values,
                             const std::vector<Segment>& segments, double window, int degree,
                             const std::vector<Eigen::Index>* centres) {
   CheckArguments(time, values, segments, window, degree);
@@ -259,7 +262,8 @@ double RobustStd(std::vector<double> r) {
   return kMadToStd * *mid;
 }
 
-Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& values,
                                  const std::vector<Segment>& segments, double window, int degree,
                                  Eigen::Index max_centres) {
   const std::vector<Eigen::Index> centres = StridedCentres(segments, max_centres);
@@ -278,7 +282,7 @@ Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time, const Eigen::Matri
   return out;
 }
 
-double SelectWindow(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::MatrixXd>& values,
                     const std::vector<Segment>& segments, int degree, double median_dt) {
   const double narrowest = 2.0 * degree * median_dt;
   double longest_span = 0;

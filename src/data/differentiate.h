@@ -28,7 +28,8 @@ Eigen::Index MinSegmentSamples(int degree);
 /// `centres` (sorted sample indices), only there: row j is centres[j] (rows of
 /// centres outside every segment stay zero). Throws InputError for an invalid
 /// window, degree or segment list.
-LocalFit FitLocalPolynomial(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+LocalFit FitLocalPolynomial(const Eigen::VectorXd& time,
+                            const Eigen::Ref<const Eigen::MatrixXd>& values,
                             const std::vector<Segment>& segments, double window, int degree,
                             const std::vector<Eigen::Index>* centres = nullptr);
 
@@ -45,7 +46,8 @@ double RobustStd(std::vector<double> r);
 /// local fit at `window`: RobustStd of the leverage-corrected residuals
 /// r_i = (y_i − ŷ_i)/sqrt(1 − h_ii) at StridedCentres(segments, max_centres).
 /// For white noise of std σ, E[(y_i − ŷ_i)²] = σ²(1 − h_ii) (docs/data.md).
-Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& values,
                                  const std::vector<Segment>& segments, double window, int degree,
                                  Eigen::Index max_centres);
 
@@ -53,7 +55,7 @@ Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time, const Eigen::Matri
 /// geometric ladder from 2·degree·median_dt whose leverage-corrected residual
 /// RMS stays within kResidualGrowth of the narrowest one on every axis that
 /// carries noise (see docs/data.md).
-double SelectWindow(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::MatrixXd>& values,
                     const std::vector<Segment>& segments, int degree, double median_dt);
 
 }  // namespace lyapcert::data
