@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 #include "lyapcert/convex.h"
 #include "lyapcert/error.h"
+#include "lyapcert/learn.h"
 
 namespace lyapcert {
 namespace {
@@ -201,6 +204,131 @@ TEST(ConvexSolve, CvarCuttingPlanesEqualExactLp) {
   const ConvexResult max = SolveConvex(log.data, lambda, options);
   EXPECT_LE(exact.objective_scaled, max.epsilon_scaled + 1e-9);
   EXPECT_LE(max.epsilon_scaled, cuts.epsilon_scaled + 1e-9);
+}
+
+// Random points of F = {tr Q = n, Q ≽ δI}: δI + n(1−δ)·P/tr P, P = AAᵀ.
+std::vector<MatrixXd> RandomFeasible(int n, double max_condition, int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0, 1);
+  const double delta = n / max_condition;
+  std::vector<MatrixXd> points = {MatrixXd::Identity(n, n)};
+  for (int s = 0; s < count; ++s) {
+    MatrixXd a(n, n);
+    for (int j = 0; j < n; ++j) {
+      for (int k = 0; k < n; ++k) a(j, k) = normal(rng);
+    }
+    const MatrixXd p = a * a.transpose();
+    points.push_back(delta * MatrixXd::Identity(n, n) + n * (1 - delta) * p / p.trace());
+  }
+  return points;
+}
+
+// A lightly damped loop with deterministic "noise" on the rates, so that
+// many samples have c̃ > −γ and the hinge and CVaR optima are not trivial.
+Log NoisyLog(int axes, int runs, int steps, std::uint64_t seed) {
+  std::vector<double> k, d;
+  for (int j = 0; j < axes; ++j) {
+    k.push_back(2.0 + 1.5 * j);
+    d.push_back(0.3 + 0.2 * j);
+  }
+  Log log = Simulate(LoopMatrix(k, d), InitialStates(2 * axes, runs, seed), 10, steps);
+  for (Eigen::Index i = 0; i < log.data.xi_dot.rows(); ++i) {
+    for (int j = 0; j < axes; ++j) {
+      log.data.xi_dot(i, axes + j) += 0.3 * std::sin(0.7 * static_cast<double>(i * i + j));
+    }
+  }
+  return log;
+}
+
+// What every kHinge / kCvar result must satisfy, whatever the solver did:
+// the objective is the exact one at Q̃ over all samples, the lower bound is
+// below the objective of every feasible Q̃, and the two meet.
+void ExpectProvenOptimum(const Log& log, double lambda, const ConvexOptions& options,
+                         const ConvexResult& result) {
+  ASSERT_EQ(result.status, ConvexStatus::kOptimal) << result.message;
+  const int n = static_cast<int>(log.data.xi.cols());
+  ExpectFeasible(result.q_scaled, options.max_condition);
+  const VectorXd c = Constraints(log.data, result.q_scaled, lambda);
+  EXPECT_NEAR(result.epsilon_scaled, c.maxCoeff(), 1e-9 * std::max(1.0, c.maxCoeff()));
+  const auto objective = [&](const MatrixXd& q) {
+    if (options.objective == ConvexObjective::kHinge) {
+      return HingeLoss(log.data, q, lambda, options.hinge_gamma);
+    }
+    // CVaR_β: mean of the βN largest (βN is an integer in these tests).
+    VectorXd values = Constraints(log.data, q, lambda);
+    std::sort(values.data(), values.data() + values.size(), std::greater<>());
+    const auto worst = static_cast<Eigen::Index>(std::lround(options.cvar_beta * values.size()));
+    return values.head(worst).mean();
+  };
+  const double at_optimum = objective(result.q_scaled);
+  EXPECT_NEAR(result.objective_scaled, at_optimum, 1e-10 * std::max(1.0, std::abs(at_optimum)));
+  EXPECT_LE(result.lower_bound, result.objective_scaled);
+  EXPECT_LE(result.objective_scaled - result.lower_bound,
+            options.tolerance * (1 + std::abs(result.objective_scaled)));
+  for (const MatrixXd& q : RandomFeasible(n, options.max_condition, 20, 7 + n)) {
+    EXPECT_GE(objective(q), result.lower_bound);
+  }
+}
+
+TEST(ConvexSolve, HingeEqualsFullSolveAndNeuralLoss) {
+  for (int axes : {1, 2}) {
+    const Log log = NoisyLog(axes, 2, 150, 100 + axes);
+    const double lambda = 0.3;
+    ConvexOptions options;
+    options.objective = ConvexObjective::kHinge;
+    options.hinge_gamma = 0.05;
+    const ConvexResult working = SolveConvex(log.data, lambda, options);
+    ExpectProvenOptimum(log, lambda, options, working);
+    options.constraint_generation = false;  // DSDP, one slack per sample
+    const ConvexResult full = SolveConvex(log.data, lambda, options);
+    ExpectProvenOptimum(log, lambda, options, full);
+    ExpectSameOptimum(working.objective_scaled, full.objective_scaled, 1e-6);
+    // The hinge optimum never exceeds the hinge loss of the max optimum.
+    options.objective = ConvexObjective::kMax;
+    options.constraint_generation = true;
+    const ConvexResult max = SolveConvex(log.data, lambda, options);
+    EXPECT_LE(working.objective_scaled, HingeLoss(log.data, max.q_scaled, lambda, 0.05) + 1e-9);
+  }
+}
+
+TEST(ConvexSolve, LargeLogsStartFromASubsampleAndStayExact) {
+  // More samples than the solver takes whole (4000): a subsample solve, then
+  // working-set rounds; the optimum is proven by its own lower bound.
+  const Log log = NoisyLog(1, 3, 2500, 120);
+  const double lambda = 0.3;
+  for (ConvexObjective objective : {ConvexObjective::kHinge, ConvexObjective::kCvar}) {
+    ConvexOptions options;
+    options.objective = objective;
+    options.cvar_beta = 0.1;  // βN = 750
+    const ConvexResult result = SolveConvex(log.data, lambda, options);
+    ExpectProvenOptimum(log, lambda, options, result);
+    EXPECT_LT(result.working_set, log.data.xi.rows());
+    EXPECT_GE(result.rounds, 2);
+  }
+}
+
+TEST(ConvexSolve, SixAxesConstraintGenerationEqualsFullSolve) {
+  // n = 12 (78 unknowns): the working set with screening and the interior
+  // point agree with one DSDP solve on every sample; kCvar and kHinge prove
+  // their optimum.
+  const Log log = NoisyLog(6, 2, 600, 130);
+  const double lambda = 0.2;
+  ConvexOptions options;
+  const ConvexResult generated = SolveConvex(log.data, lambda, options);
+  options.constraint_generation = false;
+  const ConvexResult full = SolveConvex(log.data, lambda, options);
+  ASSERT_EQ(generated.status, ConvexStatus::kOptimal) << generated.message;
+  ASSERT_EQ(full.status, ConvexStatus::kOptimal) << full.message;
+  EXPECT_LT(generated.working_set, full.working_set);
+  ExpectSameOptimum(generated.epsilon_scaled, full.epsilon_scaled, 1e-6);
+  ExpectSameOptimum(generated.lower_bound, full.lower_bound, 1e-6);
+  for (ConvexObjective objective : {ConvexObjective::kHinge, ConvexObjective::kCvar}) {
+    options = {};
+    options.objective = objective;
+    options.cvar_beta = 0.05;  // βN = 60
+    const ConvexResult result = SolveConvex(log.data, lambda, options);
+    ExpectProvenOptimum(log, lambda, options, result);
+  }
 }
 
 TEST(ConvexSolve, ConditioningBoundIsRespectedOnSeveralAxes) {
@@ -427,6 +555,9 @@ TEST(ConvexOutcomes, BadInputThrows) {
   options = {};
   options.cvar_beta = 1.5;
   expect_message(log.data, 0, options, "convex: cvar_beta = 1.5 must be in (0, 1]");
+  options = {};
+  options.hinge_gamma = INFINITY;
+  expect_message(log.data, 0, options, "convex: hinge_gamma = inf is not finite");
   options = {};
   options.max_iterations = 0;
   expect_message(log.data, 0, options, "convex: max_iterations = 0 must be at least 1");

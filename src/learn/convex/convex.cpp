@@ -44,6 +44,10 @@ constexpr Index kSpread = 8;
 // kCvar and kHinge: logs up to this many samples are solved whole; larger
 // ones start from a solve on this many evenly spaced samples.
 constexpr Index kSubsample = 4000;
+// kMax: logs longer than kCoarseAbove are first solved on every
+// kCoarseStride-th sample.
+constexpr Index kCoarseAbove = 20000;
+constexpr Index kCoarseStride = 10;
 
 std::string Format(const char* format, double a, double b = 0, double c = 0) {
   char buffer[256];
@@ -97,24 +101,42 @@ internal::SdpParams Params(int n, const ConvexOptions& options) {
   return params;
 }
 
+// c_i = ξᵢᵀQ(2ξ̇ᵢ + λξᵢ) for samples [begin, begin + rows), rows ≤ kBlock:
+// column sums of axpys over the block (in cache), no N × n temporaries and
+// no GEMM packing (which dominated at n = 12).
+constexpr Index kBlock = 256;
+void EvaluateBlock(const ScaledData& data, const MatrixXd& q, double lambda, Index begin,
+                   Index rows, Eigen::Ref<VectorXd> out) {
+  const Index n = data.xi.cols();
+  const auto xi = data.xi.middleRows(begin, rows);
+  const auto xi_dot = data.xi_dot.middleRows(begin, rows);
+  Eigen::Array<double, kBlock, 1> z, acc;
+  acc.head(rows).setZero();
+  for (Index k = 0; k < n; ++k) {
+    z.head(rows) = q(0, k) * xi.col(0).array();
+    for (Index j = 1; j < n; ++j) z.head(rows) += q(j, k) * xi.col(j).array();
+    acc.head(rows) += z.head(rows) * (2 * xi_dot.col(k).array() + lambda * xi.col(k).array());
+  }
+  out = acc.head(rows).matrix();
+}
+
+// A zero weight removes the sample from the programme.
+void ApplyWeights(const VectorXd& weights, Index begin, Eigen::Ref<VectorXd> c) {
+  for (Index r = 0; r < c.size(); ++r) {
+    const double w = weights(begin + r);
+    c(r) = w > 0 ? c(r) * w : -std::numeric_limits<double>::infinity();
+  }
+}
+
 // c_i = ⟨M_i, Q⟩ for every sample, times weight_i if weights are given.
 VectorXd Evaluate(const ScaledData& data, const MatrixXd& q, double lambda,
                   const VectorXd* weights = nullptr) {
   const Index count = data.xi.rows();
   VectorXd c(count);
-  MatrixXd w;
-  for (Index begin = 0; begin < count; begin += kChunk) {
-    const Index rows = std::min(kChunk, count - begin);
-    const auto xi = data.xi.middleRows(begin, rows);
-    w.noalias() = xi * q;
-    c.segment(begin, rows) =
-        (w.cwiseProduct(2 * data.xi_dot.middleRows(begin, rows) + lambda * xi)).rowwise().sum();
-  }
-  if (weights != nullptr) {
-    // A zero weight removes the sample from the programme.
-    for (Index i = 0; i < count; ++i) {
-      c(i) = (*weights)(i) > 0 ? c(i) * (*weights)(i) : -std::numeric_limits<double>::infinity();
-    }
+  for (Index begin = 0; begin < count; begin += kBlock) {
+    const Index rows = std::min(kBlock, count - begin);
+    EvaluateBlock(data, q, lambda, begin, rows, c.segment(begin, rows));
+    if (weights != nullptr) ApplyWeights(*weights, begin, c.segment(begin, rows));
   }
   return c;
 }
@@ -288,18 +310,55 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
     for (Index i = 0; i < count; ++i) {
       if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
     }
-  } else if (set.samples.empty()) {
-    // Start from the samples worst for Q = I, and an even spread of the log.
-    const VectorXd c = Evaluate(data, MatrixXd::Identity(n, n), lambda, weights);
+  }
+  MatrixXd start_q = MatrixXd::Identity(n, n);
+  if (options.constraint_generation && set.samples.empty()) {
+    const auto usable_sample = [&](Index i) { return weights == nullptr || (*weights)(i) > 0; };
+    const std::size_t initial = static_cast<std::size_t>(kAddPerUnknown * packed + 16);
     std::vector<Index> all(count);
     std::iota(all.begin(), all.end(), Index{0});
-    const std::size_t initial = static_cast<std::size_t>(kAddPerUnknown * packed + 16);
-    for (Index i : Largest(c, all, initial)) {
-      if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
+    if (economical && count > kCoarseAbove) {
+      // Coarse level: the same programme on every kCoarseStride-th sample
+      // (recursively) gives a near-optimal Q̃ and the samples that matter
+      // there, so that the rounds over all N samples (each a pass over the
+      // data) only add what the coarse log lacked.
+      const Index coarse_count = (count + kCoarseStride - 1) / kCoarseStride;
+      ScaledData coarse;
+      coarse.xi.resize(coarse_count, n);
+      coarse.xi_dot.resize(coarse_count, n);
+      VectorXd coarse_weights(weights != nullptr ? coarse_count : 0);
+      for (Index r = 0; r < coarse_count; ++r) {
+        coarse.xi.row(r) = data.xi.row(r * kCoarseStride);
+        coarse.xi_dot.row(r) = data.xi_dot.row(r * kCoarseStride);
+        if (weights != nullptr) coarse_weights(r) = (*weights)(r * kCoarseStride);
+      }
+      WorkingSet coarse_set;
+      const ConvexResult level = SolveMax(coarse, lambda, options, coarse_set,
+                                          weights != nullptr ? &coarse_weights : nullptr, true);
+      result.rounds += level.rounds;
+      result.iterations += level.iterations;
+      if (Usable(level.status) && level.q_scaled.size() > 0) {
+        start_q = level.q_scaled;
+        for (Index r : coarse_set.samples) set.Add(r * kCoarseStride);
+      }
     }
-    const Index stride = std::max<Index>(1, count / static_cast<Index>(initial));
-    for (Index i = 0; i < count; i += stride) {
-      if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
+    const VectorXd c = Evaluate(data, start_q, lambda, weights);
+    if (set.samples.empty()) {
+      // Start from the samples worst for Q = I, and an even spread of the log.
+      for (Index i : Largest(c, all, initial)) {
+        if (usable_sample(i)) set.Add(i);
+      }
+      const Index stride = std::max<Index>(1, count / static_cast<Index>(initial));
+      for (Index i = 0; i < count; i += stride) {
+        if (usable_sample(i)) set.Add(i);
+      }
+    } else {
+      // From the coarse optimum: its samples and the most violated others.
+      std::vector<Index> others;
+      for (Index i = 0; i < count; ++i) {
+        if (!set.member[i] && usable_sample(i)) others.push_back(i);
+      }
+      for (Index i : LargestSpread(c, std::move(others), initial)) set.Add(i);
     }
   }
 
@@ -307,7 +366,8 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
   Index rows_built = 0;
   VectorXd c;
   internal::SdpSolution solution;
-  for (int round = 1;; ++round) {
+  if (result.rounds > 0) solution.q = start_q;  // warm start from the coarse level
+  for (int round = result.rounds + 1;; ++round) {
     // Rows are appended: samples only ever join the working set.
     const Index k = static_cast<Index>(set.samples.size());
     rows.conservativeResize(k, packed);
@@ -334,11 +394,13 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
     result.rounds = round;
     result.iterations += solution.iterations;
     result.working_set = k;
+    c.resize(0);  // of the previous Q̃
     if (!Usable(solution.status)) break;
 
-    c = Evaluate(data, solution.q, lambda, weights);
+    if (!options.constraint_generation) break;  // every sample is in the programme
     const double threshold =
         solution.primal + kViolationSlack * options.tolerance * (1 + std::abs(solution.primal));
+    c = Evaluate(data, solution.q, lambda, weights);
     std::vector<Index> violated;
     for (Index i = 0; i < count; ++i) {
       if (!set.member[i] && c(i) > threshold) violated.push_back(i);
