@@ -26,6 +26,12 @@ struct RowCounts {
 /// messages. `earlier` counts rows a streaming caller already dropped.
 Dataset BuildDataset(RawSeries series, const LoadOptions& options, const RowCounts& earlier = {});
 
+/// Maps the pages of [data, data + bytes) for writing in one system call
+/// (Linux MADV_POPULATE_WRITE) instead of one page fault per page on first
+/// touch, which costs ≈ 12 µs per 4 KiB page on virtual machines such as the
+/// benchmark machine (docs/data.md). Small or unsupported: does nothing.
+void PrefaultForWrite(void* data, std::size_t bytes);
+
 /// Smallest step q such that (almost) every change between consecutive
 /// samples is a whole multiple of q; 0 when the series is not quantised.
 double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x);

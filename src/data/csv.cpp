@@ -445,9 +445,14 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   // The time column is kept as a vector (the dataset's time stamps).
   Eigen::VectorXd times;
   auto grow = [&](Eigen::Index capacity) {
+    const auto fresh =
+        sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(0, capacity - kept));
     times.conservativeResize(capacity);
+    if (capacity > kept) data::PrefaultForWrite(times.data() + kept, fresh);
     for (std::size_t s = 0; s < slots.size(); ++s) {
-      if (static_cast<int>(s) != time_slot) slots[s].values.conservativeResize(1, capacity);
+      if (static_cast<int>(s) == time_slot) continue;
+      slots[s].values.conservativeResize(1, capacity);
+      if (capacity > kept) data::PrefaultForWrite(slots[s].values.data() + kept, fresh);
     }
   };
   grow(static_cast<Eigen::Index>(data::kRowsForEstimate));

@@ -6,6 +6,12 @@
 #include <utility>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#include <cstdint>
+
 #include "data/build.h"
 #include "data/differentiate.h"
 #include "lyapcert/error.h"
@@ -21,9 +27,10 @@ constexpr double kMadToStd = 1.4826;
 constexpr double kQuantisedShare = 0.99;
 constexpr double kQuantumTolerance = 1e-6;
 constexpr Eigen::Index kQuantumMinChanges = 20;
-// Residuals behind noise_std when no derivative is estimated: a 1 % (1σ)
-// statistical error of the MAD estimate (asymptotic variance 1.36σ²/n).
-constexpr Eigen::Index kNoiseCentres = 1 << 14;
+// Residuals behind noise_std when no derivative is estimated: a 2 % (1σ)
+// statistical error of the MAD estimate (asymptotic variance 1.36σ²/n),
+// ample for a signal-to-noise rule with threshold 8.
+constexpr Eigen::Index kNoiseCentres = 4096;
 
 std::string Number(double x) {
   std::ostringstream out;
@@ -181,6 +188,21 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
 
 }  // namespace
 
+void PrefaultForWrite(void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  constexpr std::size_t kPage = 4096;
+  constexpr std::size_t kWorthIt = 16 * kPage;
+  if (data == nullptr || bytes < kWorthIt) return;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
+  // Failure (an older kernel: EINVAL) only means the pages fault one by one.
+  if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
 double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
   double q = std::numeric_limits<double>::infinity();
   Eigen::Index changes = 0;
@@ -337,8 +359,15 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   // realloc). Its right half is written last (ė); until then it is the
   // scratch space of every median below, so no N-sized temporary is
   // allocated and page-faulted for them.
-  out.xi = positions ? Eigen::MatrixXd(s.reference - s.state) : std::move(s.error);
-  out.xi.conservativeResize(n, 2 * m);
+  if (positions) {
+    out.xi.resize(n, 2 * m);
+    PrefaultForWrite(out.xi.data(), sizeof(double) * static_cast<std::size_t>(out.xi.size()));
+    out.xi.leftCols(m) = s.reference - s.state;
+  } else {
+    out.xi = std::move(s.error);
+    out.xi.conservativeResize(n, 2 * m);
+    PrefaultForWrite(out.xi.data() + n * m, sizeof(double) * static_cast<std::size_t>(n * m));
+  }
   double* scratch = out.xi.data() + n * m;  // n·m >= n - 1 doubles
 
   // Segments: a step longer than gap_factor x the median step is a gap.
@@ -435,11 +464,14 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   // ξ = [e; ė], ξ̇ = [ė; ë]; a given ė becomes ξ̇'s storage (grown by
   // realloc, like ξ above), so it is not copied twice.
   out.xi.rightCols(m) = rate_given ? s.error_rate : fit.first;
+  const auto half = sizeof(double) * static_cast<std::size_t>(n * m);
   if (rate_given) {
     out.xi_dot = std::move(s.error_rate);
     out.xi_dot.conservativeResize(n, 2 * m);
+    PrefaultForWrite(out.xi_dot.data() + n * m, half);
   } else {
     out.xi_dot.resize(n, 2 * m);
+    PrefaultForWrite(out.xi_dot.data(), 2 * half);
     out.xi_dot.leftCols(m) = out.xi.rightCols(m);
   }
   if (accel_given) {

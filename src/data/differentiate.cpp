@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "data/build.h"
 #include "lyapcert/error.h"
 
 namespace lyapcert {
@@ -205,9 +206,11 @@ LocalFit FitLocalPolynomial(const Eigen::VectorXd& time,
   const Eigen::Index rows =
       centres == nullptr ? time.size() : static_cast<Eigen::Index>(centres->size());
   LocalFit fit;
-  fit.value = Eigen::MatrixXd::Zero(rows, values.cols());
-  fit.first = Eigen::MatrixXd::Zero(rows, values.cols());
-  fit.second = Eigen::MatrixXd::Zero(rows, values.cols());
+  for (Eigen::MatrixXd* x : {&fit.value, &fit.first, &fit.second}) {
+    x->resize(rows, values.cols());
+    PrefaultForWrite(x->data(), sizeof(double) * static_cast<std::size_t>(x->size()));
+    x->setZero();
+  }
   fit.leverage = Eigen::VectorXd::Zero(rows);
   Scratch scratch;
   const int min_samples = MinFitSamples(degree);

@@ -56,7 +56,7 @@ TEST(GivenDerivatives, TakenAsGivenWithTheNarrowestWindow) {
 
 TEST(GivenDerivatives, NoiseStdEstimatesWhiteNoise) {
   // Below kNoiseCentres samples every sample is used; above, strided ones.
-  for (const Eigen::Index n : {Eigen::Index{5000}, Eigen::Index{60000}}) {
+  for (const Eigen::Index n : {Eigen::Index{3000}, Eigen::Index{60000}}) {
     const Dataset d = MakeDataset(NoisyWithDerivatives(n, 12));
     EXPECT_NEAR(d.noise_std[0], 0.02, 0.002) << n;
     EXPECT_NEAR(d.noise_std[1], 0.002, 0.0002) << n;
