@@ -149,10 +149,13 @@ double ScaledCondition(const Dataset& data, const Eigen::MatrixXd& q) {
 
 Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda) {
   const Eigen::MatrixXd xq = data.xi * q;  // N x n; Q symmetric
-  Eigen::MatrixXd vc = Eigen::MatrixXd::Zero(data.samples(), 2);
+  Eigen::MatrixXd vc(data.samples(), 2);
+  if (xq.cols() == 0) return vc.setZero();
   // Column by column: contiguous and vectorised (a row-wise reduction of a
   // column-major N x n product is neither).
-  for (Eigen::Index j = 0; j < xq.cols(); ++j) {
+  vc.col(0) = xq.col(0).cwiseProduct(data.xi.col(0));
+  vc.col(1) = xq.col(0).cwiseProduct(data.xi_dot.col(0));
+  for (Eigen::Index j = 1; j < xq.cols(); ++j) {
     vc.col(0).array() += xq.col(j).array() * data.xi.col(j).array();
     vc.col(1).array() += xq.col(j).array() * data.xi_dot.col(j).array();
   }
@@ -317,11 +320,80 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
   return out;
 }
 
+// The per-axis bound test of VerifyEvaluated at a given level, verbatim.
+bool BoundsHold(const Dataset& data, const Evaluated& ev, double level,
+                const VerifyOptions& options) {
+  for (int k = 0; k < data.axis_count(); ++k) {
+    const double noise = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+    const double max_abs = ev.max_abs_error[k];
+    const double snr = noise > 0 ? max_abs / noise : (max_abs > 0 ? kInf : 0.0);
+    if (snr < options.min_signal_to_noise) continue;  // quiet axes: judged elsewhere
+    const double bound = std::sqrt(std::max(0.0, level) * ev.q_inv(k, k));
+    const double ratio = max_abs > 0 ? bound / max_abs : kInf;
+    if (!(ratio <= options.max_bound_ratio)) return false;
+  }
+  return true;
+}
+
+// VerifyEvaluated(...).verdict == kCertified for λ > 0, given that the
+// λ-independent parts of the verdict (axes excited, none quiet, conditioning)
+// pass. Only thresholds above the largest level the bounds allow can decide
+// it, so the rest of the samples is never sorted or stored: one pass over N
+// plus a heap of the few candidates (the rate search calls this ≈ 20 times).
+bool CertifiedAt(const Dataset& data, const Evaluated& ev, double lambda,
+                 const VerifyOptions& options, double level_cap, double min_outside) {
+  std::vector<double> us;
+  const Eigen::Index n = ev.vd.rows();
+  const double* v = ev.vd.col(0).data();
+  const double* vdot = ev.vd.col(1).data();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double u = std::min(v[i], v[i] + vdot[i] / lambda);  // as ThresholdLevels
+    if (u > level_cap && u > 0) us.push_back(u);
+  }
+  std::make_heap(us.begin(), us.end());
+  std::size_t iv = 0;
+  Eigen::Index violations = 0;
+  const std::vector<double>& vs = ev.v_sorted;
+  while (!us.empty()) {
+    std::pop_heap(us.begin(), us.end());
+    const double uj = us.back();
+    us.pop_back();
+    while (iv < vs.size() && vs[iv] >= uj) ++iv;
+    ++violations;
+    if (static_cast<double>(violations) >
+        AllowedViolations(options.violation_budget, static_cast<Eigen::Index>(iv), min_outside)) {
+      // The scan stops here: this is the level. Decide exactly.
+      if (!BoundsHold(data, ev, uj, options)) return false;
+      return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
+    }
+  }
+  // The level lies at or below level_cap, where the bounds hold. Enough
+  // samples outside it are certain if enough lie above the cap already.
+  const auto above_cap = static_cast<double>(
+      std::partition_point(vs.begin(), vs.end(), [&](double x) { return x > level_cap; }) -
+      vs.begin());
+  if (above_cap / ev.correlation >= options.min_effective_samples) return true;
+  return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
+}
+
 double RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& options) {
+  if (data.samples() == 0 ||
+      VerifyEvaluated(data, ev, 0.0, options, false).verdict != Verdict::kCertified) {
+    return 0.0;
+  }
+  // Certified at λ = 0: every axis is excited, none quiet, Q well conditioned.
+  // The largest level whose bounds hold, shrunk so rounding cannot exclude a
+  // threshold the exact test would accept.
+  double level_cap = kInf;
+  for (int k = 0; k < data.axis_count(); ++k) {
+    const double b = options.max_bound_ratio * ev.max_abs_error[k];
+    level_cap = std::min(level_cap, b * b / ev.q_inv(k, k));
+  }
+  level_cap = std::isfinite(level_cap) ? level_cap * (1 - 1e-9) : kInf;
+  const double min_outside = kScanFloorEffectiveSamples * ev.correlation;
   const auto certified = [&](double lambda) {
-    return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
+    return CertifiedAt(data, ev, lambda, options, level_cap, min_outside);
   };
-  if (data.samples() == 0 || !certified(0.0)) return 0.0;
   // Bracket: V̇ + λV ≥ 0 on every sample once λ ≥ max(−V̇/V).
   double hi = 0;
   for (Eigen::Index i = 0; i < ev.vd.rows(); ++i) {

@@ -8,6 +8,8 @@
 #include <random>
 
 #include "lyapcert/error.h"
+#include "lyapcert/scaling.h"
+#include "lyapcert/simulate.h"
 #include "support/linear_loop.h"
 #include "verify/statistics.h"
 
@@ -21,8 +23,9 @@ using testing::SolveLyapunov;
 Dataset DampedOscillator(double wn, double zeta, double dt, int steps) {
   const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, wn * wn),
                                        Eigen::MatrixXd::Constant(1, 1, 2 * zeta * wn));
-  return ExactLog(a, {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, wn), Eigen::Vector2d(-0.5, 0.3 * wn)}, dt,
-                  steps, {"x"});
+  return ExactLog(
+      a, {Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, wn), Eigen::Vector2d(-0.5, 0.3 * wn)}, dt,
+      steps, {"x"});
 }
 
 TEST(Verify, LyapunovEquationSolutionIsCertifiedWithoutViolations) {
@@ -31,7 +34,8 @@ TEST(Verify, LyapunovEquationSolutionIsCertifiedWithoutViolations) {
                                        Eigen::MatrixXd::Constant(1, 1, 2 * zeta * wn));
   const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
   // V̇ = −ξᵀξ ≤ −V/λ_max(Q): every rate below 1/λ_max(Q) holds on every sample.
-  const double rate = 1.0 / Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(q).eigenvalues().maxCoeff();
+  const double rate =
+      1.0 / Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(q).eigenvalues().maxCoeff();
   const Dataset data = DampedOscillator(wn, zeta, 0.01, 800);
   const Verification v = Verify(data, q, 0.9 * rate);
   EXPECT_EQ(v.verdict, Verdict::kCertified) << v.reason;
@@ -44,7 +48,8 @@ TEST(Verify, LyapunovEquationSolutionIsCertifiedWithoutViolations) {
 }
 
 TEST(Verify, BestRateOfTheLyapunovSolutionIsAtLeastItsWorstSampleRate) {
-  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 2.0));
+  const Eigen::MatrixXd a =
+      ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 2.0));
   const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
   const Dataset data = DampedOscillator(2.0, 0.5, 0.01, 800);
   const Eigen::MatrixXd vd = EvaluateCertificate(data, q, 0.0);
@@ -55,6 +60,55 @@ TEST(Verify, BestRateOfTheLyapunovSolutionIsAtLeastItsWorstSampleRate) {
   // The rule is monotone in λ: certified just below, not far above.
   EXPECT_EQ(Verify(data, q, 0.99 * best).verdict, Verdict::kCertified);
   EXPECT_NE(Verify(data, q, 1.05 * best).verdict, Verdict::kCertified);
+}
+
+// The rate search as docs/verdict.md states it, decided by the public
+// verdict at every step: CertifiableRate's shortcut (it sorts only the
+// thresholds above the largest level the bounds allow) must give the same
+// rate to the last bit.
+double ReferenceRate(const Dataset& data, const Eigen::MatrixXd& q) {
+  VerifyOptions options;
+  options.compute_rate = false;
+  const auto certified = [&](double lambda) {
+    return Verify(data, q, lambda, options).verdict == Verdict::kCertified;
+  };
+  if (!certified(0.0)) return 0.0;
+  const Eigen::MatrixXd vd = EvaluateCertificate(data, q, 0.0);
+  double hi = 0;
+  for (Eigen::Index i = 0; i < vd.rows(); ++i) {
+    if (vd(i, 0) > 0) hi = std::max(hi, -vd(i, 1) / vd(i, 0));
+  }
+  if (!(hi > 0)) return 0.0;
+  while (certified(hi) && hi < 1e12) hi *= 2;
+  double lo = hi;
+  while (lo > 1e-12 * hi && !certified(lo)) lo *= 0.5;
+  if (!certified(lo)) return 0.0;
+  while (hi - lo > 1e-3 * hi) {
+    const double mid = std::sqrt(lo * hi);
+    (certified(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+TEST(Verify, RateSearchEqualsTheVerdictBisectionOnTheLabelledSuite) {
+  int certified_somewhere = 0;
+  for (const LabelledCase& c : LabelledSuite()) {
+    const Dataset data = MakeDataset(Simulate(c.spec));
+    const ScaledData scaled = Scale(data);
+    const int n = data.dimension();
+    // Two Q per case: the identity and a coupled one, in scaled coordinates.
+    Eigen::MatrixXd coupled = Eigen::MatrixXd::Identity(n, n);
+    for (int k = 0; k < data.axis_count(); ++k)
+      coupled(k, data.axis_count() + k) = coupled(data.axis_count() + k, k) = 0.4;
+    for (const Eigen::MatrixXd& q_scaled :
+         {Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n)), coupled}) {
+      const Eigen::MatrixXd q = ToPhysical(scaled, q_scaled);
+      const double rate = CertifiableRate(data, q);
+      EXPECT_EQ(rate, ReferenceRate(data, q)) << c.spec.name;
+      certified_somewhere += rate > 0;
+    }
+  }
+  EXPECT_GE(certified_somewhere, 6);  // the comparison covers real searches (9 today)
 }
 
 TEST(Verify, GrowingOscillationIsNotCertifiedByAnyReasonableQ) {
@@ -74,7 +128,8 @@ TEST(Verify, GrowingOscillationIsNotCertifiedByAnyReasonableQ) {
 }
 
 TEST(Verify, UndampedOscillationIsNotCertified) {
-  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 9.0), Eigen::MatrixXd::Zero(1, 1));
+  const Eigen::MatrixXd a =
+      ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 9.0), Eigen::MatrixXd::Zero(1, 1));
   const Dataset data = ExactLog(a, {Eigen::Vector2d(1.0, 0.0)}, 0.01, 3000, {"x"});
   // The energy Q = diag(ω², 1) is constant along the orbit: V̇ = 0, no decay.
   const Eigen::Matrix2d energy = Eigen::Vector2d(9.0, 1.0).asDiagonal();
@@ -83,7 +138,8 @@ TEST(Verify, UndampedOscillationIsNotCertified) {
 }
 
 TEST(Verify, VerdictAndRatiosDoNotDependOnUnitsOrTimeUnit) {
-  const Eigen::MatrixXd a = ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 0.8));
+  const Eigen::MatrixXd a =
+      ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 0.8));
   const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
   const Dataset base = DampedOscillator(2.0, 0.2, 0.01, 1500);
   const double lambda = 0.5;
@@ -97,7 +153,8 @@ TEST(Verify, VerdictAndRatiosDoNotDependOnUnitsOrTimeUnit) {
   EXPECT_EQ(vf.verdict, vb.verdict);
   EXPECT_NEAR(vf.level, vb.level, 1e-9 * std::max(1.0, vb.level));
   ASSERT_EQ(vf.axes.size(), 1u);
-  EXPECT_NEAR(vf.axes[0].ultimate_bound, 1000 * vb.axes[0].ultimate_bound, 1e-6 * (1 + vf.axes[0].ultimate_bound));
+  EXPECT_NEAR(vf.axes[0].ultimate_bound, 1000 * vb.axes[0].ultimate_bound,
+              1e-6 * (1 + vf.axes[0].ultimate_bound));
   EXPECT_NEAR(vf.axes[0].bound_ratio, vb.axes[0].bound_ratio, 1e-9);
 
   // Minutes instead of seconds: t → t/60, ė → 60ė, ë → 3600ë, λ → 60λ;
