@@ -1,12 +1,16 @@
 // lyapcert benchmarks — data ingestion: CSV parse throughput of LoadCsv
 // (rows/s, bytes/s) on generated files, with precomputed derivatives (parse
-// only) and from positions (parse + local-polynomial differentiation), and
-// MakeDataset on in-memory positions (differentiation alone). They report;
+// only) and from positions (parse + local-polynomial differentiation), the
+// 10^5-row convex-benchmark log (e, ė, ë given), and MakeDataset on in-memory
+// positions (differentiation alone). They report;
 // they never gate a test.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 
@@ -80,6 +84,57 @@ void BM_LoadCsv(benchmark::State& state) {
   fs::remove(path, ec);
 }
 
+// The log of `lyapcert certify --method convex` in docs/data.md: the data of
+// bench/convex_bench.cpp's BenchData(rows, 1) (cvxopt_baseline.py's
+// bench_data) in physical units, columns time,e,de,dde, numbers as %.17g
+// (make_logs.py --mode convex-bench writes the same file).
+std::string WriteConvexLog(Eigen::Index rows, const fs::path& path) {
+  std::FILE* out = std::fopen(path.string().c_str(), "w");
+  if (out == nullptr) throw std::runtime_error("cannot write " + path.string());
+  std::fputs("time,e,de,dde\n", out);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Eigen::Index run = i / 1000;
+    const double t = 0.01 * static_cast<double>(i % 1000);
+    const double amplitude = 1.0 + static_cast<double>(run % 7) / 3.0;
+    const double a = 0.3, w = 2.0, phase = 0.7 * static_cast<double>(run);
+    const double decay = amplitude * std::exp(-a * t);
+    const double c = std::cos(w * t + phase), s = std::sin(w * t + phase);
+    const double noise = 0.01 * std::sin(0.7071 * static_cast<double>(i + 1));
+    std::fprintf(out, "%.17g,%.17g,%.17g,%.17g\n", 0.01 * static_cast<double>(i), decay * c + noise,
+                 decay * (-a * c - w * s),
+                 decay * ((a * a - w * w) * c + 2 * a * w * s) + 10 * noise);
+  }
+  std::fclose(out);
+  return path.string();
+}
+
+// LoadCsv of that log (e, ė, ë given: parse, hash, noise floor). Args: rows.
+void BM_LoadCsvConvexLog(benchmark::State& state) {
+  const Eigen::Index rows = state.range(0);
+  const fs::path path =
+      fs::temp_directory_path() / ("lyapcert_data_bench_convex_" + std::to_string(rows) + ".csv");
+  WriteConvexLog(rows, path);
+  lyapcert::ColumnSpec columns;
+  columns.time = "time";
+  columns.error = {"e"};
+  columns.error_rate = {"de"};
+  columns.error_accel = {"dde"};
+  const auto bytes = static_cast<double>(fs::file_size(path));
+  benchmark::DoNotOptimize(lyapcert::LoadCsv(path.string(), columns).xi.data());  // warm-up
+  for (auto _ : state) {
+    const lyapcert::Dataset d = lyapcert::LoadCsv(path.string(), columns);
+    benchmark::DoNotOptimize(d.xi.data());
+  }
+  const auto iterations = static_cast<double>(state.iterations());
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(rows) * iterations, benchmark::Counter::kIsRate);
+  state.counters["MB/s"] =
+      benchmark::Counter(bytes * iterations / 1e6, benchmark::Counter::kIsRate);
+  state.counters["file_MB"] = bytes / 1e6;
+  std::error_code ec;
+  fs::remove(path, ec);
+}
+
 // Differentiation and segmentation of in-memory positions. Args: rows, axes.
 void BM_MakeDataset(benchmark::State& state) {
   const Eigen::Index rows = state.range(0);
@@ -101,6 +156,7 @@ BENCHMARK(BM_LoadCsv)
     ->ArgNames({"rows", "axes", "positions"})
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LoadCsvConvexLog)->ArgNames({"rows"})->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MakeDataset)
     ->ArgNames({"rows", "axes"})
     ->ArgsProduct({{10000, 1000000}, {1, 2}})

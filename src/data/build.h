@@ -19,6 +19,9 @@ struct RowCounts {
   std::size_t rows_read = 0;  // 0: the series' own length
   std::size_t rows_skipped = 0;
   std::size_t rows_outside_window = 0;
+  // The caller has checked every row: finite, inside from/to, strictly
+  // increasing time (BuildDataset then skips that pass).
+  bool validated = false;
 };
 
 /// Validates, windows and segments the series, then estimates the missing

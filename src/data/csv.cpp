@@ -441,6 +441,14 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
     slot_of_field[slots[s].field] = static_cast<int>(s);
   std::vector<std::string_view> cells(slots.size());
   std::vector<double> row(slots.size());
+  // Fast path: a used cell that is a plain number directly followed by the
+  // delimiter or the line end is parsed while splitting (one pass, no
+  // trimming). Anything else (blanks, quotes, '+', decimal commas, NaN, Inf,
+  // overflow, garbage) takes the general path, which owns every message.
+  // Only for delimiters that cannot occur inside a number.
+  const bool fast_delimiter =
+      delimiter == ',' || delimiter == ';' || delimiter == '\t' || delimiter == '|';
+  std::vector<char> parsed(slots.size());
   Eigen::Index kept = 0;  // rows stored in every slot
   // The time column is kept as a vector (the dataset's time stamps).
   Eigen::VectorXd times;
@@ -485,18 +493,32 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
         ragged = true;
         break;
       }
-      const char* cell_end;
-      if (p < end && *p == '"') {
+      const int slot = slot_of_field[field];
+      const char* cell_end = nullptr;
+      if (slot >= 0) parsed[static_cast<std::size_t>(slot)] = 0;
+      if (slot >= 0 && fast_delimiter && p < end &&
+          ((*p >= '0' && *p <= '9') || *p == '-' || *p == '.')) {
+        double v = 0;
+        const auto [ptr, ec] = std::from_chars(p, end, v);
+        if (ec == std::errc() && (ptr == end || *ptr == delimiter) && std::isfinite(v)) {
+          row[static_cast<std::size_t>(slot)] = v;
+          parsed[static_cast<std::size_t>(slot)] = 1;
+          cell_end = ptr;
+        }
+      }
+      if (cell_end != nullptr) {
+        // parsed on the fast path; cell_end is at the delimiter or line end
+      } else if (p < end && *p == '"') {
         const char* q = p + 1;
         while (q < end && !(*q == '"' && (q + 1 == end || q[1] != '"'))) q += (*q == '"') ? 2 : 1;
         const void* d =
             q < end ? std::memchr(q, delimiter, static_cast<std::size_t>(end - q)) : nullptr;
         cell_end = d ? static_cast<const char*>(d) : end;
       } else {
-        const void* d = std::memchr(p, delimiter, static_cast<std::size_t>(end - p));
+        const void* d =
+            p < end ? std::memchr(p, delimiter, static_cast<std::size_t>(end - p)) : nullptr;
         cell_end = d ? static_cast<const char*>(d) : end;
       }
-      const int slot = slot_of_field[field];
       if (slot >= 0)
         cells[static_cast<std::size_t>(slot)] =
             std::string_view(p, static_cast<std::size_t>(cell_end - p));
@@ -522,9 +544,11 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
     }
     // Time first: ordering is checked on every row, the window before the
     // other cells are parsed.
-    double t = 0;
+    double t = row[static_cast<std::size_t>(time_slot)];
     const Cell time_cell =
-        data::ParseCell(cells[static_cast<std::size_t>(time_slot)], delimiter, &t);
+        parsed[static_cast<std::size_t>(time_slot)]
+            ? Cell::kOk
+            : data::ParseCell(cells[static_cast<std::size_t>(time_slot)], delimiter, &t);
     if (time_cell != Cell::kOk) {
       if (options.skip_bad_rows) {
         ++rows_skipped;
@@ -554,6 +578,7 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
         row[s] = t;
         continue;
       }
+      if (parsed[s]) continue;
       const Cell kind = data::ParseCell(cells[s], delimiter, &row[s]);
       if (kind == Cell::kOk) continue;
       if (!options.skip_bad_rows) {
@@ -635,7 +660,7 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   // Rows were windowed and validated above; the shared path finds nothing
   // more to drop.
   Dataset out =
-      data::BuildDataset(std::move(series), options, {rows_read, rows_skipped, rows_outside});
+      data::BuildDataset(std::move(series), options, {rows_read, rows_skipped, rows_outside, true});
   out.input_sha256 = hash.HexDigest();
   return out;
 }

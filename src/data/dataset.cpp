@@ -129,12 +129,14 @@ double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const Local
 
 // Jumps: sample-to-sample changes far larger than the series' typical change
 // and than both neighbouring changes (a step, not a fast but smooth motion).
-// For an error series (`noisy`), also larger than ten quantisation steps.
+// For an error series, also larger than ten quantisation steps.
 // Each segment is split at its jumps; a piece too short for a fit stays
 // attached to its neighbour.
-// `scratch` holds at least N - 1 doubles.
+// `quanta`: per column of y its QuantisationStep for an error series, null
+// for a reference. `scratch` holds at least N - 1 doubles.
 std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
-                                  const std::vector<Segment>& segments, bool noisy, double* scratch,
+                                  const std::vector<Segment>& segments,
+                                  const std::vector<double>* quanta, double* scratch,
                                   std::size_t* jump_count) {
   constexpr double kTypicalMultiple = 20;
   constexpr double kNeighbourMultiple = 5;
@@ -152,7 +154,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
     const double median = Median(d, d_end);
     for (double* x = d; x != d_end; ++x) *x = std::abs(*x - median);  // order no longer matters
     const double typical = median + kMadToStd * Median(d, d_end);
-    const double quantum = noisy ? QuantisationStep(y.col(k)) : 0.0;
+    const double quantum = quanta != nullptr ? (*quanta)[static_cast<std::size_t>(k)] : 0.0;
     const double scale = y.col(k).cwiseAbs().maxCoeff();
     const double threshold =
         std::max({kTypicalMultiple * typical, kQuantumMultiple * quantum, 1e-12 * scale});
@@ -292,7 +294,7 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
     keep.reserve(static_cast<std::size_t>(n_in));
     for (Eigen::Index j = 0; j < i; ++j) keep.push_back(j);
   };
-  for (Eigen::Index i = 0; i < n_in; ++i) {
+  for (Eigen::Index i = 0; i < (earlier.validated ? 0 : n_in); ++i) {
     const double t = s.time[i];
     if (!std::isfinite(t)) {
       if (options.skip_bad_rows) {
@@ -418,9 +420,17 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   const auto error = out.xi.leftCols(m);
   // Fits never straddle a jump of the reference (a setpoint step makes e
   // jump while x stays continuous): the derivative there is one-sided.
+  // The measurement's grid, per axis: the state's in positions mode (a
+  // reference is a command; its steps are not measurement noise), else the
+  // error's.
+  std::vector<double> quanta(static_cast<std::size_t>(m));
+  for (Eigen::Index k = 0; k < m; ++k) {
+    quanta[static_cast<std::size_t>(k)] =
+        positions ? QuantisationStep(s.state.col(k)) : QuantisationStep(error.col(k));
+  }
   const std::vector<Segment> pieces =
-      positions ? SplitAtJumps(s.reference, out.segments, false, scratch, &out.jumps)
-                : SplitAtJumps(error, out.segments, true, scratch, &out.jumps);
+      positions ? SplitAtJumps(s.reference, out.segments, nullptr, scratch, &out.jumps)
+                : SplitAtJumps(error, out.segments, &quanta, scratch, &out.jumps);
   const bool rate_given = Given(s.error_rate);
   const bool accel_given = Given(s.error_accel);
   out.noise_std.resize(m);
@@ -444,10 +454,8 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   // Noise floor per axis: never below the quantisation noise q/sqrt(12) of
   // the inputs.
   for (Eigen::Index k = 0; k < m; ++k) {
-    // The measurement's grid: the state's in positions mode (a reference is
-    // a command; its steps are not measurement noise), else the error's.
-    const double q = positions ? QuantisationStep(s.state.col(k)) : QuantisationStep(error.col(k));
-    out.noise_std[k] = std::max(out.noise_std[k], q / std::sqrt(12.0));
+    out.noise_std[k] =
+        std::max(out.noise_std[k], quanta[static_cast<std::size_t>(k)] / std::sqrt(12.0));
   }
 
   // With ė given but not ë, ë is the derivative of the given ė, fitted on

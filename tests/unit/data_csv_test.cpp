@@ -315,6 +315,47 @@ TEST(LoadCsv, Utf16Rejected) {
   EXPECT_HAS(ErrorOf(Write("utf16.csv", std::string("\xff\xfet\0i\0", 6)), Positions()), "UTF-16");
 }
 
+TEST(LoadCsv, PlainAndDecoratedCellsReadAlike) {
+  // Plain numbers are parsed while splitting; blanks, quotes, '+' and a
+  // trailing CR take the general path. Both give the same values.
+  const std::string text =
+      "time,e,de,dde\n"
+      "0,1.5,-2,3e-1\n"
+      "0.1, 2.5,\"-3\",+4\n"
+      "0.2,3.5 ,.5,-0.25\r\n"
+      "\"0.3\",4.5,1E2,7\n"
+      "+0.4,-5.5,0,-.75\n"
+      "0.5,6,1,2\n0.6,7,1,2\n0.7,8,1,2\n";
+  ColumnSpec c;
+  c.error = {"e"};
+  c.error_rate = {"de"};
+  c.error_accel = {"dde"};
+  const Dataset d = LoadCsv(Write("mixed.csv", text), c);
+  ASSERT_EQ(d.samples(), 8);
+  const double e[] = {1.5, 2.5, 3.5, 4.5, -5.5, 6, 7, 8};
+  const double de[] = {-2, -3, 0.5, 100, 0, 1, 1, 1};
+  const double dde[] = {0.3, 4, -0.25, 7, -0.75, 2, 2, 2};
+  for (Eigen::Index i = 0; i < 8; ++i) {
+    EXPECT_DOUBLE_EQ(d.time[i], 0.1 * static_cast<double>(i)) << i;
+    EXPECT_EQ(d.xi(i, 0), e[i]) << i;
+    EXPECT_EQ(d.xi(i, 1), de[i]) << i;
+    EXPECT_EQ(d.xi_dot(i, 1), dde[i]) << i;
+  }
+  // Number-like prefixes are not numbers: the general path names them.
+  EXPECT_HAS(
+      ErrorOf(Write("prefix.csv", kHeader + Rows(3) + "0.3,1,0.5x,ok\n" + Rows(9, ",", "\n", 4)),
+              Positions()),
+      "prefix.csv:5, column 'x': not a number: '0.5x'");
+  EXPECT_HAS(
+      ErrorOf(Write("negnan.csv", kHeader + Rows(3) + "0.3,1,-nan,ok\n" + Rows(9, ",", "\n", 4)),
+              Positions()),
+      "negnan.csv:5, column 'x': NaN value: '-nan'");
+  EXPECT_HAS(ErrorOf(Write("negover.csv",
+                           kHeader + Rows(3) + "0.3,-1e999,0.5,ok\n" + Rows(9, ",", "\n", 4)),
+                     Positions()),
+             "negover.csv:5, column 'ref': infinite value: '-1e999'");
+}
+
 TEST(LoadCsv, LargeFileStreams) {
   // 200k rows, two axes, lines longer than one read block in total.
   const std::string path = TempPath("large.csv");
