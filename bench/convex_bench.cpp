@@ -1,6 +1,6 @@
 // Benchmarks of the exact convex learner (docs/convex.md): SolveConvex
-// (min-max ε, constraint generation) and SolveConvexRate (lambda_max), over N
-// samples and dimension n. The data come from a seed-free formula shared
+// (kMax, kCvar, kHinge) and SolveConvexRate (lambda_max), over N samples and
+// dimension n. The data come from a seed-free formula shared
 // with bench/reference/cvxopt_baseline.py, so both solve the same programme.
 #include <benchmark/benchmark.h>
 
@@ -66,23 +66,32 @@ BENCHMARK(BM_SolveConvex)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-void BM_SolveConvexCvar(benchmark::State& state) {
+// kCvar (β = 0.05) and kHinge (γ = 0.01): working-set LPs with one slack per
+// member, by the interior point.
+void SolveSlacked(benchmark::State& state, ConvexObjective objective) {
   const ScaledData data = BenchData(state.range(0), static_cast<int>(state.range(1)) / 2);
   ConvexOptions options;
-  options.objective = ConvexObjective::kCvar;
+  options.objective = objective;
   ConvexResult result;
   for (auto _ : state) {
     result = SolveConvex(data, 0.5 / data.rate_scale, options);
     benchmark::DoNotOptimize(result.q_scaled.data());
   }
+  state.counters["objective"] = result.objective_scaled;
+  state.counters["gap"] = result.objective_scaled - result.lower_bound;
   state.counters["rounds"] = result.rounds;
   state.counters["iterations"] = result.iterations;
   state.counters["working_set"] = static_cast<double>(result.working_set);
-  state.counters["gap"] = result.objective_scaled - result.lower_bound;
   state.counters["optimal"] = result.status == ConvexStatus::kOptimal;
 }
+void BM_SolveConvexCvar(benchmark::State& state) { SolveSlacked(state, ConvexObjective::kCvar); }
+void BM_SolveConvexHinge(benchmark::State& state) { SolveSlacked(state, ConvexObjective::kHinge); }
 BENCHMARK(BM_SolveConvexCvar)
-    ->ArgsProduct({{10000, 100000}, {2, 4}})
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {2, 4, 12}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_SolveConvexHinge)
+    ->ArgsProduct({{1000, 10000, 100000}, {2, 4, 12}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
