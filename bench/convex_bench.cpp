@@ -1,6 +1,7 @@
 // Benchmarks of the exact convex learner (docs/convex.md): SolveConvex
 // (kMax, kCvar, kHinge) and SolveConvexRate (lambda_max), over N samples and
-// dimension n. The data come from a seed-free formula shared
+// dimension n (wall time and the CPU time of the whole process, OpenBLAS
+// threads included). The data come from a seed-free formula shared
 // with bench/reference/cvxopt_baseline.py, so both solve the same programme.
 #include <benchmark/benchmark.h>
 
@@ -64,7 +65,8 @@ void BM_SolveConvex(benchmark::State& state) {
 BENCHMARK(BM_SolveConvex)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {2, 4, 12}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+    ->Iterations(1)
+    ->MeasureProcessCPUTime();
 
 // kCvar (β = 0.05) and kHinge (γ = 0.01): working-set LPs with one slack per
 // member, by the interior point.
@@ -89,11 +91,13 @@ void BM_SolveConvexHinge(benchmark::State& state) { SolveSlacked(state, ConvexOb
 BENCHMARK(BM_SolveConvexCvar)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {2, 4, 12}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+    ->Iterations(1)
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_SolveConvexHinge)
     ->ArgsProduct({{1000, 10000, 100000}, {2, 4, 12}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+    ->Iterations(1)
+    ->MeasureProcessCPUTime();
 
 void BM_ConvexLambdaMax(benchmark::State& state) {
   const ScaledData data = BenchData(state.range(0), static_cast<int>(state.range(1)) / 2);
@@ -108,7 +112,8 @@ void BM_ConvexLambdaMax(benchmark::State& state) {
 BENCHMARK(BM_ConvexLambdaMax)
     ->ArgsProduct({{100000}, {2, 12}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+    ->Iterations(1)
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace lyapcert
