@@ -659,6 +659,10 @@ ConvexResult SolveSlacked(const ScaledData& data, double lambda, const ConvexOpt
   result.epsilon_scaled = c_best.maxCoeff();
   result.objective_scaled = SlackedObjective(c_best, options);
   result.lower_bound = lower;
+  if (!Usable(result.status) && result.status != ConvexStatus::kIterationLimit) {
+    result.message = solver_message;
+    return result;
+  }
   if (result.status == ConvexStatus::kIterationLimit) {
     result.message = solver_message +
                      Format(" (gap %.3g, objective %.9g, bound %.9g)", best - lower, best, lower);
