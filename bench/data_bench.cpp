@@ -87,7 +87,8 @@ void BM_LoadCsv(benchmark::State& state) {
 // The log of `lyapcert certify --method convex` in docs/data.md: the data of
 // bench/convex_bench.cpp's BenchData(rows, 1) (cvxopt_baseline.py's
 // bench_data) in physical units, columns time,e,de,dde, numbers as %.17g
-// (make_logs.py --mode convex-bench writes the same file).
+// (make_logs.py --mode convex-bench writes the same rows, equal up to the
+// last digit: libm and NumPy round exp/cos differently).
 std::string WriteConvexLog(Eigen::Index rows, const fs::path& path) {
   std::FILE* out = std::fopen(path.string().c_str(), "w");
   if (out == nullptr) throw std::runtime_error("cannot write " + path.string());

@@ -10,6 +10,13 @@ jump by that amount. Written either in error mode (time, <a>_err,
 identically by lyapcert and by the NumPy baselines) or in positions mode
 (time, <a>_ref, <a>: reference and measured state with sensor noise, so
 lyapcert estimates the derivatives).
+
+--mode convex-bench writes instead the data of cvxopt_baseline.py's
+bench_data(samples, 1) in physical units (before its unit-RMS scaling):
+columns time,e,de,dde with time = 0.01 * row, runs of 1000 samples of a
+decaying oscillation with a deterministic 0.01 * sin(0.7071 * (i + 1))
+disturbance (the log of `lyapcert certify --method convex` in docs/data.md;
+bench/data_bench.cpp's BM_LoadCsvConvexLog writes the same rows).
 """
 
 import argparse
@@ -61,17 +68,39 @@ def simulate(samples, axes, rate, step_seconds, noise, seed):
     return t, e, v, acc, ref, rng
 
 
+def convex_bench(samples):
+    """bench_data(samples, 1) of cvxopt_baseline.py, unscaled."""
+    i = np.arange(samples)
+    run = i // 1000
+    t = 0.01 * (i % 1000)
+    amplitude = 1.0 + (run % 7) / 3.0
+    a, w = 0.3, 2.0
+    phase = 0.7 * run
+    decay = amplitude * np.exp(-a * t)
+    c, s = np.cos(w * t + phase), np.sin(w * t + phase)
+    noise = 0.01 * np.sin(0.7071 * (i + 1))
+    e = decay * c + noise
+    de = decay * (-a * c - w * s)
+    dde = decay * ((a * a - w * w) * c + 2 * a * w * s) + 10 * noise
+    return np.column_stack([0.01 * i, e, de, dde]), ["time", "e", "de", "dde"]
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--out", required=True)
     p.add_argument("--samples", type=int, required=True)
     p.add_argument("--axes", default="x")
-    p.add_argument("--mode", choices=["error", "positions"], default="error")
+    p.add_argument("--mode", choices=["error", "positions", "convex-bench"], default="error")
     p.add_argument("--rate", type=float, default=100.0, help="samples per second")
     p.add_argument("--step-seconds", type=float, default=4.0)
     p.add_argument("--noise", type=float, default=1e-3, help="noise std (position units)")
     p.add_argument("--seed", type=int, default=1)
     args = p.parse_args()
+    if args.mode == "convex-bench":
+        table, names = convex_bench(args.samples)
+        np.savetxt(args.out, table, delimiter=",", header=",".join(names), comments="",
+                   fmt="%.17g")
+        return
     axes = args.axes.split(",")
     t, e, v, acc, ref, rng = simulate(args.samples, axes, args.rate, args.step_seconds,
                                       args.noise, args.seed)
