@@ -1,14 +1,15 @@
 // lyapcert command-line tool: a thin client of the public API.
 // Exit codes: 0 certified / certificate holds, 1 not certified, inconclusive
 // or certificate does not hold, 2 usage or input error.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <cstdio>
 #include <charconv>
+#include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,18 @@
 #include "lyapcert/version.h"
 
 namespace {
+
+// glibc serves blocks above 128 kB (adaptively more) with fresh mmaps and
+// trims freed heap eagerly, so the N-sized buffers that the rate search and
+// the solver's rounds allocate over and over page-fault anew every time —
+// a third of a 10⁵-sample certify on a VM, where a fault is expensive. Blocks
+// up to 4 MB are kept in the heap and up to 64 MB of freed heap is kept for
+// reuse. Measured (docs/performance.md): 10⁵-sample convex certify 240 →
+// 165 ms; peak memory of a 10⁶-sample 2-axis certify 429 → 382 MB.
+void TuneAllocator() {
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+}
 
 constexpr int kExitOk = 0;
 constexpr int kExitNegative = 1;
@@ -39,28 +52,39 @@ struct InputFlags {
 
   void Add(CLI::App& app, bool monitor = false) {
     if (monitor) {
-      app.add_option("SOURCE", file, "CSV file being written (followed like tail -F), or - for stdin");
+      app.add_option("SOURCE", file,
+                     "CSV file being written (followed like tail -F), or - for stdin");
     } else {
       app.add_option("FILE", file, "CSV log with a header row")->required();
     }
-    app.add_option("--time", columns.time, "time column (default: auto-detect time, t, timestamp, ...)");
-    app.add_option("--reference", columns.reference,
-                   "reference columns, one per axis (comma-separated); a number means a constant setpoint")
+    app.add_option("--time", columns.time,
+                   "time column (default: auto-detect time, t, timestamp, ...)");
+    app.add_option(
+           "--reference", columns.reference,
+           "reference columns, one per axis (comma-separated); a number means a constant setpoint")
         ->delimiter(',');
-    app.add_option("--state", columns.state, "measured state columns, one per axis")->delimiter(',');
-    app.add_option("--error", columns.error, "tracking-error columns e = r - x (instead of --reference/--state)")
+    app.add_option("--state", columns.state, "measured state columns, one per axis")
         ->delimiter(',');
-    app.add_option("--error-rate", columns.error_rate, "precomputed error-rate columns (optional)")->delimiter(',');
-    app.add_option("--error-accel", columns.error_accel, "precomputed error-acceleration columns (optional)")
+    app.add_option("--error", columns.error,
+                   "tracking-error columns e = r - x (instead of --reference/--state)")
         ->delimiter(',');
-    app.add_option("--delimiter", delimiter, "field separator: ',', ';' or 'tab' (default: sniffed)");
-    app.add_option("--smooth", smooth, "differentiator window in seconds (default: from the sampling rate)");
-    app.add_option("--gap-factor", gap_factor,
-                   "a time step above this many median steps splits the log (raise it for mixed rates)");
+    app.add_option("--error-rate", columns.error_rate, "precomputed error-rate columns (optional)")
+        ->delimiter(',');
+    app.add_option("--error-accel", columns.error_accel,
+                   "precomputed error-acceleration columns (optional)")
+        ->delimiter(',');
+    app.add_option("--delimiter", delimiter,
+                   "field separator: ',', ';' or 'tab' (default: sniffed)");
+    app.add_option("--smooth", smooth,
+                   "differentiator window in seconds (default: from the sampling rate)");
+    app.add_option(
+        "--gap-factor", gap_factor,
+        "a time step above this many median steps splits the log (raise it for mixed rates)");
     if (monitor) return;  // a stream has no window to select; malformed lines are always skipped
     app.add_option("--from", from, "first time stamp to use");
     app.add_option("--to", to, "last time stamp to use");
-    app.add_flag("--skip-bad-rows", skip_bad_rows, "drop (and count) rows with non-numeric, NaN or Inf cells");
+    app.add_flag("--skip-bad-rows", skip_bad_rows,
+                 "drop (and count) rows with non-numeric, NaN or Inf cells");
   }
 
   lyapcert::LoadOptions Load() const {
@@ -70,7 +94,8 @@ struct InputFlags {
     } else if (delimiter.size() == 1) {
       o.delimiter = delimiter[0];
     } else if (!delimiter.empty()) {
-      throw lyapcert::InputError("", 0, "--delimiter", "expected one character or 'tab', got '" + delimiter + "'");
+      throw lyapcert::InputError("", 0, "--delimiter",
+                                 "expected one character or 'tab', got '" + delimiter + "'");
     }
     o.smooth_seconds = smooth;
     o.gap_factor = gap_factor;
@@ -97,21 +122,27 @@ struct LearnFlags {
   bool no_cross_check = false;
 
   void Add(CLI::App& app) {
-    app.add_option("--method", method, "learner: neural (default), paper (the reference method), convex")
+    app.add_option("--method", method,
+                   "learner: neural (default), paper (the reference method), convex")
         ->check(CLI::IsMember({"neural", "paper", "convex"}));
-    app.add_option("--lambda", lambda, "decay rate in 1/s (default: chosen from the data; see docs/verdict.md)");
-    app.add_option("--gamma", gamma, "hinge margin (neural: scaled units, default 0.01; paper: 1e-4)");
+    app.add_option("--lambda", lambda,
+                   "decay rate in 1/s (default: chosen from the data; see docs/verdict.md)");
+    app.add_option("--gamma", gamma,
+                   "hinge margin (neural: scaled units, default 0.01; paper: 1e-4)");
     app.add_option("--epochs", epochs, "training epochs per restart (neural 300, paper 100)");
-    app.add_option("--restarts", restarts, "restarts (neural: 4 in parallel; paper: up to 100 until accepted)");
+    app.add_option("--restarts", restarts,
+                   "restarts (neural: 4 in parallel; paper: up to 100 until accepted)");
     app.add_option("--learning-rate", learning_rate, "step size (neural 1e-2, paper 1e-2)");
     app.add_option("--hidden", hidden, "hidden layer widths, e.g. 32,32")->delimiter(',');
     app.add_option("--optimizer", optimizer, "neural optimiser: adam (default) or gd")
         ->check(CLI::IsMember({"adam", "gd"}));
     app.add_option("--seed", seed, "master seed (every random stream derives from it)");
     app.add_option("--threads", threads, "threads for restarts (0 = all cores)");
-    app.add_option("--violation-budget", violation_budget, "allowed share of violations outside the claimed set");
+    app.add_option("--violation-budget", violation_budget,
+                   "allowed share of violations outside the claimed set");
     app.add_option("--confidence", confidence, "confidence level of the violation-rate bound");
-    app.add_flag("--no-cross-check", no_cross_check, "skip the exact convex optimum beside the learner");
+    app.add_flag("--no-cross-check", no_cross_check,
+                 "skip the exact convex optimum beside the learner");
   }
 
   lyapcert::CertifyOptions Options() const {
@@ -134,7 +165,8 @@ struct LearnFlags {
       if (learning_rate) o.neural.learning_rate = *learning_rate;
       if (!hidden.empty()) o.neural.hidden = hidden;
     }
-    o.neural.optimizer = optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
+    o.neural.optimizer =
+        optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
     o.verify.violation_budget = violation_budget;
     o.verify.confidence = confidence;
     o.cross_check = !no_cross_check;
@@ -153,7 +185,9 @@ lyapcert::ProgressFn TerminalProgress(bool quiet) {
   };
 }
 
-int ExitFor(lyapcert::Verdict v) { return v == lyapcert::Verdict::kCertified ? kExitOk : kExitNegative; }
+int ExitFor(lyapcert::Verdict v) {
+  return v == lyapcert::Verdict::kCertified ? kExitOk : kExitNegative;
+}
 
 void PrintSummary(const lyapcert::CertifyResult& result, const lyapcert::Dataset& data, bool full) {
   std::cout << "lyapcert " << lyapcert::kVersion << " — " << data.source << ": " << data.samples()
@@ -174,9 +208,11 @@ struct ReportFlags {
       app.add_option("--report", report, "write a self-contained HTML report (opens offline)");
     }
     app.add_option("--plots", plots, "write the report's figures as SVG files into this directory");
-    app.add_option("--units", units, "unit of each axis for the report (comma-separated, e.g. ft or m,m,rad)")
+    app.add_option("--units", units,
+                   "unit of each axis for the report (comma-separated, e.g. ft or m,m,rad)")
         ->delimiter(',');
-    app.add_option("--time-unit", time_unit, "unit of the time stamps, for the report")->capture_default_str();
+    app.add_option("--time-unit", time_unit, "unit of the time stamps, for the report")
+        ->capture_default_str();
   }
 
   lyapcert::ReportOptions Options() const {
@@ -192,7 +228,8 @@ struct ReportFlags {
       if (!quiet) std::cout << "report: " << report << "\n";
     }
     if (!plots.empty()) {
-      const std::vector<std::string> files = lyapcert::WritePlots(plots, certificate_json, data, Options());
+      const std::vector<std::string> files =
+          lyapcert::WritePlots(plots, certificate_json, data, Options());
       if (!quiet) std::cout << "figures: " << files.size() << " SVG files in " << plots << "\n";
     }
   }
@@ -219,7 +256,8 @@ int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string&
 // Reads FILE with the given column flags or, when none are given, the way the
 // certificate's own data was read (columns, window, delimiter as recorded).
 lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, InputFlags in) {
-  const bool no_columns = in.columns.reference.empty() && in.columns.state.empty() && in.columns.error.empty();
+  const bool no_columns =
+      in.columns.reference.empty() && in.columns.state.empty() && in.columns.error.empty();
   lyapcert::LoadOptions load = in.Load();
   if (no_columns) {
     const std::string time = in.columns.time;
@@ -236,22 +274,24 @@ int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   if (data.dimension() != cert.q.rows()) {
-    throw lyapcert::InputError(in.file, 0, "", "the certificate has dimension " + std::to_string(cert.q.rows()) +
-                                                   " but the data has dimension " +
-                                                   std::to_string(data.dimension()));
+    throw lyapcert::InputError(in.file, 0, "",
+                               "the certificate has dimension " + std::to_string(cert.q.rows()) +
+                                   " but the data has dimension " +
+                                   std::to_string(data.dimension()));
   }
   const lyapcert::Verification v = lyapcert::Verify(data, cert.q, cert.lambda, cert.verify);
   const bool holds = v.verdict == lyapcert::Verdict::kCertified;
   if (!quiet) {
-    std::cout << "lyapcert " << lyapcert::kVersion << " — verify " << cert_path << " on " << data.source << " ("
-              << data.samples() << " samples)\n";
-    std::cout << "certificate " << (holds ? "holds" : "does not hold") << ": " << lyapcert::to_string(v.verdict)
-              << "\n  why: " << v.reason << "\n";
-    std::cout << "  lambda = " << cert.lambda << " /s, level on this data " << v.level << " (certificate "
-              << cert.level << "), violations " << v.violations << " of " << v.samples_outside << "\n";
+    std::cout << "lyapcert " << lyapcert::kVersion << " — verify " << cert_path << " on "
+              << data.source << " (" << data.samples() << " samples)\n";
+    std::cout << "certificate " << (holds ? "holds" : "does not hold") << ": "
+              << lyapcert::to_string(v.verdict) << "\n  why: " << v.reason << "\n";
+    std::cout << "  lambda = " << cert.lambda << " /s, level on this data " << v.level
+              << " (certificate " << cert.level << "), violations " << v.violations << " of "
+              << v.samples_outside << "\n";
     for (const auto& a : v.axes) {
-      std::cout << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
-                << a.max_abs_error << ")\n";
+      std::cout << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound
+                << " (largest seen " << a.max_abs_error << ")\n";
     }
     if (!cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256) {
       std::cout << "  same input as the certificate (sha256 matches)\n";
@@ -266,7 +306,8 @@ int RunReport(const std::string& cert_path, InputFlags in, ReportFlags report, b
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   if (!cert.input_sha256.empty() && cert.input_sha256 != data.input_sha256 && !quiet) {
-    std::cerr << "lyapcert: note: " << in.file << " is not the certificate's input (sha256 differs)\n";
+    std::cerr << "lyapcert: note: " << in.file
+              << " is not the certificate's input (sha256 differs)\n";
   }
   report.Write(cert.json, data, quiet);
   return kExitOk;
@@ -290,14 +331,17 @@ int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
   }
   in.columns.time = "time";
   if (!quiet) {
-    std::cout << "demo: simulated a drone altitude-hold loop (sensor noise, gusts) -> " << csv << "\n"
-              << "      lyapcert certify " << csv << " --time time --reference altitude_ref --state altitude"
+    std::cout << "demo: simulated a drone altitude-hold loop (sensor noise, gusts) -> " << csv
+              << "\n"
+              << "      lyapcert certify " << csv
+              << " --time time --reference altitude_ref --state altitude"
               << " --json " << (fs::path(out_dir) / "certificate.json").string() << "\n\n";
   }
   ReportFlags report;
   report.report = (fs::path(out_dir) / "report.html").string();
   report.units = {"m"};
-  return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), report, quiet, false);
+  return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), report, quiet,
+                    false);
 }
 
 int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::MonitorOptions o,
@@ -315,12 +359,14 @@ int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::M
     double speed = 0;
     const auto [end, ec] = std::from_chars(replay.data(), replay.data() + replay.size(), speed);
     if (ec != std::errc() || end != replay.data() + replay.size() || !(speed > 0)) {
-      throw lyapcert::InputError("", 0, "--replay", "expected a positive speed or 'max', got '" + replay + "'");
+      throw lyapcert::InputError("", 0, "--replay",
+                                 "expected a positive speed or 'max', got '" + replay + "'");
     }
     o.replay = speed;
   }
   if (o.source.empty() && o.listen.empty()) {
-    throw lyapcert::InputError("", 0, "SOURCE", "give a CSV file, - for standard input, or --listen HOST:PORT");
+    throw lyapcert::InputError("", 0, "SOURCE",
+                               "give a CSV file, - for standard input, or --listen HOST:PORT");
   }
   o.stop = lyapcert::InstallMonitorSignalHandlers();
   return lyapcert::RunMonitor(o, std::cout, std::cerr).exit_code;
@@ -329,6 +375,7 @@ int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::M
 }  // namespace
 
 int main(int argc, char** argv) {
+  TuneAllocator();
   CLI::App app{"lyapcert: certify from logged data that a black-box controller is stabilising"};
   app.set_version_flag("--version", std::string("lyapcert ") + lyapcert::kVersion);
   app.require_subcommand(1);
@@ -339,7 +386,8 @@ int main(int argc, char** argv) {
 
   InputFlags certify_in;
   LearnFlags certify_learn;
-  CLI::App* certify = app.add_subcommand("certify", "learn a Lyapunov certificate from a log and verify it");
+  CLI::App* certify =
+      app.add_subcommand("certify", "learn a Lyapunov certificate from a log and verify it");
   certify_in.Add(*certify);
   certify_learn.Add(*certify);
   certify->add_option("--json", json_path, "write the certificate (JSON, written atomically)");
@@ -350,7 +398,8 @@ int main(int argc, char** argv) {
 
   std::string cert_path;
   InputFlags verify_in;
-  CLI::App* verify = app.add_subcommand("verify", "re-check a certificate on the same or other data");
+  CLI::App* verify =
+      app.add_subcommand("verify", "re-check a certificate on the same or other data");
   verify->add_option("CERT", cert_path, "certificate JSON written by certify")->required();
   verify_in.Add(*verify);
   verify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells");
@@ -359,7 +408,8 @@ int main(int argc, char** argv) {
   InputFlags report_in;
   ReportFlags report_flags;
   report_flags.report = "report.html";
-  CLI::App* report = app.add_subcommand("report", "write the HTML report of a certificate on its log");
+  CLI::App* report =
+      app.add_subcommand("report", "write the HTML report of a certificate on its log");
   report->add_option("CERT", report_cert, "certificate JSON written by certify")->required();
   report_in.Add(*report);
   report->add_option("--out,-o", report_flags.report, "HTML file to write")->capture_default_str();
@@ -368,7 +418,8 @@ int main(int argc, char** argv) {
 
   std::string demo_dir = "demo";
   LearnFlags demo_learn;
-  CLI::App* demo = app.add_subcommand("demo", "simulate a drone altitude-hold loop, certify its log");
+  CLI::App* demo =
+      app.add_subcommand("demo", "simulate a drone altitude-hold loop, certify its log");
   demo->add_option("--out", demo_dir, "directory for the log and the certificate");
   demo_learn.Add(*demo);
   demo->add_flag("--quiet,-q", quiet, "print nothing");
@@ -377,18 +428,24 @@ int main(int argc, char** argv) {
   LearnFlags monitor_learn;
   lyapcert::MonitorOptions monitor_options;
   std::string monitor_replay;
-  CLI::App* monitor =
-      app.add_subcommand("monitor", "re-certify a running system on a sliding window, alert (docs/monitor.md)");
+  CLI::App* monitor = app.add_subcommand(
+      "monitor", "re-certify a running system on a sliding window, alert (docs/monitor.md)");
   monitor_in.Add(*monitor, true);
   monitor_learn.Add(*monitor);
-  monitor->add_option("--listen", monitor_options.listen, "HOST:PORT: take rows over TCP (one client at a time)");
+  monitor->add_option("--listen", monitor_options.listen,
+                      "HOST:PORT: take rows over TCP (one client at a time)");
   monitor->add_option("--window", monitor_options.window, "window length in seconds of log time");
   monitor->add_option("--every", monitor_options.every, "log time between evaluations, seconds");
-  monitor->add_option("--replay", monitor_replay, "replay a finished log at SPEED x real time, or 'max'");
-  monitor->add_option("--on-alert", monitor_options.on_alert, "shell command run when the status turns to not_certified");
-  monitor->add_option("--serve", monitor_options.serve, "HOST:PORT of the live dashboard (loopback by default)");
-  monitor->add_option("--json", monitor_options.json_path, "write the last certificate here on exit");
-  monitor->add_option("--idle-timeout", monitor_options.idle_timeout, "stop after this many seconds without a row");
+  monitor->add_option("--replay", monitor_replay,
+                      "replay a finished log at SPEED x real time, or 'max'");
+  monitor->add_option("--on-alert", monitor_options.on_alert,
+                      "shell command run when the status turns to not_certified");
+  monitor->add_option("--serve", monitor_options.serve,
+                      "HOST:PORT of the live dashboard (loopback by default)");
+  monitor->add_option("--json", monitor_options.json_path,
+                      "write the last certificate here on exit");
+  monitor->add_option("--idle-timeout", monitor_options.idle_timeout,
+                      "stop after this many seconds without a row");
 
   try {
     app.parse(argc, argv);
@@ -404,11 +461,13 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*certify) return RunCertify(certify_in, certify_learn, json_path, certify_report, quiet, full);
+    if (*certify)
+      return RunCertify(certify_in, certify_learn, json_path, certify_report, quiet, full);
     if (*report) return RunReport(report_cert, report_in, report_flags, quiet);
     if (*verify) return RunVerify(cert_path, verify_in, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
-    if (*monitor) return RunMonitorCommand(monitor_in, monitor_learn, monitor_options, monitor_replay);
+    if (*monitor)
+      return RunMonitorCommand(monitor_in, monitor_learn, monitor_options, monitor_replay);
   } catch (const lyapcert::InputError& e) {
     std::cerr << "lyapcert: error: " << e.what() << "\n";
     return kExitError;

@@ -54,18 +54,24 @@ struct ConvexCrossCheck {
   /// The learned Q's max_i c̃_i (normalised to tr Q̃ = n) minus the optimum:
   /// ≥ 0 up to solver tolerance; 0 means the learner found the optimum.
   double gap_scaled = 0;
-  Eigen::MatrixXd q;            ///< the optimal Q, physical units
-  double lambda_max = 0;        ///< the verifier's best rate for the optimal Q (1/s)
-  /// The neural learner's loss (mean hinge, its γ) at the optimal Q̃: a
-  /// reference line for the training curves.
+  Eigen::MatrixXd q;      ///< the optimal Q, physical units
+  double lambda_max = 0;  ///< the verifier's best rate for the optimal Q (1/s)
+  /// The neural learner's loss (mean hinge, its γ) at the optimal Q̃.
   double hinge_loss = 0;
+  /// Neural method only (else kNotRun): the exact minimum over the same Q̃
+  /// set of the learner's own loss (1/N) Σ max(0, c̃_i + γ) at the training
+  /// rate (SolveConvex, kHinge), and the lowest loss any restart reached:
+  /// how far the network's optimiser stopped from the best it could reach.
+  ConvexStatus hinge_status = ConvexStatus::kNotRun;
+  double hinge_optimum = 0;
+  double hinge_learned = 0;
   /// Largest λ with V̇ ≤ −λV on every sample for some constant Q (1/s,
   /// Dinkelbach); negative when no constant Q decreases on every sample.
   double lambda_strict = 0;
   /// When the optimum is > 0 (no quadratic V decreases at that rate on every
   /// sample): the dual witness, the spans of the log that rule it out.
   std::vector<WitnessSpan> witness;
-  double witness_bound = 0;     ///< > 0 proves infeasibility (docs/convex.md)
+  double witness_bound = 0;  ///< > 0 proves infeasibility (docs/convex.md)
 };
 
 struct CertifyTimings {
@@ -78,15 +84,15 @@ struct CertifyTimings {
 struct CertifyResult {
   Verdict verdict = Verdict::kNotRun;
   Method method = Method::kNeural;
-  double lambda = 0;           ///< rate the certificate is stated at
-  Eigen::MatrixXd q;           ///< physical units
-  Eigen::MatrixXd l;           ///< Cholesky factor of q (lower)
+  double lambda = 0;  ///< rate the certificate is stated at
+  Eigen::MatrixXd q;  ///< physical units
+  Eigen::MatrixXd l;  ///< Cholesky factor of q (lower)
   Verification verification;
-  LearnResult learning;        ///< runs of the learner (empty for convex)
+  LearnResult learning;  ///< runs of the learner (empty for convex)
   int best_run = -1;
-  ScaledData scaling;          ///< coordinates used for learning (xi arrays cleared)
-  double lambda_train = 0;     ///< rate the learner trained at (1/s)
-  ConvexCrossCheck convex;     ///< status kNotRun when skipped
+  ScaledData scaling;       ///< coordinates used for learning (xi arrays cleared)
+  double lambda_train = 0;  ///< rate the learner trained at (1/s)
+  ConvexCrossCheck convex;  ///< status kNotRun when skipped
   CertifyTimings timings;
   std::vector<std::string> notes;  ///< caveats worth showing the user
 
@@ -101,6 +107,7 @@ struct CertifyResult {
 [[nodiscard]] CertifyResult Certify(const Dataset& data, const CertifyOptions& options = {});
 
 /// "V = 1.2 e² + 0.3 e·ė + ..." with the axis names, physical units.
-[[nodiscard]] std::string FormatQuadratic(const Eigen::MatrixXd& q, const std::vector<std::string>& axes);
+[[nodiscard]] std::string FormatQuadratic(const Eigen::MatrixXd& q,
+                                          const std::vector<std::string>& axes);
 
 }  // namespace lyapcert

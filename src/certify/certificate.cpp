@@ -47,7 +47,8 @@ std::string ConfidenceStatement(const Verification& v) {
   s.precision(3);
   s << "With " << 100 * v.confidence << "% confidence, the decrease condition fails on at most "
     << 100 * v.violation_rate_upper << "% of the time spent outside V <= level (Clopper-Pearson, "
-    << v.effective_samples << " effective samples: samples within one smoothing window counted once)";
+    << v.effective_samples
+    << " effective samples: samples within one smoothing window counted once)";
   return s.str();
 }
 
@@ -80,7 +81,9 @@ Eigen::MatrixXd GetMatrix(const json& doc, const std::string& path, const char* 
     }
     for (int j = 0; j < n; ++j) {
       const json& x = row[static_cast<std::size_t>(j)];
-      if (!x.is_number()) Bad(path, name, "entry (" + std::to_string(i) + "," + std::to_string(j) + ") is not a number");
+      if (!x.is_number())
+        Bad(path, name,
+            "entry (" + std::to_string(i) + "," + std::to_string(j) + ") is not a number");
       m(i, j) = x.get<double>();
     }
   }
@@ -113,7 +116,8 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
   doc["lambda_max"] = Num(v.lambda_max);
   doc["epsilon"] = Num(v.epsilon);
   doc["epsilon_max"] = Num(v.epsilon_max);
-  doc["epsilon_quantiles"] = {{"q50", Num(v.epsilon_q50)}, {"q90", Num(v.epsilon_q90)}, {"q99", Num(v.epsilon_q99)}};
+  doc["epsilon_quantiles"] = {
+      {"q50", Num(v.epsilon_q50)}, {"q90", Num(v.epsilon_q90)}, {"q99", Num(v.epsilon_q99)}};
   doc["level"] = Num(v.level);
   doc["v_max"] = Num(v.v_max);
   doc["dimension"] = data.dimension();
@@ -134,7 +138,8 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
     for (const auto& w : v.worst) {
       worst.push_back({{"time", Num(w.time)}, {"V", Num(w.V)}, {"excess", Num(w.excess)}});
     }
-    doc["violations"] = {{"count", v.violations}, {"samples_outside", v.samples_outside}, {"worst", worst}};
+    doc["violations"] = {
+        {"count", v.violations}, {"samples_outside", v.samples_outside}, {"worst", worst}};
   }
   doc["confidence"] = {{"level", v.confidence},
                        {"violation_rate_upper", Num(v.violation_rate_upper)},
@@ -158,7 +163,10 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
     for (const auto& run : r.learning.runs) {
       json loss = json::array();
       for (double x : run.loss) loss.push_back(Num(x));
-      runs.push_back({{"seed", run.seed}, {"accepted", run.accepted}, {"diverged", run.diverged}, {"loss", loss}});
+      runs.push_back({{"seed", run.seed},
+                      {"accepted", run.accepted},
+                      {"diverged", run.diverged},
+                      {"loss", loss}});
     }
     doc["learning"] = {{"best_run", r.best_run}, {"runs", runs}};
   }
@@ -176,6 +184,9 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
                      {"Q", Matrix(c.q)},
                      {"lambda_max", Num(c.lambda_max)},
                      {"hinge_loss", Num(c.hinge_loss)},
+                     {"hinge_status", std::string(to_string(c.hinge_status))},
+                     {"hinge_optimum", Num(c.hinge_optimum)},
+                     {"hinge_learned", Num(c.hinge_learned)},
                      {"lambda_strict", Num(c.lambda_strict)},
                      {"witness_bound", Num(c.witness_bound)},
                      {"witness", witness}};
@@ -207,17 +218,21 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
                          {"max_iterations", o.convex.max_iterations}};
     options["verify"] = VerifyOptionsJson(o.verify);
     if (columns) {
-      options["columns"] = {{"time", columns->time},           {"reference", columns->reference},
-                            {"state", columns->state},         {"error", columns->error},
-                            {"error_rate", columns->error_rate}, {"error_accel", columns->error_accel}};
+      options["columns"] = {{"time", columns->time},
+                            {"reference", columns->reference},
+                            {"state", columns->state},
+                            {"error", columns->error},
+                            {"error_rate", columns->error_rate},
+                            {"error_accel", columns->error_accel}};
     }
     if (load) {
-      options["load"] = {{"delimiter", load->delimiter ? std::string(1, load->delimiter) : std::string()},
-                         {"smooth_seconds", load->smooth_seconds ? json(*load->smooth_seconds) : json(nullptr)},
-                         {"from", load->from ? json(*load->from) : json(nullptr)},
-                         {"to", load->to ? json(*load->to) : json(nullptr)},
-                         {"skip_bad_rows", load->skip_bad_rows},
-                         {"gap_factor", load->gap_factor}};
+      options["load"] = {
+          {"delimiter", load->delimiter ? std::string(1, load->delimiter) : std::string()},
+          {"smooth_seconds", load->smooth_seconds ? json(*load->smooth_seconds) : json(nullptr)},
+          {"from", load->from ? json(*load->from) : json(nullptr)},
+          {"to", load->to ? json(*load->to) : json(nullptr)},
+          {"skip_bad_rows", load->skip_bad_rows},
+          {"gap_factor", load->gap_factor}};
     }
     doc["options"] = options;
   }
@@ -230,14 +245,16 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
     input["rows_outside_window"] = data.rows_outside_window;
     input["segments"] = data.segments.size();
     input["smoothing_window"] = Num(data.smoothing_window);
-    input["time_span"] = data.samples() > 0 ? json::array({Num(data.time[0]), Num(data.time[data.samples() - 1])})
-                                            : json::array();
+    input["time_span"] = data.samples() > 0
+                             ? json::array({Num(data.time[0]), Num(data.time[data.samples() - 1])})
+                             : json::array();
     doc["input"] = input;
   }
   doc["input_sha256"] = data.input_sha256;
-  doc["run_info"] = {{"timings", {{"learn", r.timings.learn_seconds},
-                                  {"verify", r.timings.verify_seconds},
-                                  {"total", r.timings.total_seconds}}},
+  doc["run_info"] = {{"timings",
+                      {{"learn", r.timings.learn_seconds},
+                       {"verify", r.timings.verify_seconds},
+                       {"total", r.timings.total_seconds}}},
                      {"threads", r.timings.threads}};
   return doc.dump(2) + "\n";
 }
@@ -260,12 +277,14 @@ StoredCertificate ReadCertificate(const std::string& path) {
   if (!schema.is_number_integer()) Bad(path, "schema_version", "expected an integer");
   c.schema_version = schema.get<int>();
   if (c.schema_version != kSchemaVersion) {
-    Bad(path, "schema_version", "certificate has schema_version " + std::to_string(c.schema_version) +
-                                    "; this lyapcert (" + kVersion + ") reads version " +
-                                    std::to_string(kSchemaVersion));
+    Bad(path, "schema_version",
+        "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
+            kVersion + ") reads version " + std::to_string(kSchemaVersion));
   }
-  if (doc.contains("version") && doc["version"].is_string()) c.version = doc["version"].get<std::string>();
-  if (doc.contains("method") && doc["method"].is_string()) c.method = doc["method"].get<std::string>();
+  if (doc.contains("version") && doc["version"].is_string())
+    c.version = doc["version"].get<std::string>();
+  if (doc.contains("method") && doc["method"].is_string())
+    c.method = doc["method"].get<std::string>();
   const json& verdict = Field(doc, path, "verdict");
   if (!verdict.is_string()) Bad(path, "verdict", "expected a string");
   try {
@@ -280,7 +299,8 @@ StoredCertificate ReadCertificate(const std::string& path) {
   const int n = dim.get<int>();
   c.lambda = GetNumber(doc, path, "lambda");
   if (!(c.lambda >= 0)) Bad(path, "lambda", "must be >= 0");
-  if (doc.contains("epsilon") && doc["epsilon"].is_number()) c.epsilon = doc["epsilon"].get<double>();
+  if (doc.contains("epsilon") && doc["epsilon"].is_number())
+    c.epsilon = doc["epsilon"].get<double>();
   if (doc.contains("level") && doc["level"].is_number()) c.level = doc["level"].get<double>();
   c.q = GetMatrix(doc, path, "Q", n);
   c.axes = GetStrings(doc, "axes");
@@ -306,7 +326,8 @@ StoredCertificate ReadCertificate(const std::string& path) {
     }
     if (o.contains("columns") && o["columns"].is_object()) {
       const json& col = o["columns"];
-      if (col.contains("time") && col["time"].is_string()) c.columns.time = col["time"].get<std::string>();
+      if (col.contains("time") && col["time"].is_string())
+        c.columns.time = col["time"].get<std::string>();
       c.columns.reference = GetStrings(col, "reference");
       c.columns.state = GetStrings(col, "state");
       c.columns.error = GetStrings(col, "error");
@@ -315,7 +336,8 @@ StoredCertificate ReadCertificate(const std::string& path) {
     }
     if (o.contains("load") && o["load"].is_object()) {
       const json& l = o["load"];
-      if (l.contains("delimiter") && l["delimiter"].is_string() && !l["delimiter"].get<std::string>().empty()) {
+      if (l.contains("delimiter") && l["delimiter"].is_string() &&
+          !l["delimiter"].get<std::string>().empty()) {
         c.load.delimiter = l["delimiter"].get<std::string>()[0];
       }
       if (l.contains("smooth_seconds") && l["smooth_seconds"].is_number()) {
@@ -324,7 +346,8 @@ StoredCertificate ReadCertificate(const std::string& path) {
       if (l.contains("skip_bad_rows") && l["skip_bad_rows"].is_boolean()) {
         c.load.skip_bad_rows = l["skip_bad_rows"].get<bool>();
       }
-      if (l.contains("gap_factor") && l["gap_factor"].is_number()) c.load.gap_factor = l["gap_factor"].get<double>();
+      if (l.contains("gap_factor") && l["gap_factor"].is_number())
+        c.load.gap_factor = l["gap_factor"].get<double>();
     }
   }
   return c;

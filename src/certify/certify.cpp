@@ -100,10 +100,16 @@ class RateMemo {
   std::vector<std::pair<Eigen::MatrixXd, double>> known_;
 };
 
-// max_i c̃_i of Q̃ = ToScaled(q) normalised to tr Q̃ = n (c̃ is linear in Q̃).
-double ScaledEpsilon(const ScaledData& scaled, const Eigen::MatrixXd& q, double lambda_scaled) {
+// Q̃ = ToScaled(q) normalised to tr Q̃ = n, the learners' normalisation.
+Eigen::MatrixXd NormalisedScaled(const ScaledData& scaled, const Eigen::MatrixXd& q) {
   Eigen::MatrixXd qs = ToScaled(scaled, q);
   qs *= static_cast<double>(qs.rows()) / qs.trace();
+  return qs;
+}
+
+// max_i c̃_i of the normalised Q̃ (c̃ is linear in Q̃).
+double ScaledEpsilon(const ScaledData& scaled, const Eigen::MatrixXd& q, double lambda_scaled) {
+  const Eigen::MatrixXd qs = NormalisedScaled(scaled, q);
   const Eigen::MatrixXd xq = scaled.xi * qs;
   const Eigen::VectorXd c =
       (xq.cwiseProduct(2.0 * scaled.xi_dot + lambda_scaled * scaled.xi)).rowwise().sum();
@@ -134,6 +140,14 @@ ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, doubl
   }
   const ConvexRate rate = SolveConvexRate(scaled, options.convex);
   check.lambda_strict = rate.lambda_scaled * scaled.rate_scale;
+  if (options.method == Method::kNeural) {
+    ConvexOptions co = options.convex;
+    co.objective = ConvexObjective::kHinge;
+    co.hinge_gamma = options.neural.gamma;
+    const ConvexResult hinge = SolveConvex(scaled, lambda_scaled, co);
+    check.hinge_status = hinge.status;
+    check.hinge_optimum = hinge.objective_scaled;
+  }
   return check;
 }
 
@@ -382,6 +396,16 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   if (options.cross_check && work <= options.cross_check_max_work) {
     result.convex =
         CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max, rate_of);
+    if (result.convex.hinge_status != ConvexStatus::kNotRun) {
+      // The optimiser's best: the lowest loss any restart reached (each
+      // candidate is its run's lowest-loss Q; the verdict then picks by rate).
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const TrainingRun& run : result.learning.runs) {
+        if (run.diverged) continue;
+        for (double loss : run.loss) lowest = std::min(lowest, loss);
+      }
+      result.convex.hinge_learned = lowest;
+    }
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +
@@ -431,6 +455,16 @@ std::string CertifyResult::BriefReport() const {
     }
     if (convex.status != ConvexStatus::kOptimal) s << " [" << to_string(convex.status) << "]";
     s << "\n";
+    if (convex.hinge_status != ConvexStatus::kNotRun) {
+      s << "  learner's lowest loss: " << convex.hinge_learned << ", exact optimum "
+        << convex.hinge_optimum;
+      if (convex.hinge_optimum > 0) {
+        s << " (" << 100 * (convex.hinge_learned / convex.hinge_optimum - 1) << "% above)";
+      }
+      if (convex.hinge_status != ConvexStatus::kOptimal)
+        s << " [" << to_string(convex.hinge_status) << "]";
+      s << "\n";
+    }
     if (!convex.witness.empty() && verdict != Verdict::kCertified) {
       s << "  witness: no quadratic V decreases at that rate on every sample; decisive spans:";
       for (std::size_t i = 0; i < std::min<std::size_t>(3, convex.witness.size()); ++i) {

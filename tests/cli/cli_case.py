@@ -13,6 +13,16 @@ import sys
 
 SKIP = {"run_info"}
 SKIP_PATHS = {("input", "file")}
+# The dual weights of the witness are not unique (any optimal dual will do,
+# and the solver's path decides which one it returns): compare them loosely.
+LOOSE_RTOL = {("convex", "witness"): 1e-3}
+
+
+def tolerance(path, rtol):
+    for prefix, loose in LOOSE_RTOL.items():
+        if path[: len(prefix)] == prefix:
+            return max(rtol, loose)
+    return rtol
 
 
 def compare(got, want, path, rtol, atol, errors):
@@ -44,7 +54,7 @@ def compare(got, want, path, rtol, atol, errors):
     elif isinstance(want, (int, float)):
         if not isinstance(got, (int, float)) or isinstance(got, bool):
             errors.append(f"{'/'.join(map(str, path))}: {got!r} is not a number")
-        elif not math.isclose(got, want, rel_tol=rtol, abs_tol=atol):
+        elif not math.isclose(got, want, rel_tol=tolerance(path, rtol), abs_tol=atol):
             errors.append(f"{'/'.join(map(str, path))}: {got!r} != {want!r}")
 
 

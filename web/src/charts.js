@@ -447,17 +447,19 @@
         z: isBest ? 4 : 2,
       });
     });
-    const ref = cert.convex && finite(cert.convex.hinge_loss) && cert.convex.hinge_loss > 0 ? cert.convex.hinge_loss : null;
+    // The exact minimum of the learner's own loss (convex solve, neural method); 0 cannot show on a log axis.
+    const cx = cert.convex;
+    const ref = cx && cx.hinge_status === 'optimal' && finite(cx.hinge_optimum) && cx.hinge_optimum > 0 ? cx.hinge_optimum : null;
     if (ref !== null && o.series.length > 0) {
       o.series[0].markLine = {
         silent: true, symbol: 'none', lineStyle: { color: GOOD, width: 1.6, type: 'dashed' },
-        label: { formatter: 'convex optimum ' + fmt(ref), color: GOOD, position: 'insideEndTop' }, data: [{ yAxis: ref }],
+        label: { formatter: 'exact optimum ' + fmt(ref), color: GOOD, position: 'insideEndTop' }, data: [{ yAxis: ref }],
       };
     }
     return {
       id: 'training', title: 'Training loss of every restart', option: o,
       caption: 'Mean hinge loss per epoch of each restart (' + (cert.method || '') + ' learner); the best run is drawn bold' +
-        (ref !== null ? ', the green line is the convex optimum of the same loss' : '') + '. Only the verifier decides the verdict.',
+        (ref !== null ? ', the green line is the exact optimum of the same loss (convex solve)' : '') + '. Only the verifier decides the verdict.',
     };
   }
 
