@@ -293,6 +293,24 @@ void WitnessFromDual(const ScaledData& data, double lambda, const internal::SdpP
   result.lower_bound = result.witness_bound;
 }
 
+// Every stride-th sample (and weight), the coarse log of the coarse-to-fine starts.
+ScaledData EveryKth(const ScaledData& data, Index stride, const VectorXd* weights = nullptr,
+                    VectorXd* coarse_weights = nullptr) {
+  const Index count = (data.xi.rows() + stride - 1) / stride;
+  ScaledData coarse;
+  coarse.scale = data.scale;
+  coarse.rate_scale = data.rate_scale;
+  coarse.xi.resize(count, data.xi.cols());
+  coarse.xi_dot.resize(count, data.xi.cols());
+  if (weights != nullptr) coarse_weights->resize(count);
+  for (Index r = 0; r < count; ++r) {
+    coarse.xi.row(r) = data.xi.row(r * stride);
+    coarse.xi_dot.row(r) = data.xi_dot.row(r * stride);
+    if (weights != nullptr) (*coarse_weights)(r) = (*weights)(r * stride);
+  }
+  return coarse;
+}
+
 // min_Q max_i w_i c_i(Q) on F by constraint generation (or one full solve).
 ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions& options,
                       WorkingSet& set, const VectorXd* weights, bool economical) {
@@ -322,16 +340,8 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
       // (recursively) gives a near-optimal Q̃ and the samples that matter
       // there, so that the rounds over all N samples (each a pass over the
       // data) only add what the coarse log lacked.
-      const Index coarse_count = (count + kCoarseStride - 1) / kCoarseStride;
-      ScaledData coarse;
-      coarse.xi.resize(coarse_count, n);
-      coarse.xi_dot.resize(coarse_count, n);
-      VectorXd coarse_weights(weights != nullptr ? coarse_count : 0);
-      for (Index r = 0; r < coarse_count; ++r) {
-        coarse.xi.row(r) = data.xi.row(r * kCoarseStride);
-        coarse.xi_dot.row(r) = data.xi_dot.row(r * kCoarseStride);
-        if (weights != nullptr) coarse_weights(r) = (*weights)(r * kCoarseStride);
-      }
+      VectorXd coarse_weights;
+      const ScaledData coarse = EveryKth(data, kCoarseStride, weights, &coarse_weights);
       WorkingSet coarse_set;
       const ConvexResult level = SolveMax(coarse, lambda, options, coarse_set,
                                           weights != nullptr ? &coarse_weights : nullptr, true);
@@ -581,21 +591,17 @@ ConvexResult SolveSlacked(const ScaledData& data, double lambda, const ConvexOpt
     set.samples = all;
     std::fill(set.member.begin(), set.member.end(), 1);
   } else {
-    const Index stride = (count + kSubsample - 1) / kSubsample;
-    std::vector<Index> sub;
-    for (Index i = 0; i < count; i += stride) sub.push_back(i);
-    MatrixXd sub_rows(static_cast<Index>(sub.size()), packed);
-    for (Index r = 0; r < sub_rows.rows(); ++r) PackRow(data, sub[r], lambda, 1.0, sub_rows.row(r));
-    const double sub_kappa = kappa * static_cast<double>(count) / static_cast<double>(sub.size());
-    const internal::SdpSolution start = internal::SolveInteriorPoint(
-        sub_rows, options.objective, sub_kappa, options.hinge_gamma, params);
-    result.rounds = 1;
-    result.iterations += start.iterations;
-    if (Usable(start.status)) q = start.q;
+    // Coarse to fine, as for kMax: the same objective on every stride-th
+    // sample (recursively, down to at most kSubsample taken whole).
+    const Index stride = std::min(kCoarseStride, (count + kSubsample - 1) / kSubsample);
+    const ConvexResult level = SolveSlacked(EveryKth(data, stride), lambda, options);
+    result.rounds = level.rounds;
+    result.iterations = level.iterations;
+    if (level.q_scaled.size() > 0 && level.q_scaled.allFinite()) q = level.q_scaled;
     c = Evaluate(data, q, lambda);
-    const double level = cvar && Usable(start.status) ? start.t : -options.hinge_gamma;
-    double above = static_cast<double>((c.array() > level).count());
-    if (cvar) above = std::max(above, options.cvar_beta * static_cast<double>(count));
+    // Every positive term at that Q̃ (kCvar: the βN largest) and a fifth more.
+    double above = static_cast<double>((c.array() > -options.hinge_gamma).count());
+    if (cvar) above = options.cvar_beta * static_cast<double>(count);
     const std::size_t initial = static_cast<std::size_t>(
         std::min<double>(static_cast<double>(count), 1.2 * above + 2 * packed + 16));
     for (Index i : Largest(c, all, initial)) set.Add(i);
@@ -652,7 +658,10 @@ ConvexResult SolveSlacked(const ScaledData& data, double lambda, const ConvexOpt
           " rounds";
       break;
     }
-    for (Index i : violated) set.Add(i);
+    // At most doubling W per round (the most violated first): a poor Q̃_k
+    // must not pull in most of the log.
+    const std::size_t room = std::max<std::size_t>(set.samples.size(), 2 * packed + 16);
+    for (Index i : Largest(c, std::move(violated), room)) set.Add(i);
   }
   result.q_scaled = best_q;
   const VectorXd c_best = Evaluate(data, best_q, lambda);

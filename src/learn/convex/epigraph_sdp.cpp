@@ -462,6 +462,8 @@ SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective obje
     return -(c1.dot(x1) + (c_sdp.cwiseProduct(x_psd)).sum());
   };
   const double b_norm = 1 + b.norm() + (slacked ? kappa * std::sqrt(count) : 0.0);
+  constexpr Eigen::Index kRowBlock = 512;
+  MatrixXd scaled(std::min<Eigen::Index>(kRowBlock, count), mq);
   bool converged = false;
   int iteration = 0;
   double gap = 0, infeasibility = 0;
@@ -493,12 +495,16 @@ SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective obje
       m_uu = (w.array().square() * d1.array() + d2.array()).matrix();
       e = (d1.array() * d2.array() / m_uu.array()).matrix();
     }
+    // A1ᵀ diag(e) A1 by blocks of rows held in cache: no K × m temporary
+    // (K reaches 10⁵ for kHinge).
     MatrixXd m = MatrixXd::Zero(mq, mq);
-    {
-      const MatrixXd scaled = e.cwiseSqrt().asDiagonal() * a1;
-      m.selfadjointView<Eigen::Lower>().rankUpdate(scaled.transpose());
-      m = m.selfadjointView<Eigen::Lower>();
+    for (Eigen::Index begin = 0; begin < count; begin += kRowBlock) {
+      const Eigen::Index block = std::min(kRowBlock, count - begin);
+      scaled.topRows(block).noalias() =
+          e.segment(begin, block).cwiseSqrt().asDiagonal() * a1.middleRows(begin, block);
+      m.selfadjointView<Eigen::Lower>().rankUpdate(scaled.topRows(block).transpose());
     }
+    m = m.selfadjointView<Eigen::Lower>();
     std::vector<MatrixXd> x_a_sinv(free);
     for (int l = 0; l < free; ++l) {
       MatrixXd& y_l = x_a_sinv[l];
