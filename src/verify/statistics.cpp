@@ -2,8 +2,53 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <utility>
 
 namespace lyapcert {
+namespace {
+
+// Key whose unsigned order is the numeric order of the double (NaN-free).
+std::uint64_t OrderKey(double x) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits >> 63) != 0 ? ~bits : bits | (std::uint64_t{1} << 63);
+}
+
+}  // namespace
+
+// An LSD radix sort on 16-bit digits of OrderKey: four linear passes
+// instead of N log N comparisons.
+std::vector<double> SortedDescending(const double* x, std::size_t n) {
+  if (n < 4096) {  // below that the 2¹⁶ buckets cost more than comparing
+    std::vector<double> sorted(x, x + n);
+    std::sort(sorted.begin(), sorted.end(),
+              [](double a, double b) { return OrderKey(a) > OrderKey(b); });
+    return sorted;
+  }
+  std::vector<std::uint64_t> keys(n), spare(n);
+  for (std::size_t i = 0; i < n; ++i) keys[i] = ~OrderKey(x[i]);
+  constexpr int kDigitBits = 16;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  std::vector<std::size_t> count(kBuckets);
+  for (int shift = 0; shift < 64; shift += kDigitBits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (std::uint64_t k : keys) ++count[(k >> shift) & (kBuckets - 1)];
+    if (count[(keys.empty() ? 0 : keys[0] >> shift) & (kBuckets - 1)] == n) continue;  // one digit
+    std::size_t total = 0;
+    for (std::size_t& c : count) total += std::exchange(c, total);
+    for (std::uint64_t k : keys) spare[count[(k >> shift) & (kBuckets - 1)]++] = k;
+    keys.swap(spare);
+  }
+  std::vector<double> sorted(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t key = ~keys[i];
+    const std::uint64_t bits = (key >> 63) != 0 ? key & ~(std::uint64_t{1} << 63) : ~key;
+    std::memcpy(&sorted[i], &bits, sizeof bits);
+  }
+  return sorted;
+}
 
 double Quantile(std::vector<double>& values, double p) {
   if (values.empty()) return 0.0;
@@ -12,7 +57,8 @@ double Quantile(std::vector<double>& values, double p) {
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(lo), values.end());
   const double a = values[lo];
   if (lo + 1 >= values.size()) return a;
-  const double b = *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(lo) + 1, values.end());
+  const double b =
+      *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(lo) + 1, values.end());
   return a + (pos - static_cast<double>(lo)) * (b - a);
 }
 

@@ -181,8 +181,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in) {
   Evaluated ev;
   ev.q = 0.5 * (q_in + q_in.transpose());
   ev.vd = EvaluateCertificate(data, ev.q, 0.0);
-  ev.v_sorted.assign(ev.vd.col(0).data(), ev.vd.col(0).data() + ev.vd.rows());
-  std::sort(ev.v_sorted.begin(), ev.v_sorted.end(), std::greater<>());
+  ev.v_sorted = SortedDescending(ev.vd.col(0).data(), static_cast<std::size_t>(ev.vd.rows()));
   ev.q_inv = ev.q.llt().solve(Eigen::MatrixXd::Identity(ev.q.rows(), ev.q.cols()));
   const int m = data.axis_count();
   ev.max_abs_error = Eigen::VectorXd::Zero(m);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -229,6 +230,33 @@ TEST(Statistics, ClopperPearsonKnownValues) {
   EXPECT_NEAR(ClopperPearsonUpper(1, 10, 0.95), 0.39416, 1e-4);
   EXPECT_EQ(ClopperPearsonUpper(0, 0, 0.95), 1.0);
   EXPECT_EQ(ClopperPearsonUpper(5, 5, 0.95), 1.0);
+}
+
+TEST(Statistics, SortedDescendingMatchesAComparisonSort) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  for (std::size_t n : {0, 1, 5, 4095, 4096, 100000}) {
+    std::vector<double> x(n);
+    for (double& v : x) v = std::ldexp(normal(rng), static_cast<int>(rng() % 80) - 40);
+    if (n > 10) {  // ties, signed zeros, subnormals, extremes
+      x[0] = x[1] = x[2];
+      x[3] = 0.0;
+      x[4] = -0.0;
+      x[5] = 4.9e-324;
+      x[6] = -1e308;
+      x[7] = 1e308;
+    }
+    std::vector<double> want = x;
+    std::sort(want.begin(), want.end(), [](double a, double b) {
+      return a > b || (a == b && !std::signbit(a) && std::signbit(b));  // +0 before −0
+    });
+    const std::vector<double> got = SortedDescending(x.data(), x.size());
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(std::signbit(got[i]), std::signbit(want[i])) << "n = " << n << ", i = " << i;
+      ASSERT_EQ(got[i], want[i]) << "n = " << n << ", i = " << i;
+    }
+  }
 }
 
 TEST(Statistics, QuantileInterpolates) {
