@@ -13,7 +13,8 @@ int main() {
   spec.seed = 7;  // another flight: other noise and gusts
   const lyapcert::Dataset second = lyapcert::MakeDataset(lyapcert::Simulate(spec));
   const lyapcert::Verification check = lyapcert::Verify(second, learned.q, learned.lambda);
-  std::cout << "learned: " << lyapcert::to_string(learned.verdict) << ", on a new flight: "
-            << lyapcert::to_string(check.verdict) << " (" << check.reason << ")\n";
+  std::cout << "learned: " << lyapcert::to_string(learned.verdict)
+            << ", on a new flight: " << lyapcert::to_string(check.verdict) << " (" << check.reason
+            << ")\n";
   return check.verdict == lyapcert::Verdict::kCertified ? 0 : 1;
 }

@@ -12,7 +12,8 @@ int main() {
   spec.initial_error = Eigen::VectorXd::Constant(1, 0.05);
   spec.duration = 40;
   spec.sensor_noise = 1e-3;
-  const lyapcert::CertifyResult result = lyapcert::Certify(lyapcert::MakeDataset(lyapcert::Simulate(spec)));
+  const lyapcert::CertifyResult result =
+      lyapcert::Certify(lyapcert::MakeDataset(lyapcert::Simulate(spec)));
   std::cout << result.BriefReport();
   // Success of this example is the honest "no".
   return result.verdict == lyapcert::Verdict::kNotCertified ? 0 : 1;

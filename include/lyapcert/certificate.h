@@ -24,9 +24,9 @@ struct StoredCertificate {
   std::vector<std::string> axes;
   VerifyOptions verify;
   std::string input_sha256;
-  ColumnSpec columns;       ///< as recorded (may be empty)
-  LoadOptions load;         ///< as recorded
-  std::string json;  ///< the whole document, as read
+  ColumnSpec columns;  ///< as recorded (may be empty)
+  LoadOptions load;    ///< as recorded
+  std::string json;    ///< the whole document, as read
 };
 
 /// The certificate as a JSON document (see docs/certificate.md). Everything

@@ -33,7 +33,7 @@ struct Dataset {
   /// fit, an estimate of the measurement noise floor (same unit as e).
   Eigen::VectorXd noise_std;
   std::vector<Segment> segments;
-  double smoothing_window = 0;          ///< differentiator window actually used (time unit)
+  double smoothing_window = 0;  ///< differentiator window actually used (time unit)
   /// Reference (or error) jumps found; no derivative fit straddles one.
   std::size_t jumps = 0;
   std::string input_sha256;             ///< hex SHA-256 of the input bytes (empty if in memory)

@@ -56,19 +56,19 @@ struct AxisEvidence {
 
 /// The verifier's findings for one (Q, λ).
 struct Verification {
-  double lambda = 0;             ///< 1/(time unit)
-  double epsilon_max = 0;        ///< max_i (V̇ + λV)_i, the paper's ε over all samples
+  double lambda = 0;       ///< 1/(time unit)
+  double epsilon_max = 0;  ///< max_i (V̇ + λV)_i, the paper's ε over all samples
   double epsilon_q50 = 0, epsilon_q90 = 0, epsilon_q99 = 0;  ///< quantiles of V̇ + λV
   /// The claimed set {V ≤ level}: outside it V̇ + λV ≤ epsilon holds on all
   /// but the counted violations; epsilon = λ·level, and V(t) − level decays
   /// like e^{−λt} while V > level.
   double level = 0;
   double epsilon = 0;
-  double v_max = 0;              ///< largest V in the log
+  double v_max = 0;  ///< largest V in the log
   Eigen::Index samples = 0;
   Eigen::Index samples_outside = 0;  ///< samples with V > level
   Eigen::Index violations = 0;
-  double violation_rate = 0;     ///< violations / samples_outside
+  double violation_rate = 0;        ///< violations / samples_outside
   double violation_rate_upper = 1;  ///< Clopper–Pearson bound at `confidence`
   double confidence = 0.95;
   double effective_samples = 0;  ///< samples_outside / correlation length
@@ -77,7 +77,7 @@ struct Verification {
   std::vector<Violation> worst;
   std::vector<AxisEvidence> axes;
   Verdict verdict = Verdict::kNotRun;
-  std::string reason;            ///< one sentence: why this verdict
+  std::string reason;  ///< one sentence: why this verdict
 };
 
 /// V_i and c_i = V̇_i + λV_i for every sample (N x 2: V, c). Vectorised.

@@ -25,16 +25,16 @@ TEST_P(LabelledSuiteTest, VerdictFromPositions) {
   const LabelledCase& c = Suite()[GetParam()];
   const Dataset data = MakeDataset(Simulate(c.spec));
   const CertifyResult result = Certify(data, SuiteOptions());
-  EXPECT_EQ(result.verdict, c.expected)
-      << c.spec.name << ": " << c.description << "\n" << result.FullReport();
+  EXPECT_EQ(result.verdict, c.expected) << c.spec.name << ": " << c.description << "\n"
+                                        << result.FullReport();
 }
 
 TEST_P(LabelledSuiteTest, VerdictFromErrors) {
   const LabelledCase& c = Suite()[GetParam()];
   const Dataset data = MakeDataset(ToErrorSeries(Simulate(c.spec)));
   const CertifyResult result = Certify(data, SuiteOptions());
-  EXPECT_EQ(result.verdict, c.expected)
-      << c.spec.name << ": " << c.description << "\n" << result.FullReport();
+  EXPECT_EQ(result.verdict, c.expected) << c.spec.name << ": " << c.description << "\n"
+                                        << result.FullReport();
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, LabelledSuiteTest, ::testing::Range<std::size_t>(0, Suite().size()),

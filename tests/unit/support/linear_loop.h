@@ -3,8 +3,8 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <string>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 #include "lyapcert/dataset.h"
@@ -39,8 +39,8 @@ inline Eigen::MatrixXd SolveLyapunov(const Eigen::MatrixXd& a, const Eigen::Matr
 
 // Exact samples of ξ(t) = e^{At}ξ0 for each initial state, dt apart,
 // concatenated as segments; ξ̇ = Aξ exactly; noise_std = 0.
-inline Dataset ExactLog(const Eigen::MatrixXd& a, const std::vector<Eigen::VectorXd>& initial, double dt,
-                        int steps_per_run, std::vector<std::string> axes) {
+inline Dataset ExactLog(const Eigen::MatrixXd& a, const std::vector<Eigen::VectorXd>& initial,
+                        double dt, int steps_per_run, std::vector<std::string> axes) {
   const Eigen::Index n = a.rows();
   const Eigen::Index total = static_cast<Eigen::Index>(initial.size()) * steps_per_run;
   Dataset d;
