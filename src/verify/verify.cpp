@@ -64,20 +64,14 @@ struct LevelScan {
   Eigen::Index violations = 0;
 };
 
-// Smallest level v such that for every w ≥ v the violations above w are
-// within the budget (docs/verdict.md, "claimed level").
-LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs,
-                    const Eigen::VectorXd& u, double budget, double min_outside) {
-  const Eigen::Index n = v.size();
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (u[i] > 0) us.push_back(u[i]);  // u ≤ 0 never violates a level ≥ 0
-  }
-  // Descending order, lazily: a max-heap pops only the thresholds above the
-  // level found (a few % of N when the certificate holds), not all of them.
+// The descending scan of docs/verdict.md over the thresholds `us` (consumed):
+// the first u_j at which the violations above exceed the budget, i.e. the
+// claimed level; 0 when the scan never stops. `vs`: every V_i, descending.
+// A max-heap yields the order lazily, so only the thresholds above the level
+// are popped (a few % of N when the certificate holds).
+double FirstExcess(std::vector<double>& us, const std::vector<double>& vs, double budget,
+                   double min_outside) {
   std::make_heap(us.begin(), us.end());
-  LevelScan scan;
   std::size_t iv = 0;
   Eigen::Index violations = 0;
   while (!us.empty()) {
@@ -88,18 +82,28 @@ LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs,
     while (iv < vs.size() && vs[iv] >= uj) ++iv;
     ++violations;
     const auto outside = static_cast<Eigen::Index>(iv);
-    if (static_cast<double>(violations) > AllowedViolations(budget, outside, min_outside)) {
-      scan.level = uj;
-      break;
-    }
+    if (static_cast<double>(violations) > AllowedViolations(budget, outside, min_outside))
+      return uj;
   }
-  // Counts at the level found (strictly above it).
-  const double level = scan.level;
-  scan.outside = 0;
-  scan.violations = 0;
+  return 0;
+}
+
+// Smallest level v such that for every w ≥ v the violations above w are
+// within the budget (docs/verdict.md, "claimed level").
+LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs,
+                    const Eigen::VectorXd& u, double budget, double min_outside) {
+  const Eigen::Index n = v.size();
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (v[i] > level) ++scan.outside;
-    if (u[i] > level) ++scan.violations;
+    if (u[i] > 0) us.push_back(u[i]);  // u ≤ 0 never violates a level ≥ 0
+  }
+  LevelScan scan;
+  scan.level = FirstExcess(us, vs, budget, min_outside);
+  // Counts at the level found (strictly above it).
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (v[i] > scan.level) ++scan.outside;
+    if (u[i] > scan.level) ++scan.violations;
   }
   return scan;
 }
@@ -349,22 +353,14 @@ bool CertifiedAt(const Dataset& data, const Evaluated& ev, double lambda,
     const double u = std::min(v[i], v[i] + vdot[i] / lambda);  // as ThresholdLevels
     if (u > level_cap && u > 0) us.push_back(u);
   }
-  std::make_heap(us.begin(), us.end());
-  std::size_t iv = 0;
-  Eigen::Index violations = 0;
+  // The scan of ScanLevel, on the thresholds above the cap only: they alone
+  // can stop it at a level whose bounds fail.
   const std::vector<double>& vs = ev.v_sorted;
-  while (!us.empty()) {
-    std::pop_heap(us.begin(), us.end());
-    const double uj = us.back();
-    us.pop_back();
-    while (iv < vs.size() && vs[iv] >= uj) ++iv;
-    ++violations;
-    if (static_cast<double>(violations) >
-        AllowedViolations(options.violation_budget, static_cast<Eigen::Index>(iv), min_outside)) {
-      // The scan stops here: this is the level. Decide exactly.
-      if (!BoundsHold(data, ev, uj, options)) return false;
-      return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
-    }
+  const double level = FirstExcess(us, vs, options.violation_budget, min_outside);
+  if (level > level_cap) {
+    // The scan stops here: this is the level. Decide exactly.
+    if (!BoundsHold(data, ev, level, options)) return false;
+    return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
   }
   // The level lies at or below level_cap, where the bounds hold. Enough
   // samples outside it are certain if enough lie above the cap already.
