@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -459,7 +460,10 @@ std::string CertifyResult::BriefReport() const {
       s << "  learner's lowest loss: " << convex.hinge_learned << ", exact optimum "
         << convex.hinge_optimum;
       if (convex.hinge_optimum > 0) {
-        s << " (" << 100 * (convex.hinge_learned / convex.hinge_optimum - 1) << "% above)";
+        std::ostringstream above;
+        above << std::fixed << std::setprecision(2)
+              << 100 * (convex.hinge_learned / convex.hinge_optimum - 1);
+        s << " (" << above.str() << "% above)";
       }
       if (convex.hinge_status != ConvexStatus::kOptimal)
         s << " [" << to_string(convex.hinge_status) << "]";
