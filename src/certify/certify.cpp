@@ -406,6 +406,8 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
         for (double loss : run.loss) lowest = std::min(lowest, loss);
       }
       result.convex.hinge_learned = lowest;
+      // Every restart diverged: nothing to compare with.
+      if (!std::isfinite(lowest)) result.convex.hinge_status = ConvexStatus::kNotRun;
     }
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +

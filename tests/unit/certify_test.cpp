@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "lyapcert/certificate.h"
@@ -80,6 +81,26 @@ TEST(Certify, PaperMethodIsVerifiedByTheSameVerifier) {
   EXPECT_EQ(r.method, Method::kPaper);
   EXPECT_NE(r.verdict, Verdict::kNotRun);
   EXPECT_FALSE(r.notes.empty());
+}
+
+TEST(Certify, CrossCheckBoundsTheLearnersLossByItsExactOptimum) {
+  const Dataset data = DemoData();
+  CertifyOptions o;
+  o.neural.epochs = 60;  // stopped early on purpose: the optimum must still bound it
+  const CertifyResult r = Certify(data, o);
+  ASSERT_EQ(r.convex.hinge_status, ConvexStatus::kOptimal) << r.FullReport();
+  EXPECT_GT(r.convex.hinge_optimum, 0);
+  // No Q̃ in the learner's set beats the optimum (solver tolerance 1e-7 relative).
+  EXPECT_GE(r.convex.hinge_learned, r.convex.hinge_optimum * (1 - 1e-6));
+  double lowest = 1e300;
+  for (const TrainingRun& run : r.learning.runs) {
+    for (double loss : run.loss) lowest = std::min(lowest, loss);
+  }
+  EXPECT_EQ(r.convex.hinge_learned, lowest);
+  // The paper and convex methods optimise other programmes: no comparison.
+  CertifyOptions c;
+  c.method = Method::kConvex;
+  EXPECT_EQ(Certify(data, c).convex.hinge_status, ConvexStatus::kNotRun);
 }
 
 }  // namespace
