@@ -462,9 +462,11 @@ std::string CertifyResult::BriefReport() const {
       s << "  learner's lowest loss: " << convex.hinge_learned << ", exact optimum "
         << convex.hinge_optimum;
       if (convex.hinge_optimum > 0) {
+        // Within the solver's tolerance the learner can land a hair below.
+        double percent = 100 * (convex.hinge_learned / convex.hinge_optimum - 1);
+        if (percent < 0 && percent > -5e-3) percent = 0;
         std::ostringstream above;
-        above << std::fixed << std::setprecision(2)
-              << 100 * (convex.hinge_learned / convex.hinge_optimum - 1);
+        above << std::fixed << std::setprecision(2) << percent;
         s << " (" << above.str() << "% above)";
       }
       if (convex.hinge_status != ConvexStatus::kOptimal)
