@@ -58,17 +58,11 @@ lyapcert::ColumnSpec Columns(const std::vector<std::string>& axes, bool position
 }
 
 // Args: rows, axes, positions (0: e, ė, ë columns given; 1: r and x only).
-void BM_LoadCsv(benchmark::State& state) {
-  const Eigen::Index rows = state.range(0);
-  const int axes = static_cast<int>(state.range(1));
-  const bool positions = state.range(2) != 0;
-  const lyapcert::RawSeries series = Series(rows, axes, positions);
-  const fs::path path =
-      fs::temp_directory_path() / ("lyapcert_data_bench_" + std::to_string(rows) + "_" +
-                                   std::to_string(axes) + (positions ? "_pos" : "_err") + ".csv");
-  lyapcert::WriteCsv(series, path.string());
+// Times LoadCsv of `path` (one untimed warm-up), reports rows/s and MB/s,
+// and removes the file.
+void TimeLoadCsv(benchmark::State& state, const fs::path& path, const lyapcert::ColumnSpec& columns,
+                 Eigen::Index rows) {
   const auto bytes = static_cast<double>(fs::file_size(path));
-  const lyapcert::ColumnSpec columns = Columns(series.axes, positions);
   benchmark::DoNotOptimize(lyapcert::LoadCsv(path.string(), columns).xi.data());  // warm-up
   for (auto _ : state) {
     const lyapcert::Dataset d = lyapcert::LoadCsv(path.string(), columns);
@@ -82,6 +76,18 @@ void BM_LoadCsv(benchmark::State& state) {
   state.counters["file_MB"] = bytes / 1e6;
   std::error_code ec;
   fs::remove(path, ec);
+}
+
+void BM_LoadCsv(benchmark::State& state) {
+  const Eigen::Index rows = state.range(0);
+  const int axes = static_cast<int>(state.range(1));
+  const bool positions = state.range(2) != 0;
+  const lyapcert::RawSeries series = Series(rows, axes, positions);
+  const fs::path path =
+      fs::temp_directory_path() / ("lyapcert_data_bench_" + std::to_string(rows) + "_" +
+                                   std::to_string(axes) + (positions ? "_pos" : "_err") + ".csv");
+  lyapcert::WriteCsv(series, path.string());
+  TimeLoadCsv(state, path, Columns(series.axes, positions), rows);
 }
 
 // The log of `lyapcert certify --method convex` in docs/data.md: the data of
@@ -120,20 +126,7 @@ void BM_LoadCsvConvexLog(benchmark::State& state) {
   columns.error = {"e"};
   columns.error_rate = {"de"};
   columns.error_accel = {"dde"};
-  const auto bytes = static_cast<double>(fs::file_size(path));
-  benchmark::DoNotOptimize(lyapcert::LoadCsv(path.string(), columns).xi.data());  // warm-up
-  for (auto _ : state) {
-    const lyapcert::Dataset d = lyapcert::LoadCsv(path.string(), columns);
-    benchmark::DoNotOptimize(d.xi.data());
-  }
-  const auto iterations = static_cast<double>(state.iterations());
-  state.counters["rows/s"] =
-      benchmark::Counter(static_cast<double>(rows) * iterations, benchmark::Counter::kIsRate);
-  state.counters["MB/s"] =
-      benchmark::Counter(bytes * iterations / 1e6, benchmark::Counter::kIsRate);
-  state.counters["file_MB"] = bytes / 1e6;
-  std::error_code ec;
-  fs::remove(path, ec);
+  TimeLoadCsv(state, path, columns, rows);
 }
 
 // Differentiation and segmentation of in-memory positions. Args: rows, axes.
