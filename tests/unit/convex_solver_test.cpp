@@ -107,6 +107,19 @@ void ExpectSameOptimum(double a, double b, double relative) {
   EXPECT_NEAR(a, b, relative * std::max(1.0, std::abs(b)));
 }
 
+// kMax on a working set of samples against one DSDP solve on all of them.
+void ExpectWorkingSetEqualsFullSolve(const ScaledData& data, double lambda) {
+  ConvexOptions options;
+  const ConvexResult generated = SolveConvex(data, lambda, options);
+  options.constraint_generation = false;
+  const ConvexResult full = SolveConvex(data, lambda, options);
+  ASSERT_EQ(generated.status, ConvexStatus::kOptimal) << generated.message;
+  ASSERT_EQ(full.status, ConvexStatus::kOptimal) << full.message;
+  EXPECT_LT(generated.working_set, full.working_set);
+  ExpectSameOptimum(generated.epsilon_scaled, full.epsilon_scaled, 1e-6);
+  ExpectSameOptimum(generated.lower_bound, full.lower_bound, 1e-6);
+}
+
 TEST(ConvexSolve, StableLoopKnownAnswer) {
   const MatrixXd a = LoopMatrix({4.0}, {1.0});
   const Log log = Simulate(a, InitialStates(2, 4, 11), 10, 500);
@@ -164,15 +177,7 @@ TEST(ConvexSolve, ConstraintGenerationEqualsFullSolve) {
     const MatrixXd a = LoopMatrix(k, d);
     const Log log = Simulate(a, InitialStates(2 * axes, 3, 20 + axes), 6, 300);
     for (double lambda : {0.0, 0.5, 3.0}) {
-      ConvexOptions options;
-      const ConvexResult generated = SolveConvex(log.data, lambda, options);
-      options.constraint_generation = false;
-      const ConvexResult full = SolveConvex(log.data, lambda, options);
-      ASSERT_EQ(generated.status, ConvexStatus::kOptimal) << generated.message;
-      ASSERT_EQ(full.status, ConvexStatus::kOptimal) << full.message;
-      EXPECT_LT(generated.working_set, full.working_set);
-      ExpectSameOptimum(generated.epsilon_scaled, full.epsilon_scaled, 1e-6);
-      ExpectSameOptimum(generated.lower_bound, full.lower_bound, 1e-6);
+      ASSERT_NO_FATAL_FAILURE(ExpectWorkingSetEqualsFullSolve(log.data, lambda));
     }
   }
 }
@@ -313,17 +318,9 @@ TEST(ConvexSolve, SixAxesConstraintGenerationEqualsFullSolve) {
   // their optimum.
   const Log log = NoisyLog(6, 2, 600, 130);
   const double lambda = 0.2;
-  ConvexOptions options;
-  const ConvexResult generated = SolveConvex(log.data, lambda, options);
-  options.constraint_generation = false;
-  const ConvexResult full = SolveConvex(log.data, lambda, options);
-  ASSERT_EQ(generated.status, ConvexStatus::kOptimal) << generated.message;
-  ASSERT_EQ(full.status, ConvexStatus::kOptimal) << full.message;
-  EXPECT_LT(generated.working_set, full.working_set);
-  ExpectSameOptimum(generated.epsilon_scaled, full.epsilon_scaled, 1e-6);
-  ExpectSameOptimum(generated.lower_bound, full.lower_bound, 1e-6);
+  ASSERT_NO_FATAL_FAILURE(ExpectWorkingSetEqualsFullSolve(log.data, lambda));
   for (ConvexObjective objective : {ConvexObjective::kHinge, ConvexObjective::kCvar}) {
-    options = {};
+    ConvexOptions options;
     options.objective = objective;
     options.cvar_beta = 0.05;  // βN = 60
     const ConvexResult result = SolveConvex(log.data, lambda, options);
