@@ -1,16 +1,13 @@
 // Error mode with ė and ë given: nothing is differentiated, and the noise
 // floor comes from one local fit at the narrowest window (docs/data.md,
-// "Noise floor"). The labelled suite keeps its verdicts in this mode.
+// "Noise floor"). The labelled suite in this mode: suite_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
-#include <string>
 
 #include "data/differentiate.h"
-#include "lyapcert/certify.h"
 #include "lyapcert/dataset.h"
-#include "lyapcert/simulate.h"
 
 namespace lyapcert {
 namespace {
@@ -111,43 +108,6 @@ TEST(StridedCentres, EvenlySpreadInsideSegments) {
   ASSERT_EQ(some.size(), 100u);
   EXPECT_EQ(some[1] - some[0], 10);
 }
-
-// Each labelled case with ė, ë given (those the positions path estimated,
-// as a user with their own differentiator would log them).
-class GivenDerivativesSuiteTest : public ::testing::TestWithParam<std::size_t> {};
-
-const std::vector<LabelledCase>& Suite() {
-  static const std::vector<LabelledCase> suite = LabelledSuite();
-  return suite;
-}
-
-TEST_P(GivenDerivativesSuiteTest, KeepsTheLabelledVerdict) {
-  const LabelledCase& c = Suite()[GetParam()];
-  const RawSeries positions = Simulate(c.spec);
-  const Dataset estimated = MakeDataset(positions);
-  const Eigen::Index m = estimated.axis_count();
-  RawSeries errors = ToErrorSeries(positions);
-  // Same samples as the estimated dataset (short segments may be dropped).
-  ASSERT_EQ(estimated.samples(), errors.time.size());
-  errors.error_rate = estimated.xi.rightCols(m);
-  errors.error_accel = estimated.xi_dot.rightCols(m);
-  const Dataset given = MakeDataset(errors);
-  CertifyOptions options;
-  options.seed = 1;
-  const CertifyResult result = Certify(given, options);
-  EXPECT_EQ(result.verdict, c.expected) << c.spec.name << ": " << c.description << "\n"
-                                        << result.FullReport();
-}
-
-INSTANTIATE_TEST_SUITE_P(Cases, GivenDerivativesSuiteTest,
-                         ::testing::Range<std::size_t>(0, Suite().size()),
-                         [](const ::testing::TestParamInfo<std::size_t>& info) {
-                           std::string name = Suite()[info.param].spec.name;
-                           for (char& ch : name) {
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           }
-                           return name;
-                         });
 
 }  // namespace
 }  // namespace lyapcert
