@@ -47,29 +47,41 @@ def bench_data(count, m):
     return xi / scale, xi_dot / scale / rate_scale, rate_scale
 
 
-def solve(xi, xi_dot, lam, max_condition=100.0):
-    count, n = xi.shape
+def constraint_rows(xi, xi_dot, lam):
+    """Packed pairs (j <= k) and the N x len(pairs) matrix a with c_i = a_i . q:
+    a = xi_j y_k + xi_k y_j (j < k), xi_j y_j (j = k), y = 2 xi_dot + lam xi."""
+    n = xi.shape[1]
     pairs = [(j, k) for j in range(n) for k in range(j, n)]
     y = 2 * xi_dot + lam * xi
-    # c_i = sum_{j<=k} q_jk * a_ijk with a = xi_j y_k + xi_k y_j (j<k), xi_j y_j (j=k).
-    a = np.empty((count, len(pairs)))
+    a = np.empty((xi.shape[0], len(pairs)))
     for p, (j, k) in enumerate(pairs):
         a[:, p] = xi[:, j] * y[:, j] if j == k else xi[:, j] * y[:, k] + xi[:, k] * y[:, j]
-    nv = len(pairs) + 1  # q (packed), eps
-    c = matrix(np.r_[np.zeros(len(pairs)), 1.0])
-    g_lin = matrix(np.c_[a, -np.ones(count)])
-    h_lin = matrix(np.zeros(count))
-    # Q - delta I >= 0  <=>  -Q + S = -delta I (column-major vec of n x n).
+    return pairs, a
+
+
+def feasible_set(n, pairs, nv, max_condition):
+    """F = {tr Q = n, Q >= delta I} over nv variables (q packed first):
+    -Q + S = -delta I as (Gs, hs) (column-major vec of n x n), tr Q = n as A."""
     gs = np.zeros((n * n, nv))
     for p, (j, k) in enumerate(pairs):
         gs[j * n + k, p] = -1.0
         gs[k * n + j, p] = -1.0
-    delta = n / max_condition
-    hs = matrix(-delta * np.eye(n))
+    hs = matrix(-(n / max_condition) * np.eye(n))
     a_eq = np.zeros((1, nv))
     for p, (j, k) in enumerate(pairs):
         if j == k:
             a_eq[0, p] = 1.0
+    return gs, hs, a_eq
+
+
+def solve(xi, xi_dot, lam, max_condition=100.0):
+    count, n = xi.shape
+    pairs, a = constraint_rows(xi, xi_dot, lam)
+    nv = len(pairs) + 1  # q (packed), eps
+    c = matrix(np.r_[np.zeros(len(pairs)), 1.0])
+    g_lin = matrix(np.c_[a, -np.ones(count)])
+    h_lin = matrix(np.zeros(count))
+    gs, hs, a_eq = feasible_set(n, pairs, nv, max_condition)
     solvers.options["show_progress"] = False
     start, cpu = time.perf_counter(), time.process_time()
     result = solvers.sdp(c, Gl=g_lin, hl=h_lin, Gs=[matrix(gs)], hs=[hs], A=matrix(a_eq),
@@ -79,12 +91,8 @@ def solve(xi, xi_dot, lam, max_condition=100.0):
 
 def solve_slacked(xi, xi_dot, lam, objective, max_condition=100.0, beta=0.05, gamma=0.01):
     count, n = xi.shape
-    pairs = [(j, k) for j in range(n) for k in range(j, n)]
+    pairs, a = constraint_rows(xi, xi_dot, lam)
     p = len(pairs)
-    y = 2 * xi_dot + lam * xi
-    a = np.empty((count, p))
-    for col, (j, k) in enumerate(pairs):
-        a[:, col] = xi[:, j] * y[:, j] if j == k else xi[:, j] * y[:, k] + xi[:, k] * y[:, j]
     has_t = objective == "cvar"
     first_u = p + (1 if has_t else 0)
     nv = first_u + count
@@ -103,15 +111,7 @@ def solve_slacked(xi, xi_dot, lam, objective, max_condition=100.0, beta=0.05, ga
     values += [-1.0] * count; rows += list(range(count, 2 * count)); cols += list(range(first_u, nv))
     g_lin = spmatrix(values, rows, cols, (2 * count, nv))
     h_lin = matrix(np.r_[np.full(count, 0.0 if has_t else -gamma), np.zeros(count)])
-    gs = np.zeros((n * n, nv))
-    for col, (j, k) in enumerate(pairs):
-        gs[j * n + k, col] = -1.0
-        gs[k * n + j, col] = -1.0
-    hs = matrix(-(n / max_condition) * np.eye(n))
-    a_eq = np.zeros((1, nv))
-    for col, (j, k) in enumerate(pairs):
-        if j == k:
-            a_eq[0, col] = 1.0
+    gs, hs, a_eq = feasible_set(n, pairs, nv, max_condition)
     solvers.options["show_progress"] = False
     start, cpu = time.perf_counter(), time.process_time()
     result = solvers.sdp(matrix(c), Gl=g_lin, hl=h_lin, Gs=[matrix(gs)], hs=[hs],
