@@ -120,7 +120,8 @@ double ScaledEpsilon(const ScaledData& scaled, const Eigen::MatrixXd& q, double 
 // `solved`: the max-objective solve at the same rate, when the learner already ran it.
 ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, double lambda_scaled,
                             const Eigen::MatrixXd& learned_q, const CertifyOptions& options,
-                            const std::optional<ConvexResult>& solved, RateMemo& rate_of) {
+                            const std::optional<ConvexResult>& solved, RateMemo& rate_of,
+                            const LearnResult& learning) {
   ConvexCrossCheck check;
   const ConvexResult convex =
       solved ? *solved : SolveConvex(scaled, data.time, lambda_scaled, options.convex);
@@ -141,13 +142,23 @@ ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, doubl
   }
   const ConvexRate rate = SolveConvexRate(scaled, options.convex);
   check.lambda_strict = rate.lambda_scaled * scaled.rate_scale;
-  if (options.method == Method::kNeural) {
+  // The neural optimiser's best, the lowest loss any restart reached (each
+  // candidate is its run's lowest-loss Q; the verdict then picks by rate),
+  // against the exact optimum of that loss. Nothing to compare if every
+  // restart diverged.
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const TrainingRun& run : learning.runs) {
+    if (run.diverged) continue;
+    for (double loss : run.loss) lowest = std::min(lowest, loss);
+  }
+  if (options.method == Method::kNeural && std::isfinite(lowest)) {
     ConvexOptions co = options.convex;
     co.objective = ConvexObjective::kHinge;
     co.hinge_gamma = options.neural.gamma;
     const ConvexResult hinge = SolveConvex(scaled, lambda_scaled, co);
     check.hinge_status = hinge.status;
     check.hinge_optimum = hinge.objective_scaled;
+    check.hinge_learned = lowest;
   }
   return check;
 }
@@ -395,20 +406,8 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   result.lambda_train = lambda_train_scaled * scaled.rate_scale;
   const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
   if (options.cross_check && work <= options.cross_check_max_work) {
-    result.convex =
-        CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max, rate_of);
-    if (result.convex.hinge_status != ConvexStatus::kNotRun) {
-      // The optimiser's best: the lowest loss any restart reached (each
-      // candidate is its run's lowest-loss Q; the verdict then picks by rate).
-      double lowest = std::numeric_limits<double>::infinity();
-      for (const TrainingRun& run : result.learning.runs) {
-        if (run.diverged) continue;
-        for (double loss : run.loss) lowest = std::min(lowest, loss);
-      }
-      result.convex.hinge_learned = lowest;
-      // Every restart diverged: nothing to compare with.
-      if (!std::isfinite(lowest)) result.convex.hinge_status = ConvexStatus::kNotRun;
-    }
+    result.convex = CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max,
+                               rate_of, result.learning);
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +
