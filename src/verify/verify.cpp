@@ -109,18 +109,16 @@ LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs,
 }
 
 // vd: columns V and V̇ (λ = 0).
+// u_i of one sample (the header comment): the largest level it violates.
+double Threshold(double V, double vdot, double lambda) {
+  if (lambda > 0) return std::min(V, V + vdot / lambda);
+  return vdot > 0 ? V : -kInf;
+}
+
 Eigen::VectorXd ThresholdLevels(const Eigen::MatrixXd& vd, double lambda) {
   const Eigen::Index n = vd.rows();
   Eigen::VectorXd u(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double V = vd(i, 0);
-    const double vdot = vd(i, 1);
-    if (lambda > 0) {
-      u[i] = std::min(V, V + vdot / lambda);
-    } else {
-      u[i] = vdot > 0 ? V : -kInf;
-    }
-  }
+  for (Eigen::Index i = 0; i < n; ++i) u[i] = Threshold(vd(i, 0), vd(i, 1), lambda);
   return u;
 }
 
@@ -350,7 +348,7 @@ bool CertifiedAt(const Dataset& data, const Evaluated& ev, double lambda,
   const double* v = ev.vd.col(0).data();
   const double* vdot = ev.vd.col(1).data();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double u = std::min(v[i], v[i] + vdot[i] / lambda);  // as ThresholdLevels
+    const double u = Threshold(v[i], vdot[i], lambda);
     if (u > level_cap && u > 0) us.push_back(u);
   }
   // The scan of ScanLevel, on the thresholds above the cap only: they alone
