@@ -15,7 +15,7 @@
 const test = require('node:test');
 const assert = require('node:assert/strict');
 const { spawn } = require('child_process');
-const { chromium } = require('playwright-core');
+const { launchChromium } = require('../test/chromium.cjs');
 
 const [driver, outDir, speed = '10'] = process.argv.slice(2);
 if (!driver || !outDir) {
@@ -23,10 +23,6 @@ if (!driver || !outDir) {
   process.exit(2);
 }
 const CHANGE_TIME = 120;
-const LAUNCH_ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-];
 // Upper bounds on waits (the replay itself takes 17 s at speed 10).
 const START_TIMEOUT_MS = 60000;
 const STATUS_TIMEOUT_MS = 120000;
@@ -53,12 +49,7 @@ function startMonitor() {
 }
 
 test.before(async () => {
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: LAUNCH_ARGS,
-    timeout: 60000,
-  });
+  browser = await launchChromium();
 });
 
 test.after(async () => {

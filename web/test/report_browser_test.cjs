@@ -17,7 +17,7 @@ const assert = require('node:assert/strict');
 const fs = require('fs');
 const path = require('path');
 const { pathToFileURL } = require('url');
-const { chromium } = require('playwright-core');
+const { launchChromium } = require('./chromium.cjs');
 
 const args = process.argv.slice(2);
 if (args.length < 2 || args.length % 2 !== 0) {
@@ -27,26 +27,14 @@ if (args.length < 2 || args.length % 2 !== 0) {
 const pairs = [];
 for (let i = 0; i < args.length; i += 2) pairs.push({ html: path.resolve(args[i]), json: path.resolve(args[i + 1]) });
 
-const LAUNCH_ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-];
-
 function get(obj, p) {
   return p.split('/').reduce((o, k) => (o === undefined || o === null ? undefined : o[k]), obj);
 }
 
 let browser;
 
-// playwright's launch() gives chromium a fresh temporary --user-data-dir
-// (it refuses one in args) and removes it on close.
 test.before(async () => {
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: LAUNCH_ARGS,
-    timeout: 60000,
-  });
+  browser = await launchChromium();
 });
 
 test.after(async () => {

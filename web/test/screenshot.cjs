@@ -1,21 +1,16 @@
 // Screenshot of a report for the docs: node screenshot.cjs REPORT.html OUT.png [WIDTH HEIGHT]
-// (Debian's chromium via playwright-core, as in the browser test; playwright
-// gives it a fresh temporary profile.)
+// (the browser tests' chromium launch, chromium.cjs)
 'use strict';
 const path = require('path');
 const { pathToFileURL } = require('url');
-const { chromium } = require('playwright-core');
+const { launchChromium } = require('./chromium.cjs');
 
 async function main() {
   const [html, png, w, h] = process.argv.slice(2);
   if (!html || !png) throw new Error('usage: node screenshot.cjs REPORT.html OUT.png [WIDTH HEIGHT]');
   const width = Number(w || 1400);
   const height = Number(h || 1700);
-  const browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  const browser = await launchChromium();
   try {
     const page = await browser.newPage({ viewport: { width, height }, deviceScaleFactor: 1 });
     await page.goto(pathToFileURL(path.resolve(html)).href, { waitUntil: 'load' });
