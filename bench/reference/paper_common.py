@@ -11,6 +11,7 @@ loss = (1/N) sum_i max(0, c_i + gamma), plain full-batch gradient descent.
 
 import argparse
 import csv
+import time
 
 import numpy as np
 
@@ -75,3 +76,15 @@ def report(method, samples, epochs, seconds, cpu_seconds, losses):
           f"train_cpu_seconds={cpu_seconds:.6f} "
           f"us_per_sample_epoch={1e6 * seconds / (samples * epochs):.4f} "
           f"first_loss={losses[0]!r} final_loss={losses[-1]!r}")
+
+
+def run(method, train, doc):
+    """The command line of a baseline: load, initialise, time `train` alone, report."""
+    args = parse_args(doc)
+    xi, xi_dot = load(args.csv, args.axes.split(","), args.samples)
+    hidden = [int(h) for h in args.hidden.split(",")]
+    weights, biases = init_params(xi.shape[1], hidden, args.seed)
+    start, start_cpu = time.perf_counter(), time.process_time()
+    losses = train(xi, xi_dot, weights, biases, args.epochs, args.lr, args.lam, args.gamma)
+    seconds, cpu = time.perf_counter() - start, time.process_time() - start_cpu
+    report(method, xi.shape[0], args.epochs, seconds, cpu, losses)

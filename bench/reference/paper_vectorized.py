@@ -6,7 +6,6 @@ and the first and final loss (the loss of the last epoch's forward pass).
 Same mathematics, initialisation and report line as paper_loop.py.
 """
 
-import time
 
 import numpy as np
 
@@ -63,16 +62,5 @@ def train(xi, xi_dot, weights, biases, epochs, lr, lam, gamma):
     return losses
 
 
-def main():
-    args = pc.parse_args(__doc__)
-    xi, xi_dot = pc.load(args.csv, args.axes.split(","), args.samples)
-    hidden = [int(h) for h in args.hidden.split(",")]
-    weights, biases = pc.init_params(xi.shape[1], hidden, args.seed)
-    start, start_cpu = time.perf_counter(), time.process_time()
-    losses = train(xi, xi_dot, weights, biases, args.epochs, args.lr, args.lam, args.gamma)
-    seconds, cpu = time.perf_counter() - start, time.process_time() - start_cpu
-    pc.report("vectorized", xi.shape[0], args.epochs, seconds, cpu, losses)
-
-
 if __name__ == "__main__":
-    main()
+    pc.run("vectorized", train, __doc__)
