@@ -22,6 +22,7 @@
 #include "lyapcert/monitor.h"
 #include "lyapcert/simulate.h"
 #include "monitor/dashboard.h"
+#include "support/temp_dir.h"
 
 namespace lyapcert {
 namespace {
@@ -31,20 +32,10 @@ constexpr double kMax = std::numeric_limits<double>::infinity();
 constexpr int kWaitMs = 20;
 constexpr int kMaxTries = 500;
 
-class TempDir {
+// Every directory of this binary carries its name.
+class TempDir : public testing::TempDir {
  public:
-  TempDir() {
-    path_ =
-        std::filesystem::temp_directory_path() /
-        ("lyapcert_monitor_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  static inline int counter_ = 0;
-  std::filesystem::path path_;
+  TempDir() : testing::TempDir("lyapcert_monitor_run") {}
 };
 
 // A short stable log: a decaying oscillation from an initial error.

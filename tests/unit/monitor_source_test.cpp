@@ -14,6 +14,7 @@
 #include "lyapcert/error.h"
 #include "monitor/alert.h"
 #include "monitor/source.h"
+#include "support/temp_dir.h"
 
 namespace lyapcert::monitor {
 namespace {
@@ -23,20 +24,10 @@ using Event = LineSource::Event;
 constexpr int kWaitMs = 50;
 constexpr int kMaxTries = 200;
 
-class TempDir {
+// Every directory of this binary carries its name.
+class TempDir : public testing::TempDir {
  public:
-  TempDir() {
-    path_ = std::filesystem::temp_directory_path() /
-            ("lyapcert_monitor_source_" + std::to_string(::getpid()) + "_" +
-             std::to_string(counter_++));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  static inline int counter_ = 0;
-  std::filesystem::path path_;
+  TempDir() : testing::TempDir("lyapcert_monitor_source") {}
 };
 
 void Append(const std::string& path, const std::string& text) {
