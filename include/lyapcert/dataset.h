@@ -29,6 +29,11 @@ struct Dataset {
   Eigen::MatrixXd xi_dot;         ///< N x n
   Eigen::MatrixXd reference;      ///< N x m in positions mode, else 0 x 0
   Eigen::MatrixXd state;          ///< N x m in positions mode, else 0 x 0
+  /// The measured input w (N x p): the reference's rate and acceleration per
+  /// axis when a moving reference is given (ṙ_1..ṙ_m, r̈_1..r̈_m), then any
+  /// exogenous input columns. 0 columns: no input (a constant reference).
+  Eigen::MatrixXd input;
+  std::vector<std::string> input_names;  ///< p names ("x.rate", "x.accel", column names)
   /// Per axis: standard deviation of the error about its local polynomial
   /// fit, an estimate of the measurement noise floor (same unit as e).
   Eigen::VectorXd noise_std;
@@ -60,6 +65,13 @@ struct ColumnSpec {
   std::vector<std::string> error;
   std::vector<std::string> error_rate;
   std::vector<std::string> error_accel;
+  /// The reference's rate and acceleration, when logged (override estimates).
+  std::vector<std::string> reference_rate;
+  std::vector<std::string> reference_accel;
+  /// Measured exogenous inputs (any number of columns), with a reference or
+  /// with errors: the reference's motion beside precomputed errors, a wind
+  /// estimate, a feed-forward term.
+  std::vector<std::string> input;
 };
 
 /// How derivatives are estimated and which rows are kept.
@@ -96,6 +108,10 @@ struct RawSeries {
   Eigen::MatrixXd error;        ///< N x m, or empty in positions mode
   Eigen::MatrixXd error_rate;   ///< optional N x m
   Eigen::MatrixXd error_accel;  ///< optional N x m
+  Eigen::MatrixXd reference_rate;   ///< optional N x m (positions mode): ṙ, overrides the estimate
+  Eigen::MatrixXd reference_accel;  ///< optional N x m (positions mode): r̈, overrides the estimate
+  Eigen::MatrixXd input;            ///< optional N x p exogenous inputs (either mode)
+  std::vector<std::string> input_names;  ///< p names (default input1..p)
 };
 
 /// Builds a Dataset from in-memory series (used by `monitor`, tests and the
