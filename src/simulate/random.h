@@ -16,7 +16,12 @@
 
 namespace lyapcert::internal {
 
-enum class Stream : std::uint64_t { kSensorNoise = 1, kDisturbance = 2, kJitter = 3 };
+enum class Stream : std::uint64_t {
+  kSensorNoise = 1,
+  kDisturbance = 2,
+  kJitter = 3,
+  kSampleInterval = 4,  ///< the intervals of sparse sampling
+};
 
 /// SplitMix64 finaliser of seed and stream id (Steele, Lea, Flood 2014).
 inline std::uint64_t SubSeed(std::uint64_t seed, Stream stream) {

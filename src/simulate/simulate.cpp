@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -25,6 +26,9 @@ constexpr double kStepsPerSample = 10;
 constexpr double kStepTimesOmega = 0.02;
 // A guard against specs that would allocate absurd logs.
 constexpr double kMaxSamples = 1e8;
+// (1 + x)e^{−x} = 0.02 at x = 5.834: a critically damped filter of natural
+// frequency ω_f = 5.834/T is within 2 % of its step after T.
+constexpr double kSmoothedStepSettling = 5.834;
 
 [[noreturn]] void Fail(const SimulationSpec& spec, const std::string& what) {
   throw InputError("simulation spec '" + spec.name + "': " + what);
@@ -91,7 +95,19 @@ void Validate(const SimulationSpec& spec) {
   if (std::isnan(spec.change_time) || spec.change_time < 0) {
     Fail(spec, "change_time must be >= 0 (infinity: no change), got " + Num(spec.change_time));
   }
-  if (std::isfinite(spec.change_time)) CheckMatrix(spec, "damping_after", spec.damping_after, m);
+  if (std::isfinite(spec.change_time)) {
+    // At least one of the two must change; an empty one stays as it was.
+    if (spec.damping_after.size() > 0 || spec.stiffness_after.size() == 0) {
+      CheckMatrix(spec, "damping_after", spec.damping_after, m);
+    }
+  }
+  if (spec.stiffness_after.size() > 0) {
+    CheckMatrix(spec, "stiffness_after", spec.stiffness_after, m);
+  }
+  if (spec.push_after.size() > 0) CheckedVector(spec, "push_after", spec.push_after, m);
+  if (spec.rate_feedthrough.size() > 0) {
+    CheckMatrix(spec, "rate_feedthrough", spec.rate_feedthrough, m);
+  }
   CheckNonNegative(spec, "limit_cycle_amplitude", spec.limit_cycle_amplitude);
   CheckFinite(spec, "limit_cycle_gain", spec.limit_cycle_gain);
   if (!(spec.control_limit > 0)) {
@@ -116,6 +132,15 @@ void Validate(const SimulationSpec& spec) {
     Fail(spec, "sample_jitter must be in [0, 1) (fraction of sample_period), got " +
                    Num(spec.sample_jitter));
   }
+  if (!(spec.sample_period_max == 0 ||
+        (spec.sample_period_max >= spec.sample_period && std::isfinite(spec.sample_period_max)))) {
+    Fail(spec, "sample_period_max must be 0 (regular sampling) or finite and >= sample_period " +
+                   Num(spec.sample_period) + ", got " + Num(spec.sample_period_max));
+  }
+  if (spec.sample_period_max > spec.sample_period && spec.sample_jitter > 0) {
+    Fail(spec, "sample_jitter must be 0 with sparse sampling (sample_period_max " +
+                   Num(spec.sample_period_max) + "), got " + Num(spec.sample_jitter));
+  }
   CheckNonNegative(spec, "sensor_noise", spec.sensor_noise);
   CheckNonNegative(spec, "quantization", spec.quantization);
   CheckNonNegative(spec, "disturbance", spec.disturbance);
@@ -139,6 +164,39 @@ void Validate(const SimulationSpec& spec) {
     }
     CheckFinite(spec, field + ".value", step.value);
   }
+  const auto check_axis = [&](const std::string& field, int axis) {
+    if (axis < 0 || axis >= m) {
+      Fail(spec,
+           field + ".axis must be in [0, " + std::to_string(m) + "), got " + std::to_string(axis));
+    }
+  };
+  for (std::size_t i = 0; i < spec.moves.size(); ++i) {
+    const ReferenceMove& move = spec.moves[i];
+    const std::string field = "moves[" + std::to_string(i) + "]";
+    if (!(move.time >= 0) || !std::isfinite(move.time)) {
+      Fail(spec, field + ".time must be finite and >= 0, got " + Num(move.time));
+    }
+    check_axis(field, move.axis);
+    CheckFinite(spec, field + ".value", move.value);
+    if (!(move.duration > 0) || !std::isfinite(move.duration)) {
+      Fail(spec, field + ".duration must be finite and > 0, got " + Num(move.duration));
+    }
+    if (move.profile != MoveProfile::kSmoothedStep && move.profile != MoveProfile::kTrapezoid &&
+        move.profile != MoveProfile::kMinimumJerk) {
+      Fail(spec, field + ".profile is not a MoveProfile, got " +
+                     std::to_string(static_cast<int>(move.profile)));
+    }
+  }
+  for (std::size_t i = 0; i < spec.sines.size(); ++i) {
+    const ReferenceSine& sine = spec.sines[i];
+    const std::string field = "sines[" + std::to_string(i) + "]";
+    check_axis(field, sine.axis);
+    CheckFinite(spec, field + ".amplitude", sine.amplitude);
+    if (!(sine.frequency_hz > 0) || !std::isfinite(sine.frequency_hz)) {
+      Fail(spec, field + ".frequency_hz must be finite and > 0, got " + Num(sine.frequency_hz));
+    }
+    CheckFinite(spec, field + ".phase", sine.phase);
+  }
 }
 
 // An upper bound on the spectral radius of the linear closed loop
@@ -150,25 +208,149 @@ double FastestRate(const MatrixXd& stiffness, const MatrixXd& damping) {
   return 0.5 * (d + std::sqrt(d * d + 4 * k));
 }
 
-// Right-hand side of the error dynamics, ë = sat(−K e − D ė) + f_nl(e, ė) − w.
+// r, ṙ, r̈ of a reference component.
+struct Kinematics {
+  double position = 0;
+  double rate = 0;
+  double accel = 0;
+};
+
+// One move at time t, with the formula of the phase that contains
+// `phase_time`: at a sample that is t itself (right-continuous, like
+// steps); inside an RK4 step it is the step's midpoint, so a stage at the
+// step's end, where r̈ jumps, still sees the step's own phase (the left
+// limit). Phases: before the move, its pieces, after it.
+Kinematics MoveAt(const ReferenceMove& move, double t, double phase_time) {
+  const double a = move.value, duration = move.duration;
+  const double s = t - move.time, phase = phase_time - move.time;
+  if (phase < 0) return {};
+  switch (move.profile) {
+    case MoveProfile::kSmoothedStep: {
+      const double w = kSmoothedStepSettling / duration;
+      const double decay = std::exp(-w * s);
+      return {a * (1 - (1 + w * s) * decay), a * w * w * s * decay,
+              a * w * w * (1 - w * s) * decay};
+    }
+    case MoveProfile::kTrapezoid: {
+      // Displacement accel·q² (the two ramps) + accel·q·2q (cruise) = a.
+      const double quarter = duration / 4, accel = a / (3 * quarter * quarter);
+      if (phase < quarter) return {0.5 * accel * s * s, accel * s, accel};
+      if (phase < 3 * quarter) {
+        const double peak = accel * quarter;
+        return {0.5 * accel * quarter * quarter + peak * (s - quarter), peak, 0};
+      }
+      if (phase < duration) {
+        const double left = duration - s;
+        return {a - 0.5 * accel * left * left, accel * left, -accel};
+      }
+      return {a, 0, 0};
+    }
+    case MoveProfile::kMinimumJerk: {
+      if (phase >= duration) return {a, 0, 0};
+      const double tau = s / duration;
+      return {a * tau * tau * tau * (10 - 15 * tau + 6 * tau * tau),
+              a / duration * 30 * tau * tau * (1 - tau) * (1 - tau),
+              a / (duration * duration) * 60 * tau * (1 - tau) * (1 - 2 * tau)};
+    }
+  }
+  return {};
+}
+
+// The moving part of the reference (moves and sines; steps are jumps of e,
+// handled as events): r, ṙ, r̈ per axis, the instants where r̈ jumps or has
+// a kink, and the fastest rate of the profiles (for the RK4 step).
+class Motion {
+ public:
+  Motion(const SimulationSpec& spec, Index m) : moves_(spec.moves), sines_(spec.sines), m_(m) {
+    for (const ReferenceMove& move : moves_) {
+      breaks_.push_back(move.time);
+      switch (move.profile) {
+        case MoveProfile::kSmoothedStep:
+          fastest_ = std::max(fastest_, kSmoothedStepSettling / move.duration);
+          break;  // r̈ jumps at the start only; the tail is smooth
+        case MoveProfile::kTrapezoid:
+          breaks_.push_back(move.time + 0.25 * move.duration);
+          breaks_.push_back(move.time + 0.75 * move.duration);
+          [[fallthrough]];
+        case MoveProfile::kMinimumJerk:
+          breaks_.push_back(move.time + move.duration);
+          fastest_ = std::max(fastest_, 2 * std::numbers::pi / move.duration);
+          break;
+      }
+    }
+    for (const ReferenceSine& sine : sines_) {
+      fastest_ = std::max(fastest_, 2 * std::numbers::pi * sine.frequency_hz);
+    }
+    std::sort(breaks_.begin(), breaks_.end());
+  }
+
+  bool active() const { return !moves_.empty() || !sines_.empty(); }
+  const std::vector<double>& breaks() const { return breaks_; }
+  double fastest_rate() const { return fastest_; }
+
+  // Sums every move and sine on its axis at time t (phases by phase_time).
+  void At(double t, double phase_time, VectorXd& position, VectorXd& rate, VectorXd& accel) const {
+    position.setZero(m_);
+    rate.setZero(m_);
+    accel.setZero(m_);
+    for (const ReferenceMove& move : moves_) {
+      const Kinematics k = MoveAt(move, t, phase_time);
+      position(move.axis) += k.position;
+      rate(move.axis) += k.rate;
+      accel(move.axis) += k.accel;
+    }
+    for (const ReferenceSine& sine : sines_) {
+      const double w = 2 * std::numbers::pi * sine.frequency_hz, angle = w * t + sine.phase;
+      position(sine.axis) += sine.amplitude * std::sin(angle);
+      rate(sine.axis) += sine.amplitude * w * std::cos(angle);
+      accel(sine.axis) -= sine.amplitude * w * w * std::sin(angle);
+    }
+  }
+
+ private:
+  std::vector<ReferenceMove> moves_;
+  std::vector<ReferenceSine> sines_;
+  Index m_;
+  std::vector<double> breaks_;
+  double fastest_ = 0;
+};
+
+// Right-hand side of the error dynamics,
+// ë = sat(−K e − D ė + F ṙ) + f_nl(e, ė) + r̈ − w (+ the push after a change).
+// Each added term is skipped when absent, so that specs without them take
+// exactly the floating-point operations they took before the terms existed.
 class Dynamics {
  public:
-  Dynamics(const SimulationSpec& spec, Index m)
+  Dynamics(const SimulationSpec& spec, const Motion& motion, Index m)
       : stiffness_(spec.stiffness),
         damping_(spec.damping),
+        feedthrough_(spec.rate_feedthrough),
         limit_(spec.control_limit),
         vdp_amplitude_(spec.limit_cycle_amplitude),
         vdp_gain_(spec.limit_cycle_gain),
-        corrective_(m) {}
+        motion_(motion),
+        corrective_(m),
+        position_(m),
+        reference_rate_(m),
+        reference_accel_(m) {}
 
   void set_damping(const MatrixXd& damping) { damping_ = damping; }
+  void set_stiffness(const MatrixXd& stiffness) { stiffness_ = stiffness; }
+  void set_push(const VectorXd& push) { push_ = push; }
 
-  void Acceleration(const VectorXd& e, const VectorXd& rate, const VectorXd& gust,
-                    VectorXd& accel) {
+  // ë at time t from (e, ė) with the gust held; r̈ and ṙ from the phase that
+  // contains phase_time (see MoveAt).
+  void Acceleration(double t, double phase_time, const VectorXd& e, const VectorXd& rate,
+                    const VectorXd& gust, VectorXd& accel) {
+    const bool moving = motion_.active();
+    if (moving) motion_.At(t, phase_time, position_, reference_rate_, reference_accel_);
     corrective_.noalias() = -stiffness_ * e;
     corrective_.noalias() -= damping_ * rate;
+    if (moving && feedthrough_.size() > 0) corrective_.noalias() += feedthrough_ * reference_rate_;
     if (std::isfinite(limit_)) corrective_ = corrective_.cwiseMax(-limit_).cwiseMin(limit_);
     accel = corrective_ - gust;
+    if (moving) accel += reference_accel_;
+    if (push_.size() > 0) accel += push_;
     if (vdp_amplitude_ > 0) {
       accel.array() += vdp_gain_ * (1.0 - (e.array() / vdp_amplitude_).square()) * rate.array();
     }
@@ -177,33 +359,39 @@ class Dynamics {
  private:
   MatrixXd stiffness_;
   MatrixXd damping_;
+  MatrixXd feedthrough_;
+  VectorXd push_;
   double limit_;
   double vdp_amplitude_;
   double vdp_gain_;
-  VectorXd corrective_;
+  const Motion& motion_;
+  VectorXd corrective_, position_, reference_rate_, reference_accel_;
 };
 
-// Classical RK4 on (e, ė) with the gust held over the step.
+// Classical RK4 on (e, ė) with the gust held over the step; r̈ and ṙ at the
+// stage times t, t + h/2, t + h, each in the step's own phase (the caller
+// splits steps where r̈ jumps).
 class Integrator {
  public:
   Integrator(Dynamics& dynamics, Index m)
       : dynamics_(dynamics), k1v_(m), k2v_(m), k3v_(m), k4v_(m), e_(m), v_(m) {}
 
-  void Step(VectorXd& e, VectorXd& rate, const VectorXd& gust, double h) {
-    dynamics_.Acceleration(e, rate, gust, k1v_);
+  void Step(VectorXd& e, VectorXd& rate, const VectorXd& gust, double t, double h) {
+    const double mid = t + 0.5 * h;
+    dynamics_.Acceleration(t, mid, e, rate, gust, k1v_);
     const VectorXd& k1e = rate;
     e_ = e + 0.5 * h * k1e;
     v_ = rate + 0.5 * h * k1v_;
     const VectorXd k2e = v_;
-    dynamics_.Acceleration(e_, v_, gust, k2v_);
+    dynamics_.Acceleration(mid, mid, e_, v_, gust, k2v_);
     e_ = e + 0.5 * h * k2e;
     v_ = rate + 0.5 * h * k2v_;
     const VectorXd k3e = v_;
-    dynamics_.Acceleration(e_, v_, gust, k3v_);
+    dynamics_.Acceleration(mid, mid, e_, v_, gust, k3v_);
     e_ = e + h * k3e;
     v_ = rate + h * k3v_;
     const VectorXd k4e = v_;
-    dynamics_.Acceleration(e_, v_, gust, k4v_);
+    dynamics_.Acceleration(t + h, mid, e_, v_, gust, k4v_);
     e += (h / 6.0) * (k1e + 2.0 * k2e + 2.0 * k3e + k4e);
     rate += (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
   }
@@ -214,6 +402,19 @@ class Integrator {
 };
 
 VectorXd SampleTimes(const SimulationSpec& spec) {
+  if (spec.sample_period_max > spec.sample_period) {
+    // Sparse: intervals uniform in [period, period_max] from their own
+    // stream, until the duration; the count is not known in advance.
+    internal::RandomStream intervals(spec.seed, internal::Stream::kSampleInterval);
+    std::vector<double> times = {0.0};
+    const double spread = spec.sample_period_max - spec.sample_period;
+    for (;;) {
+      const double next = times.back() + spec.sample_period + spread * intervals.Uniform();
+      if (next > spec.duration) break;
+      times.push_back(next);
+    }
+    return Eigen::Map<const VectorXd>(times.data(), static_cast<Index>(times.size()));
+  }
   // The 1e-9 keeps a duration that is a whole number of periods (60 / 0.01)
   // from losing its last sample to rounding.
   const Index count = static_cast<Index>(std::floor(spec.duration / spec.sample_period + 1e-9)) + 1;
@@ -232,32 +433,44 @@ VectorXd SampleTimes(const SimulationSpec& spec) {
 
 }  // namespace
 
-RawSeries Simulate(const SimulationSpec& spec) {
+SimulatedLog SimulateWithTruth(const SimulationSpec& spec) {
   Validate(spec);
   const Index m = static_cast<Index>(spec.axes.size());
 
   std::vector<ReferenceStep> steps = spec.steps;
   std::stable_sort(steps.begin(), steps.end(),
                    [](const ReferenceStep& a, const ReferenceStep& b) { return a.time < b.time; });
+  const Motion motion(spec, m);
 
+  const MatrixXd& stiffness_after =
+      spec.stiffness_after.size() > 0 ? spec.stiffness_after : spec.stiffness;
+  const MatrixXd& damping_after = spec.damping_after.size() > 0 ? spec.damping_after : spec.damping;
   double omega_max = FastestRate(spec.stiffness, spec.damping);
   if (std::isfinite(spec.change_time)) {
-    omega_max = std::max(omega_max, FastestRate(spec.stiffness, spec.damping_after));
+    omega_max = std::max(omega_max, FastestRate(stiffness_after, damping_after));
   }
   // The van der Pol term's damping reaches −3μ at |e| = 2a.
   if (spec.limit_cycle_amplitude > 0) omega_max += 3 * std::abs(spec.limit_cycle_gain);
+  // The forcing must be resolved too: a fast smoothed step or sine.
+  if (motion.active()) omega_max = std::max(omega_max, motion.fastest_rate());
   double max_step = spec.sample_period / kStepsPerSample;
   if (omega_max > 0) max_step = std::min(max_step, kStepTimesOmega / omega_max);
 
-  RawSeries series;
+  SimulatedLog log;
+  RawSeries& series = log.positions;
   series.source = spec.name;
   series.axes = spec.axes;
   series.time = SampleTimes(spec);
   const Index count = series.time.size();
   series.reference.resize(count, m);
   series.state.resize(count, m);
+  log.error.resize(count, m);
+  log.error_rate.resize(count, m);
+  log.error_accel.resize(count, m);
+  log.reference_rate.resize(count, m);
+  log.reference_accel.resize(count, m);
 
-  Dynamics dynamics(spec, m);
+  Dynamics dynamics(spec, motion, m);
   Integrator integrator(dynamics, m);
   internal::RandomStream noise(spec.seed, internal::Stream::kSensorNoise);
   internal::RandomStream gusts(spec.seed, internal::Stream::kDisturbance);
@@ -270,8 +483,8 @@ RawSeries Simulate(const SimulationSpec& spec) {
   if (spec.disturbance > 0) {
     for (Index i = 0; i < m; ++i) gust(i) = spec.disturbance * gusts.Normal();
   }
-  bool damping_changed = false;
-  std::size_t next_step = 0;
+  bool changed = false;
+  std::size_t next_step = 0, next_break = 0;
   double t = 0;
 
   // e = r − x with x continuous: a reference step makes e jump by its value.
@@ -282,9 +495,11 @@ RawSeries Simulate(const SimulationSpec& spec) {
       e(step.axis) += step.value;
       reference(step.axis) += step.value;
     }
-    if (!damping_changed && spec.change_time <= now) {
-      dynamics.set_damping(spec.damping_after);
-      damping_changed = true;
+    if (!changed && spec.change_time <= now) {
+      if (spec.damping_after.size() > 0) dynamics.set_damping(spec.damping_after);
+      if (spec.stiffness_after.size() > 0) dynamics.set_stiffness(spec.stiffness_after);
+      if (spec.push_after.size() > 0) dynamics.set_push(spec.push_after);
+      changed = true;
     }
   };
 
@@ -296,8 +511,9 @@ RawSeries Simulate(const SimulationSpec& spec) {
     // dw = −β w dt + σ √(2β) dW over one step h (stationary std σ).
     const double phi = std::exp(-spec.disturbance_bandwidth * h);
     const double innovation = spec.disturbance * std::sqrt(std::max(0.0, 1.0 - phi * phi));
+    const double start = t;
     for (Index s = 0; s < substeps; ++s) {
-      integrator.Step(e, rate, gust, h);
+      integrator.Step(e, rate, gust, start + static_cast<double>(s) * h, h);
       if (spec.disturbance > 0) {
         for (Index i = 0; i < m; ++i) gust(i) = phi * gust(i) + innovation * gusts.Normal();
       }
@@ -305,17 +521,22 @@ RawSeries Simulate(const SimulationSpec& spec) {
     t = until;
   };
 
+  const std::vector<double>& breaks = motion.breaks();
+  VectorXd moving(m), reference_rate(m), reference_accel(m), accel(m);
   for (Index k = 0; k < count; ++k) {
     const double target = series.time(k);
     apply_events(t);
     while (t < target) {
       // Integrate up to the next event exactly, so a step between two
-      // samples happens at its own time, not at the next sample.
+      // samples happens at its own time, not at the next sample; likewise
+      // to every instant where r̈ jumps, so no RK4 step straddles one.
       double until = target;
       if (next_step < steps.size() && steps[next_step].time > t) {
         until = std::min(until, steps[next_step].time);
       }
-      if (!damping_changed && spec.change_time > t) until = std::min(until, spec.change_time);
+      if (!changed && spec.change_time > t) until = std::min(until, spec.change_time);
+      while (next_break < breaks.size() && breaks[next_break] <= t) ++next_break;
+      if (next_break < breaks.size()) until = std::min(until, breaks[next_break]);
       advance(until);
       apply_events(t);
     }
@@ -323,17 +544,35 @@ RawSeries Simulate(const SimulationSpec& spec) {
       Fail(spec, "the simulated error is no longer finite at t = " + Num(target) +
                      "; shorten the duration or slow the divergence");
     }
+    if (motion.active()) {
+      motion.At(target, target, moving, reference_rate, reference_accel);
+    } else {
+      moving.setZero();
+      reference_rate.setZero();
+      reference_accel.setZero();
+    }
+    dynamics.Acceleration(target, target, e, rate, gust, accel);
     for (Index i = 0; i < m; ++i) {
-      double measured = reference(i) - e(i);
+      // Without moves or sines r is the step reference itself (no + 0.0,
+      // which would turn a −0 into +0).
+      const double r = motion.active() ? reference(i) + moving(i) : reference(i);
+      double measured = r - e(i);
       if (spec.sensor_noise > 0) measured += spec.sensor_noise * noise.Normal();
       if (spec.quantization > 0)
         measured = std::round(measured / spec.quantization) * spec.quantization;
-      series.reference(k, i) = reference(i);
+      series.reference(k, i) = r;
       series.state(k, i) = measured;
     }
+    log.error.row(k) = e.transpose();
+    log.error_rate.row(k) = rate.transpose();
+    log.error_accel.row(k) = accel.transpose();
+    log.reference_rate.row(k) = reference_rate.transpose();
+    log.reference_accel.row(k) = reference_accel.transpose();
   }
-  return series;
+  return log;
 }
+
+RawSeries Simulate(const SimulationSpec& spec) { return SimulateWithTruth(spec).positions; }
 
 RawSeries ToErrorSeries(const RawSeries& positions) {
   const Index count = positions.time.size();
