@@ -457,13 +457,15 @@ std::vector<LabelledCase> ExtendedSuite() {
     s.duration = 60;
     s.sample_period = 0.01;
     s.sines = TwoSines();
-    s.initial_error = Vector({0.8});
+    // Beside the forced response (0.21 at 0.2 Hz, 0.56 at 0.7 Hz) this
+    // leaves a free oscillation of ≈ 0.53 at 3 rad/s.
+    s.initial_error = Vector({1.0});
     s.initial_error_rate = Vector({1.0});
     s.sensor_noise = 0.005;
     s.seed = seed++;
     suite.push_back(Case(s, Verdict::kNotCertified,
                          "the same sines on an undamped loop (zeta 0) from an initial error "
-                         "of 0.8: the free oscillation at 3 rad/s never decays"));
+                         "of 1: the free oscillation at 3 rad/s never decays"));
   }
   {
     SimulationSpec s = SecondOrder("sine_reference_limit_cycle", "x", 2.0, 0.0);
