@@ -73,6 +73,17 @@ struct InputFlags {
     app.add_option("--error-accel", columns.error_accel,
                    "precomputed error-acceleration columns (optional)")
         ->delimiter(',');
+    app.add_option("--reference-rate", columns.reference_rate,
+                   "logged reference rate columns (e.g. target_qd), one per axis: the input "
+                   "instead of the estimate")
+        ->delimiter(',');
+    app.add_option("--reference-accel", columns.reference_accel,
+                   "logged reference acceleration columns (e.g. target_qdd), one per axis")
+        ->delimiter(',');
+    app.add_option("--input", columns.input,
+                   "measured exogenous input columns (any number): the reference's motion beside "
+                   "--error columns, a wind estimate, a feed-forward term")
+        ->delimiter(',');
     app.add_option("--delimiter", delimiter,
                    "field separator: ',', ';' or 'tab' (default: sniffed)");
     app.add_option("--smooth", smooth,
@@ -279,7 +290,10 @@ int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
                                    " but the data has dimension " +
                                    std::to_string(data.dimension()));
   }
-  const lyapcert::Verification v = lyapcert::Verify(data, cert.q, cert.lambda, cert.verify);
+  // The input enters through the certificate's own gain, laid out for this
+  // data's input columns.
+  const Eigen::MatrixXd gain = lyapcert::GainForInputs(data, cert.input_names, cert.input_gain);
+  const lyapcert::Verification v = lyapcert::Verify(data, cert.q, cert.lambda, cert.verify, gain);
   const bool holds = v.verdict == lyapcert::Verdict::kCertified;
   if (!quiet) {
     std::cout << "lyapcert " << lyapcert::kVersion << " — verify " << cert_path << " on "

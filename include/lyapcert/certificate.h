@@ -1,4 +1,4 @@
-// lyapcert — the certificate file (JSON, schema_version 1).
+// lyapcert — the certificate file (JSON, schema_version 2).
 #pragma once
 
 #include <Eigen/Core>
@@ -9,7 +9,9 @@
 
 namespace lyapcert {
 
-inline constexpr int kSchemaVersion = 1;
+/// 2: the input model (B, G) and the evidence block; version 1 files are read
+/// (no input).
+inline constexpr int kSchemaVersion = 2;
 
 /// What a certificate file holds that `verify` needs to re-check it.
 struct StoredCertificate {
@@ -22,6 +24,10 @@ struct StoredCertificate {
   double level = 0;
   Eigen::MatrixXd q;
   std::vector<std::string> axes;
+  /// The input gain B (n x p) and the names of its inputs; p = 0 without
+  /// input (and for version 1 files).
+  Eigen::MatrixXd input_gain;
+  std::vector<std::string> input_names;
   VerifyOptions verify;
   std::string input_sha256;
   ColumnSpec columns;  ///< as recorded (may be empty)

@@ -10,6 +10,7 @@
 
 #include "lyapcert/convex.h"
 #include "lyapcert/dataset.h"
+#include "lyapcert/input_model.h"
 #include "lyapcert/learn.h"
 #include "lyapcert/verdict.h"
 #include "lyapcert/verify.h"
@@ -88,6 +89,10 @@ struct CertifyResult {
   Eigen::MatrixXd q;  ///< physical units
   Eigen::MatrixXd l;  ///< Cholesky factor of q (lower)
   Verification verification;
+  VerifyOptions verify_options;  ///< the thresholds the verdict was reached with
+  /// The input model: B (n x p) identified from the data, G = Q·B enters the
+  /// condition V̇ ≤ −λ(V − v) + 2ξᵀGw. p = 0 without input.
+  InputModel input;
   LearnResult learning;  ///< runs of the learner (empty for convex)
   int best_run = -1;
   ScaledData scaling;       ///< coordinates used for learning (xi arrays cleared)

@@ -39,6 +39,8 @@ struct Dataset {
   Eigen::VectorXd noise_std;
   std::vector<Segment> segments;
   double smoothing_window = 0;  ///< differentiator window actually used (time unit)
+  /// Window of the reference's own fit (positions mode, when ṙ/r̈ are estimated).
+  double reference_window = 0;
   /// Reference (or error) jumps found; no derivative fit straddles one.
   std::size_t jumps = 0;
   std::string input_sha256;             ///< hex SHA-256 of the input bytes (empty if in memory)
@@ -103,12 +105,12 @@ struct RawSeries {
   std::string source = "<memory>";
   std::vector<std::string> axes;
   Eigen::VectorXd time;
-  Eigen::MatrixXd reference;    ///< N x m, or empty in error mode
-  Eigen::MatrixXd state;        ///< N x m, or empty in error mode
-  Eigen::MatrixXd error;        ///< N x m, or empty in positions mode
-  Eigen::MatrixXd error_rate;   ///< optional N x m
-  Eigen::MatrixXd error_accel;  ///< optional N x m
-  Eigen::MatrixXd reference_rate;   ///< optional N x m (positions mode): ṙ, overrides the estimate
+  Eigen::MatrixXd reference;       ///< N x m, or empty in error mode
+  Eigen::MatrixXd state;           ///< N x m, or empty in error mode
+  Eigen::MatrixXd error;           ///< N x m, or empty in positions mode
+  Eigen::MatrixXd error_rate;      ///< optional N x m
+  Eigen::MatrixXd error_accel;     ///< optional N x m
+  Eigen::MatrixXd reference_rate;  ///< optional N x m (positions mode): ṙ, overrides the estimate
   Eigen::MatrixXd reference_accel;  ///< optional N x m (positions mode): r̈, overrides the estimate
   Eigen::MatrixXd input;            ///< optional N x p exogenous inputs (either mode)
   std::vector<std::string> input_names;  ///< p names (default input1..p)

@@ -13,26 +13,52 @@ namespace lyapcert {
 
 /// Parameters of the verdict rule (docs/verdict.md gives the reasons).
 struct VerifyOptions {
-  /// Largest share of samples outside the claimed set {V ≤ level} allowed to
-  /// violate V̇ + λV ≤ λ·level.
+  /// Largest share of (effective) samples outside the claimed set {V ≤ level}
+  /// allowed to violate V̇ + λV ≤ λ·level + 2ξᵀGw.
   double violation_budget = 0.05;
   /// Confidence of the stated upper bound on the violation rate.
   double confidence = 0.95;
-  /// Certified only if, on every axis, ultimate bound ≤ this × largest |e| seen.
-  double max_bound_ratio = 0.5;
+  /// The certifying limit: certified only if the upper confidence bound on the
+  /// violation rate outside the claimed set is at most this.
+  double max_violation_bound = 0.25;
+  /// Contraction is shown when, on every excited axis, the ultimate bound is at
+  /// most this × the largest |e| seen (the claimed set is smaller than what the
+  /// log visited).
+  double max_bound_ratio = 0.8;
   /// Certified only if cond(Q) in scaled coordinates is at most this.
   double max_condition = 1e3;
   /// An axis whose largest |e| is below this many noise standard deviations
   /// never left its noise floor: the log is inconclusive on it.
   double min_signal_to_noise = 8.0;
-  /// Fewest effective (decorrelated) samples outside the claimed set: one
-  /// smoothing window counts once, so a few transients suffice.
-  double min_effective_samples = 4.0;
+  /// The claimed set always contains the noise ellipse of this many noise
+  /// standard deviations: no bound below what the sensor resolves.
+  double floor_sigmas = 3.0;
+  /// A sample at least this many noise standard deviations out (in the metric
+  /// of V) is a clean observation: its decrease is decided by the signal, and
+  /// it counts as one independent sample whatever the smoothing window.
+  double clean_sigmas = 10.0;
+  /// Growth by this factor in V (2× in the error) that no input explains and
+  /// the log never recovers from is decisive evidence against contraction.
+  double growth_factor = 4.0;
   /// How many worst violations to list.
   int worst_count = 10;
   /// Also search the best certifiable rate λ_max (≈ 20 verdicts by bisection);
   /// false leaves Verification::lambda_max at 0 (callers that know it already).
   bool compute_rate = true;
+};
+
+/// Growth of V into its largest value, and what the log did afterwards.
+struct GrowthEvidence {
+  std::string axis;       ///< the axis whose own part of V shows it (empty: V as a whole)
+  double peak_time = 0;   ///< when V reached its largest value
+  double start_time = 0;  ///< the lowest V before it (same segment)
+  double factor = 1;  ///< growth of the error (√V) from start to peak not explained by the input
+  double explained = 0;    ///< share of the growth of ln V the input explains, in [0, 1]
+  bool recovered = false;  ///< V later fell to peak / growth_factor
+  bool decisive = false;   ///< unexplained, unrecovered growth by ≥ growth_factor in V
+  /// Over the last half of the log V never came within peak / growth_factor²
+  /// of zero: an orbit that does not shrink.
+  bool orbit = false;
 };
 
 /// A sample outside the claimed set where the decrease condition fails.
@@ -71,28 +97,54 @@ struct Verification {
   double violation_rate = 0;        ///< violations / samples_outside
   double violation_rate_upper = 1;  ///< Clopper–Pearson bound at `confidence`
   double confidence = 0.95;
-  double effective_samples = 0;  ///< samples_outside / correlation length
-  double condition_scaled = 0;   ///< cond(Q) in unit-RMS coordinates
-  double lambda_max = 0;         ///< best rate this Q certifies (0 if none)
+  double effective_samples = 0;  ///< independent samples outside the claimed set
+  double effective_violations = 0;
+  Eigen::Index clean_samples = 0;  ///< samples outside at ≥ clean_sigmas (count as one each)
+  /// Integrated autocorrelation time of the normalised decrease V̇/V (samples):
+  /// how many consecutive noisy samples make one independent observation.
+  double correlation_samples = 1;
+  /// The noise ellipse {V ≤ noise_level} the claimed set always contains.
+  double noise_level = 0;
+  /// The rate at which large errors decay under this Q: no more than the
+  /// level-based rate, and no more than the observed pure rate −V̇/V on the
+  /// samples far above the level (docs/verdict.md, "which λ").
+  double lambda_level = 0;  ///< largest λ the level rule certifies
+  /// Share of the growth of V (∫ max(0, V̇) outside the set) the input explains.
+  double input_explained_share = 0;
+  GrowthEvidence growth;
+  double condition_scaled = 0;  ///< cond(Q) in unit-RMS coordinates
+  double lambda_max = 0;        ///< best rate this Q certifies (0 if none)
   std::vector<Violation> worst;
   std::vector<AxisEvidence> axes;
   Verdict verdict = Verdict::kNotRun;
   std::string reason;  ///< one sentence: why this verdict
 };
 
-/// V_i and c_i = V̇_i + λV_i for every sample (N x 2: V, c). Vectorised.
+/// V_i and c_i = V̇_i + λV_i − 2ξᵢᵀG wᵢ for every sample (N x 2: V, c), G = Q·gain
+/// (gain: n x p input gain B, empty without input). Vectorised.
 [[nodiscard]] Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q,
-                                                  double lambda);
+                                                  double lambda,
+                                                  const Eigen::MatrixXd& input_gain = {});
 
 /// Verifies Q (physical units, symmetric positive definite) at decay rate
-/// λ ≥ 0 on the data. Throws InputError if Q has the wrong size or is not
-/// positive definite.
+/// λ ≥ 0 on the data, with the input entering through G = Q·input_gain (n x p,
+/// p = data.input.cols(); empty: no input). Throws InputError if Q or the
+/// gain has the wrong size or Q is not positive definite.
 [[nodiscard]] Verification Verify(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
-                                  const VerifyOptions& options = {});
+                                  const VerifyOptions& options = {},
+                                  const Eigen::MatrixXd& input_gain = {});
 
-/// The largest λ at which Verify(data, q, λ) certifies, 0 if none
-/// (bisection; the claimed level is non-decreasing in λ).
+/// The reported rate of Verify (Verification::lambda_max), 0 if none.
 [[nodiscard]] double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q,
-                                     const VerifyOptions& options = {});
+                                     const VerifyOptions& options = {},
+                                     const Eigen::MatrixXd& input_gain = {});
+
+}  // namespace lyapcert
+
+namespace lyapcert {
+
+/// The confidence statement of a verification, in words a safety assessor
+/// can sign (or the words that say why it does not support a certificate).
+[[nodiscard]] std::string ConfidenceStatement(const Verification& v, const VerifyOptions& options);
 
 }  // namespace lyapcert

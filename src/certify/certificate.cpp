@@ -39,17 +39,44 @@ json VerifyOptionsJson(const VerifyOptions& o) {
           {"max_bound_ratio", o.max_bound_ratio},
           {"max_condition", o.max_condition},
           {"min_signal_to_noise", o.min_signal_to_noise},
-          {"min_effective_samples", o.min_effective_samples}};
+          {"max_violation_bound", o.max_violation_bound},
+          {"floor_sigmas", o.floor_sigmas},
+          {"clean_sigmas", o.clean_sigmas},
+          {"growth_factor", o.growth_factor}};
 }
 
-std::string ConfidenceStatement(const Verification& v) {
-  std::ostringstream s;
-  s.precision(3);
-  s << "With " << 100 * v.confidence << "% confidence, the decrease condition fails on at most "
-    << 100 * v.violation_rate_upper << "% of the time spent outside V <= level (Clopper-Pearson, "
-    << v.effective_samples
-    << " effective samples: samples within one smoothing window counted once)";
-  return s.str();
+json InputModelJson(const CertifyResult& r) {
+  const InputModel& in = r.input;
+  json identified = json::array();
+  for (bool b : in.identified) identified.push_back(b);
+  const Eigen::MatrixXd g =
+      r.q.rows() == in.gain.rows() ? Eigen::MatrixXd(r.q * in.gain) : Eigen::MatrixXd(in.gain);
+  return {{"inputs", in.names},
+          {"B", Matrix(in.gain)},
+          {"G", Matrix(g)},
+          {"identified", identified},
+          {"error_per_unit_input", Matrix(ErrorPerUnitInput(r.q, in.gain, r.lambda))},
+          {"acceleration_residual_rms", Num(in.residual_rms)},
+          {"acceleration_residual_rms_without_input", Num(in.residual_rms_without_input)},
+          {"explained_share", Num(r.verification.input_explained_share)}};
+}
+
+json EvidenceJson(const Verification& v) {
+  const GrowthEvidence& g = v.growth;
+  return {{"noise_level", Num(v.noise_level)},
+          {"effective_samples", Num(v.effective_samples)},
+          {"effective_violations", Num(v.effective_violations)},
+          {"clean_samples", v.clean_samples},
+          {"correlation_samples", Num(v.correlation_samples)},
+          {"lambda_level", Num(v.lambda_level)},
+          {"growth",
+           {{"start_time", Num(g.start_time)},
+            {"peak_time", Num(g.peak_time)},
+            {"factor", Num(g.factor)},
+            {"explained", Num(g.explained)},
+            {"recovered", g.recovered},
+            {"decisive", g.decisive},
+            {"orbit", g.orbit}}}};
 }
 
 [[noreturn]] void Bad(const std::string& path, const std::string& field, const std::string& what) {
@@ -144,7 +171,9 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
   doc["confidence"] = {{"level", v.confidence},
                        {"violation_rate_upper", Num(v.violation_rate_upper)},
                        {"effective_samples", Num(v.effective_samples)},
-                       {"statement", ConfidenceStatement(v)}};
+                       {"statement", ConfidenceStatement(v, o.verify)}};
+  doc["input_model"] = InputModelJson(r);
+  doc["evidence"] = EvidenceJson(v);
   {
     json bounds = json::array();
     for (const auto& a : v.axes) {
@@ -223,7 +252,10 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
                             {"state", columns->state},
                             {"error", columns->error},
                             {"error_rate", columns->error_rate},
-                            {"error_accel", columns->error_accel}};
+                            {"error_accel", columns->error_accel},
+                            {"reference_rate", columns->reference_rate},
+                            {"reference_accel", columns->reference_accel},
+                            {"input", columns->input}};
     }
     if (load) {
       options["load"] = {
@@ -276,10 +308,10 @@ StoredCertificate ReadCertificate(const std::string& path) {
   const json& schema = Field(doc, path, "schema_version");
   if (!schema.is_number_integer()) Bad(path, "schema_version", "expected an integer");
   c.schema_version = schema.get<int>();
-  if (c.schema_version != kSchemaVersion) {
+  if (c.schema_version != kSchemaVersion && c.schema_version != 1) {
     Bad(path, "schema_version",
         "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
-            kVersion + ") reads version " + std::to_string(kSchemaVersion));
+            kVersion + ") reads versions 1 and " + std::to_string(kSchemaVersion));
   }
   if (doc.contains("version") && doc["version"].is_string())
     c.version = doc["version"].get<std::string>();
@@ -307,6 +339,33 @@ StoredCertificate ReadCertificate(const std::string& path) {
   if (static_cast<int>(c.axes.size()) * 2 != n) {
     Bad(path, "axes", "expected " + std::to_string(n / 2) + " axis names");
   }
+  if (c.schema_version >= 2 && doc.contains("input_model") && doc["input_model"].is_object()) {
+    const json& im = doc["input_model"];
+    c.input_names = GetStrings(im, "inputs");
+    const auto p = static_cast<int>(c.input_names.size());
+    if (p > 0) {
+      const json& b = Field(im, path, "B");
+      if (!b.is_array() || static_cast<int>(b.size()) != n) {
+        Bad(path, "input_model.B",
+            "expected an " + std::to_string(n) + "x" + std::to_string(p) + " array");
+      }
+      c.input_gain.resize(n, p);
+      for (int i = 0; i < n; ++i) {
+        const json& row = b[static_cast<std::size_t>(i)];
+        if (!row.is_array() || static_cast<int>(row.size()) != p) {
+          Bad(path, "input_model.B",
+              "row " + std::to_string(i) + " is not an array of " + std::to_string(p));
+        }
+        for (int j = 0; j < p; ++j) {
+          const json& x = row[static_cast<std::size_t>(j)];
+          if (!x.is_number()) Bad(path, "input_model.B", "entry is not a number");
+          c.input_gain(i, j) = x.get<double>();
+        }
+      }
+    } else {
+      c.input_gain.resize(n, 0);
+    }
+  }
   if (doc.contains("input_sha256") && doc["input_sha256"].is_string()) {
     c.input_sha256 = doc["input_sha256"].get<std::string>();
   }
@@ -322,7 +381,10 @@ StoredCertificate ReadCertificate(const std::string& path) {
       get("max_bound_ratio", c.verify.max_bound_ratio);
       get("max_condition", c.verify.max_condition);
       get("min_signal_to_noise", c.verify.min_signal_to_noise);
-      get("min_effective_samples", c.verify.min_effective_samples);
+      get("max_violation_bound", c.verify.max_violation_bound);
+      get("floor_sigmas", c.verify.floor_sigmas);
+      get("clean_sigmas", c.verify.clean_sigmas);
+      get("growth_factor", c.verify.growth_factor);
     }
     if (o.contains("columns") && o["columns"].is_object()) {
       const json& col = o["columns"];
@@ -333,6 +395,9 @@ StoredCertificate ReadCertificate(const std::string& path) {
       c.columns.error = GetStrings(col, "error");
       c.columns.error_rate = GetStrings(col, "error_rate");
       c.columns.error_accel = GetStrings(col, "error_accel");
+      c.columns.reference_rate = GetStrings(col, "reference_rate");
+      c.columns.reference_accel = GetStrings(col, "reference_accel");
+      c.columns.input = GetStrings(col, "input");
     }
     if (o.contains("load") && o["load"].is_object()) {
       const json& l = o["load"];

@@ -84,12 +84,13 @@ int VerdictRank(Verdict v) {
 // convex cross-check's Q under --method convex).
 class RateMemo {
  public:
-  RateMemo(const Dataset& data, const VerifyOptions& options) : data_(data), options_(options) {}
+  RateMemo(const Dataset& data, const VerifyOptions& options, const Eigen::MatrixXd& gain)
+      : data_(data), options_(options), gain_(gain) {}
   double operator()(const Eigen::MatrixXd& q) {
     for (const auto& [known, rate] : known_) {
       if (known.rows() == q.rows() && known.cols() == q.cols() && known == q) return rate;
     }
-    const double rate = CertifiableRate(data_, q, options_);
+    const double rate = CertifiableRate(data_, q, options_, gain_);
     Remember(q, rate);
     return rate;
   }
@@ -98,6 +99,7 @@ class RateMemo {
  private:
   const Dataset& data_;
   const VerifyOptions& options_;
+  const Eigen::MatrixXd& gain_;
   std::vector<std::pair<Eigen::MatrixXd, double>> known_;
 };
 
@@ -257,7 +259,14 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   CertifyResult result;
   result.method = options.method;
   result.timings.threads = ResolveThreads(options.threads);
-  ScaledData scaled = Scale(data);
+  // The input's share of ξ̇ is identified once; the learners fit Q to what
+  // it does not explain (ξ̇ − Bw), the verifier checks V̇ − 2ξᵀQBw.
+  result.input = IdentifyInputModel(data);
+  const Eigen::MatrixXd& gain = result.input.gain;
+  std::optional<Dataset> compensated;
+  if (gain.cols() > 0) compensated = WithoutInput(data, gain);
+  const Dataset& learn_data = compensated ? *compensated : data;
+  ScaledData scaled = Scale(learn_data);
   // The reference method asks its own fixed question (λ = 0.1 /s) unless told otherwise.
   const std::optional<double> given_lambda =
       options.lambda
@@ -273,7 +282,7 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
 
   std::vector<Candidate> candidates;
   std::optional<ConvexResult> convex_max;  // reused by the cross-check
-  RateMemo rate_of(data, options.verify);
+  RateMemo rate_of(data, options.verify, gain);
   switch (options.method) {
     case Method::kNeural: {
       result.learning = LearnNeural(scaled, lambda_train_scaled, options.neural, options.seed,
@@ -357,7 +366,7 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     rank_options.compute_rate = false;
     for (Candidate& c : candidates) {
       if (lambda_given) {
-        c.verification = Verify(data, c.q, lambda_fixed, options.verify);
+        c.verification = Verify(data, c.q, lambda_fixed, options.verify, gain);
         c.rate = c.verification.lambda_max;
         rate_of.Remember(c.q, c.rate);
       } else {
@@ -385,12 +394,13 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     result.q = best->q;
     // Without a given λ the certificate is stated at half the best
     // certifiable rate: a margin on the rate and a tighter bound (docs/verdict.md).
+    result.verify_options = options.verify;
     if (lambda_given) {
       result.lambda = lambda_fixed;
       result.verification = best->verification;
     } else {
       result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
-      result.verification = Verify(data, result.q, result.lambda, rank_options);
+      result.verification = Verify(data, result.q, result.lambda, rank_options, gain);
       result.verification.lambda_max = best->rate;
     }
     result.verdict = result.verification.verdict;
@@ -406,8 +416,8 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   result.lambda_train = lambda_train_scaled * scaled.rate_scale;
   const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
   if (options.cross_check && work <= options.cross_check_max_work) {
-    result.convex = CrossCheck(data, scaled, lambda_train_scaled, result.q, options, convex_max,
-                               rate_of, result.learning);
+    result.convex = CrossCheck(learn_data, scaled, lambda_train_scaled, result.q, options,
+                               convex_max, rate_of, result.learning);
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +
@@ -437,9 +447,29 @@ std::string CertifyResult::BriefReport() const {
     << ": dV/dt + lambda V <= epsilon = " << verification.epsilon << " (" << verification.violations
     << " of " << verification.samples_outside << " samples violate, "
     << 100 * verification.violation_rate << "%)\n";
-  s << "  confidence: violation rate <= " << 100 * verification.violation_rate_upper << "% at "
-    << 100 * verification.confidence << "% (" << verification.effective_samples
-    << " effective samples)\n";
+  s << "  confidence: " << ConfidenceStatement(verification, verify_options) << "\n";
+  if (input.inputs() > 0) {
+    const Eigen::MatrixXd per_unit = ErrorPerUnitInput(q, input.gain, lambda);
+    s << "  input (the reference's motion and logged inputs): "
+      << 100 * verification.input_explained_share
+      << "% of V's growth outside the set is explained by it\n";
+    for (Eigen::Index j = 0; j < per_unit.cols(); ++j) {
+      if (!input.identified[static_cast<std::size_t>(j)]) continue;
+      s << "    " << input.names[static_cast<std::size_t>(j)]
+        << " of 1 unit can hold the error at up to";
+      for (Eigen::Index k = 0; k < per_unit.rows(); ++k) {
+        s << (k ? ", " : " ") << "|" << verification.axes[static_cast<std::size_t>(k)].name << "| "
+          << per_unit(k, j);
+      }
+      s << "\n";
+    }
+  }
+  if (verification.growth.decisive || verification.growth.orbit) {
+    s << "  evidence against contraction: error grew " << verification.growth.factor
+      << "x (t = " << verification.growth.start_time << " to " << verification.growth.peak_time
+      << "), " << (verification.growth.recovered ? "recovered" : "never recovered")
+      << (verification.growth.orbit ? "; the orbit does not shrink" : "") << "\n";
+  }
   for (const auto& a : verification.axes) {
     s << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
       << a.max_abs_error << ", " << 100 * a.bound_ratio << "%; " << to_string(a.verdict) << ")\n";

@@ -380,7 +380,14 @@ void CheckSpec(const std::string& path, const ColumnSpec& c) {
     if (!c.error_rate.empty() || !c.error_accel.empty()) {
       throw InputError(path, 0, "", "error_rate / error_accel columns need error columns");
     }
+    if (!c.reference_rate.empty()) same(c.state, "state", c.reference_rate, "reference_rate");
+    if (!c.reference_accel.empty()) same(c.state, "state", c.reference_accel, "reference_accel");
   } else {
+    if (!c.reference_rate.empty() || !c.reference_accel.empty()) {
+      throw InputError(path, 0, "",
+                       "reference_rate / reference_accel columns need reference + state columns; "
+                       "with error columns give the reference's motion as input columns");
+    }
     if (!c.error_rate.empty()) same(c.error, "error", c.error_rate, "error_rate");
     if (!c.error_accel.empty()) same(c.error, "error", c.error_accel, "error_accel");
   }
@@ -421,7 +428,7 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
 
   const int time_slot = resolver.TimeSlot(columns.time);
   const bool positions = !columns.state.empty();
-  std::vector<data::Source> reference, state, error, rate, accel;
+  std::vector<data::Source> reference, state, error, rate, accel, ref_rate, ref_accel, input;
   for (std::size_t k = 0; k < columns.reference.size(); ++k) {
     reference.push_back(resolver.Reference(columns.reference[k]));
     state.push_back({resolver.Require(columns.state[k], "state"), 0});
@@ -431,6 +438,11 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
     rate.push_back({resolver.Require(name, "error_rate"), 0});
   for (const auto& name : columns.error_accel)
     accel.push_back({resolver.Require(name, "error_accel"), 0});
+  for (const auto& name : columns.reference_rate)
+    ref_rate.push_back({resolver.Require(name, "reference_rate"), 0});
+  for (const auto& name : columns.reference_accel)
+    ref_accel.push_back({resolver.Require(name, "reference_accel"), 0});
+  for (const auto& name : columns.input) input.push_back({resolver.Require(name, "input"), 0});
 
   // Field index -> slot (or -1), and the last field needed on each row.
   std::vector<data::Slot>& slots = resolver.slots();
@@ -606,7 +618,8 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   // (no copy), else copied; a slot is freed after its last use.
   const Eigen::Index n = kept;
   grow(n);
-  for (const auto* sources : {&reference, &state, &error, &rate, &accel}) {
+  for (const auto* sources :
+       {&reference, &state, &error, &rate, &accel, &ref_rate, &ref_accel, &input}) {
     for (const auto& src : *sources) {
       if (src.slot >= 0) ++slots[static_cast<std::size_t>(src.slot)].uses;
     }
@@ -649,10 +662,16 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   if (positions) {
     series.reference = matrix(reference);
     series.state = matrix(state);
+    if (!ref_rate.empty()) series.reference_rate = matrix(ref_rate);
+    if (!ref_accel.empty()) series.reference_accel = matrix(ref_accel);
   } else {
     series.error = matrix(error);
     if (!rate.empty()) series.error_rate = matrix(rate);
     if (!accel.empty()) series.error_accel = matrix(accel);
+  }
+  if (!input.empty()) {
+    series.input = matrix(input);
+    series.input_names = columns.input;
   }
   series.time = std::move(times);
   slots.clear();

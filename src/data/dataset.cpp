@@ -75,10 +75,28 @@ void CheckShapes(const RawSeries& s, Eigen::Index n, Eigen::Index m) {
       throw InputError(s.source, 0, "",
                        "error_rate / error_accel need error, not reference + state");
     }
+    check(s.reference_rate, "reference_rate", false);
+    check(s.reference_accel, "reference_accel", false);
   } else {
+    if (Given(s.reference_rate) || Given(s.reference_accel)) {
+      throw InputError(s.source, 0, "",
+                       "reference_rate / reference_accel need reference + state; with errors "
+                       "give the reference's motion as input");
+    }
     check(s.error, "error", true);
     check(s.error_rate, "error_rate", false);
     check(s.error_accel, "error_accel", false);
+  }
+  if (Given(s.input) && s.input.rows() != n) {
+    throw InputError(s.source, 0, "",
+                     "input is " + std::to_string(s.input.rows()) + " x " +
+                         std::to_string(s.input.cols()) + ", expected " + std::to_string(n) +
+                         " rows (one per time stamp)");
+  }
+  if (!s.input_names.empty() && static_cast<Eigen::Index>(s.input_names.size()) != s.input.cols()) {
+    throw InputError(s.source, 0, "",
+                     std::to_string(s.input_names.size()) + " input names for " +
+                         std::to_string(s.input.cols()) + " input columns");
   }
   if (!s.axes.empty() && static_cast<Eigen::Index>(s.axes.size()) != m) {
     throw InputError(
@@ -107,6 +125,9 @@ void KeepRows(const std::vector<Eigen::Index>& keep, RawSeries* s) {
   compact(&s->error);
   compact(&s->error_rate);
   compact(&s->error_accel);
+  compact(&s->reference_rate);
+  compact(&s->reference_accel);
+  compact(&s->input);
 }
 
 // Median of [first, last), in place (reorders it); the range is not empty.
@@ -282,7 +303,9 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
       {&s.state, "state"},
       {&s.error, "error"},
       {&s.error_rate, "error_rate"},
-      {&s.error_accel, "error_accel"}};
+      {&s.error_accel, "error_accel"},
+      {&s.reference_rate, "reference_rate"},
+      {&s.reference_accel, "reference_accel"}};
   // Indices of the kept rows, filled only once a row is dropped (LoadCsv
   // has dropped its rows already: no N-sized index list then).
   std::vector<Eigen::Index> keep;
@@ -317,6 +340,21 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
         if (std::isfinite(v)) continue;
         if (!options.skip_bad_rows) {
           RowError(s.source, i, AxisColumn(s, kind, k),
+                   std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
+        }
+        bad = true;
+        break;
+      }
+    }
+    if (!bad && Given(s.input)) {
+      for (Eigen::Index k = 0; k < s.input.cols(); ++k) {
+        const double v = s.input(i, k);
+        if (std::isfinite(v)) continue;
+        if (!options.skip_bad_rows) {
+          const std::string name = k < static_cast<Eigen::Index>(s.input_names.size())
+                                       ? s.input_names[static_cast<std::size_t>(k)]
+                                       : "input " + std::to_string(k + 1);
+          RowError(s.source, i, name,
                    std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
         }
         bad = true;
@@ -435,7 +473,39 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   const bool accel_given = Given(s.error_accel);
   out.noise_std.resize(m);
   LocalFit fit;
-  if (rate_given && accel_given) {
+  // Positions mode: the state and the reference are differentiated
+  // separately, each on a window matched to its own noise (a commanded
+  // reference is usually noise-free and needs the narrowest window; a window
+  // tuned for a noisy state would blur the onset of a move). ė = ṙ − ẋ.
+  Eigen::MatrixXd reference_rate, reference_accel;
+  if (positions) {
+    const double window = options.smooth_seconds
+                              ? *options.smooth_seconds
+                              : SelectWindow(s.time, s.state, pieces, kFitDegree, median_step);
+    fit = FitLocalPolynomial(s.time, s.state, pieces, window, kFitDegree);
+    out.smoothing_window = window;
+    for (Eigen::Index k = 0; k < m; ++k)
+      out.noise_std[k] = RobustResidualStd(s.state.col(k), fit, k);
+    const bool need_reference_fit = !Given(s.reference_rate) || !Given(s.reference_accel);
+    LocalFit reference_fit;
+    if (need_reference_fit) {
+      const double narrowest = 2.0 * kFitDegree * median_step;
+      const Eigen::VectorXd ref_noise =
+          ResidualNoiseStd(s.time, s.reference, pieces, narrowest, kFitDegree, kNoiseCentres);
+      const bool noisy =
+          (ref_noise.array() >
+           1e-9 * (s.reference.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-300))
+              .any();
+      const double ref_window =
+          noisy ? SelectWindow(s.time, s.reference, pieces, kFitDegree, median_step) : narrowest;
+      reference_fit = FitLocalPolynomial(s.time, s.reference, pieces, ref_window, kFitDegree);
+      out.reference_window = ref_window;
+    }
+    reference_rate = Given(s.reference_rate) ? s.reference_rate : reference_fit.first;
+    reference_accel = Given(s.reference_accel) ? s.reference_accel : reference_fit.second;
+    fit.first = reference_rate - fit.first;     // ė = ṙ − ẋ
+    fit.second = reference_accel - fit.second;  // ë = r̈ − ẍ
+  } else if (rate_given && accel_given) {
     // Nothing to differentiate: the noise floor comes from one local fit at
     // the narrowest window W0 = 2d·h (docs/data.md), on strided centres.
     const double window =
@@ -489,6 +559,41 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
     out.xi_dot.rightCols(m) = accel_from_rate;
   } else {
     out.xi_dot.rightCols(m) = fit.second;
+  }
+
+  // The measured input w: the reference's rate and acceleration on every
+  // axis whose reference moves (a constant or stepped reference gives w = 0
+  // there: its steps are resets of e, not inputs), then the given inputs.
+  {
+    std::vector<Eigen::Index> moving;
+    if (positions) {
+      const double span = s.time[n - 1] - s.time[0];
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double motion = reference_rate.col(k).cwiseAbs().maxCoeff() * span +
+                              0.5 * reference_accel.col(k).cwiseAbs().maxCoeff() * span * span;
+        const double scale =
+            s.reference.col(k).cwiseAbs().maxCoeff() + out.xi.col(k).cwiseAbs().maxCoeff();
+        if (motion > 1e-8 * scale && motion > 0) moving.push_back(k);
+      }
+    }
+    const Eigen::Index given = Given(s.input) ? s.input.cols() : 0;
+    const auto p = static_cast<Eigen::Index>(2 * moving.size()) + given;
+    out.input.resize(n, p);
+    Eigen::Index col = 0;
+    for (Eigen::Index k : moving) {
+      out.input.col(col++) = reference_rate.col(k);
+      out.input_names.push_back(s.axes[static_cast<std::size_t>(k)] + ".rate");
+    }
+    for (Eigen::Index k : moving) {
+      out.input.col(col++) = reference_accel.col(k);
+      out.input_names.push_back(s.axes[static_cast<std::size_t>(k)] + ".accel");
+    }
+    for (Eigen::Index j = 0; j < given; ++j) {
+      out.input.col(col++) = s.input.col(j);
+      out.input_names.push_back(j < static_cast<Eigen::Index>(s.input_names.size())
+                                    ? s.input_names[static_cast<std::size_t>(j)]
+                                    : "input" + std::to_string(j + 1));
+    }
   }
   out.axes = std::move(s.axes);
   out.time = std::move(s.time);

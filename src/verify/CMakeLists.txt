@@ -1,4 +1,5 @@
 target_sources(lyapcert PRIVATE
   verdict.cpp
   verify.cpp
+  input_model.cpp
   statistics.cpp)

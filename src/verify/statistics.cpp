@@ -98,3 +98,43 @@ double ClopperPearsonUpper(long failures, long trials, double confidence) {
 }
 
 }  // namespace lyapcert
+
+namespace lyapcert {
+
+double IntegratedAutocorrelationTime(const std::vector<std::vector<double>>& runs,
+                                     std::size_t max_lag_cap) {
+  // Pooled mean and autocovariances over the runs (each a contiguous series).
+  double sum = 0;
+  std::size_t count = 0;
+  std::size_t longest = 0;
+  for (const auto& r : runs) {
+    for (double x : r) sum += x;
+    count += r.size();
+    longest = std::max(longest, r.size());
+  }
+  if (count < 4) return 1.0;
+  const double mean = sum / static_cast<double>(count);
+  auto autocov = [&](std::size_t lag) {
+    double acc = 0;
+    std::size_t pairs = 0;
+    for (const auto& r : runs) {
+      for (std::size_t i = 0; i + lag < r.size(); ++i) {
+        acc += (r[i] - mean) * (r[i + lag] - mean);
+        ++pairs;
+      }
+    }
+    return pairs > 0 ? acc / static_cast<double>(count) : 0.0;
+  };
+  const double c0 = autocov(0);
+  if (!(c0 > 0)) return 1.0;
+  // Sokal's adaptive window: τ = 1 + 2 Σ_{k≤W} ρ_k with the smallest W ≥ 5τ.
+  double tau = 1.0;
+  const std::size_t max_lag = std::min({longest - 1, count / 4, max_lag_cap});
+  for (std::size_t lag = 1; lag <= max_lag; ++lag) {
+    tau += 2.0 * autocov(lag) / c0;
+    if (static_cast<double>(lag) >= 5.0 * tau) break;
+  }
+  return std::clamp(tau, 1.0, static_cast<double>(count));
+}
+
+}  // namespace lyapcert

@@ -20,3 +20,15 @@ std::vector<double> SortedDescending(const double* x, std::size_t n);
 double ClopperPearsonUpper(long failures, long trials, double confidence);
 
 }  // namespace lyapcert
+
+namespace lyapcert {
+
+/// Integrated autocorrelation time τ = 1 + 2 Σ ρ_k of a series made of
+/// contiguous runs (pooled mean and autocovariances; Sokal's adaptive window
+/// W ≥ 5τ). N samples then carry about N/τ independent ones: τ = 1 for i.i.d.
+/// data, (1 + φ)/(1 − φ) for an AR(1) series of coefficient φ. At least 1.
+/// Lags beyond `max_lag_cap` are not summed (cost O(N · lags)).
+double IntegratedAutocorrelationTime(const std::vector<std::vector<double>>& runs,
+                                     std::size_t max_lag_cap = 1000);
+
+}  // namespace lyapcert

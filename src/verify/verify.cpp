@@ -1,17 +1,22 @@
 // The verifier: the verdict rule of docs/verdict.md.
 //
-// For a candidate level v, a sample i is a violation when it lies outside the
-// claimed set (V_i > v) and fails the decrease V̇_i + λV_i ≤ λv. Solving for v,
-// sample i violates exactly when v < u_i with
-//   u_i = min(V_i, c_i/λ)        (λ > 0),
-//   u_i = V_i if V̇_i > 0 else −∞ (λ = 0),
-// so every quantity of the rule follows from one descending scan over the V_i
-// and u_i values.
+// With the input term g_i = 2ξᵢᵀG wᵢ (G = Q·B) taken out, V̇c_i = V̇_i − g_i is
+// the part of V's change the input does not explain. For a candidate level
+// v, a sample i is a violation when it lies outside the claimed set (V_i > v)
+// and fails V̇c_i + λV_i ≤ λv. Solving for v, sample i violates exactly when
+// v < u_i with
+//   u_i = min(V_i, V_i + V̇c_i/λ)   (λ > 0),
+//   u_i = V_i if V̇c_i > 0 else −∞  (λ = 0),
+// so the level follows from one descending scan over the V_i and u_i.
+// The evidence (how many independent samples the log holds outside the
+// level, and whether it shows growth that no input explains) is weighed
+// separately, against the noise floor.
 #include "lyapcert/verify.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -26,103 +31,73 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The violation budget of the level scan applies to at least this many
-// effective samples (docs/verdict.md, eq. 4).
+// independent samples (docs/verdict.md, eq. 4): isolated outliers at the very
+// top of the V range pass, a sustained run of them does not.
 constexpr double kScanFloorEffectiveSamples = 10;
+// The reported rate is read on samples this far above the level (V > 4v:
+// the level's share of V − v is at most a quarter there).
+constexpr double kRateLevelMultiple = 4;
+constexpr Eigen::Index kRateMinSamples = 10;
 
-// Violations allowed among `outside` samples outside the claimed set: the
-// budget applies to at least `min_outside` samples, so a handful of isolated
-// outliers at the very top of the V range is tolerated but a sustained
-// violation there (growth) is not.
-double AllowedViolations(double budget, Eigen::Index outside, double min_outside) {
-  return budget * std::max(static_cast<double>(outside), min_outside);
+double AllowedViolations(double budget, double outside, double min_outside) {
+  return budget * std::max(outside, min_outside);
 }
 
-// Correlation length in samples: derivative estimates share one smoothing
-// window, so samples closer than that are not independent evidence.
-double CorrelationLength(const Dataset& data) {
-  const Eigen::Index n = data.samples();
-  if (n < 2 || data.smoothing_window <= 0) return 1.0;
+double MedianStep(const Dataset& data) {
   std::vector<double> steps;
-  steps.reserve(static_cast<std::size_t>(n));
   for (const Segment& s : data.segments) {
     for (Eigen::Index i = s.begin + 1; i < s.end; ++i)
       steps.push_back(data.time[i] - data.time[i - 1]);
   }
   if (data.segments.empty()) {
-    for (Eigen::Index i = 1; i < n; ++i) steps.push_back(data.time[i] - data.time[i - 1]);
+    for (Eigen::Index i = 1; i < data.samples(); ++i)
+      steps.push_back(data.time[i] - data.time[i - 1]);
   }
-  if (steps.empty()) return 1.0;
+  if (steps.empty()) return 0;
   auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
   std::nth_element(steps.begin(), mid, steps.end());
-  const double dt = *mid;
-  return dt > 0 ? std::max(1.0, data.smoothing_window / dt) : 1.0;
+  return *mid;
 }
 
-struct LevelScan {
-  double level = 0;
-  Eigen::Index outside = 0;
-  Eigen::Index violations = 0;
-};
+// Samples sharing one derivative window: their estimates share noise.
+double WindowSamples(const Dataset& data) {
+  const double dt = MedianStep(data);
+  if (!(dt > 0) || data.smoothing_window <= 0) return 1.0;
+  return std::max(1.0, data.smoothing_window / dt);
+}
 
-// The descending scan of docs/verdict.md over the thresholds `us` (consumed):
-// the first u_j at which the violations above exceed the budget, i.e. the
-// claimed level; 0 when the scan never stops. `vs`: every V_i, descending.
-// A max-heap yields the order lazily, so only the thresholds above the level
-// are popped (a few % of N when the certificate holds).
+std::vector<Segment> SegmentsOf(const Dataset& data) {
+  if (!data.segments.empty()) return data.segments;
+  return {Segment{0, data.samples()}};
+}
+
+// The first u_j of the descending scan at which the violations above exceed
+// the budget: the claimed level; 0 when the scan never stops. `vs`: every V_i,
+// descending. A max-heap yields the order lazily, so only the thresholds
+// above the level are popped.
 double FirstExcess(std::vector<double>& us, const std::vector<double>& vs, double budget,
                    double min_outside) {
   std::make_heap(us.begin(), us.end());
   std::size_t iv = 0;
-  Eigen::Index violations = 0;
+  double violations = 0;
   while (!us.empty()) {
     std::pop_heap(us.begin(), us.end());
     const double uj = us.back();
     us.pop_back();
-    // All samples with V ≥ u_j lie outside any level just below u_j.
     while (iv < vs.size() && vs[iv] >= uj) ++iv;
-    ++violations;
-    const auto outside = static_cast<Eigen::Index>(iv);
-    if (static_cast<double>(violations) > AllowedViolations(budget, outside, min_outside))
-      return uj;
+    violations += 1;
+    if (violations > AllowedViolations(budget, static_cast<double>(iv), min_outside)) return uj;
   }
   return 0;
 }
 
-// Smallest level v such that for every w ≥ v the violations above w are
-// within the budget (docs/verdict.md, "claimed level").
-LevelScan ScanLevel(const Eigen::VectorXd& v, const std::vector<double>& vs,
-                    const Eigen::VectorXd& u, double budget, double min_outside) {
-  const Eigen::Index n = v.size();
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (u[i] > 0) us.push_back(u[i]);  // u ≤ 0 never violates a level ≥ 0
-  }
-  LevelScan scan;
-  scan.level = FirstExcess(us, vs, budget, min_outside);
-  // Counts at the level found (strictly above it).
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (v[i] > scan.level) ++scan.outside;
-    if (u[i] > scan.level) ++scan.violations;
-  }
-  return scan;
-}
-
-// vd: columns V and V̇ (λ = 0).
 // u_i of one sample (the header comment): the largest level it violates.
 double Threshold(double V, double vdot, double lambda) {
   if (lambda > 0) return std::min(V, V + vdot / lambda);
   return vdot > 0 ? V : -kInf;
 }
 
-Eigen::VectorXd ThresholdLevels(const Eigen::MatrixXd& vd, double lambda) {
-  const Eigen::Index n = vd.rows();
-  Eigen::VectorXd u(n);
-  for (Eigen::Index i = 0; i < n; ++i) u[i] = Threshold(vd(i, 0), vd(i, 1), lambda);
-  return u;
-}
-
-void CheckQ(const Dataset& data, const Eigen::MatrixXd& q) {
+void CheckQ(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd& gain) {
   const int n = data.dimension();
   if (q.rows() != n || q.cols() != n) {
     std::ostringstream msg;
@@ -132,6 +107,17 @@ void CheckQ(const Dataset& data, const Eigen::MatrixXd& q) {
   if (!q.allFinite()) throw InputError("Q has a non-finite entry");
   Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (q + q.transpose()));
   if (llt.info() != Eigen::Success) throw InputError("Q is not positive definite");
+  if (gain.size() > 0 || gain.cols() > 0) {
+    if (gain.rows() != n || gain.cols() != data.input.cols()) {
+      std::ostringstream msg;
+      msg << "the input gain is " << gain.rows() << "x" << gain.cols() << " but the data has "
+          << "dimension " << n << " and " << data.input.cols() << " input columns";
+      throw InputError(msg.str());
+    }
+    if (!gain.allFinite()) throw InputError("the input gain has a non-finite entry");
+  } else if (data.input.cols() > 0) {
+    // No gain with inputs present: the input is ignored (B = 0).
+  }
 }
 
 // Q in unit-RMS coordinates of the data: Q̃ = S Q S.
@@ -147,42 +133,149 @@ double ScaledCondition(const Dataset& data, const Eigen::MatrixXd& q) {
   return lo > 0 ? eig.eigenvalues().maxCoeff() / lo : kInf;
 }
 
-}  // namespace
-
-Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda) {
+// N x 3: V, V̇ − 2ξᵀGw (what the input does not explain), and V̇.
+Eigen::MatrixXd EvaluateRates(const Dataset& data, const Eigen::MatrixXd& q,
+                              const Eigen::MatrixXd& gain) {
   const Eigen::MatrixXd xq = data.xi * q;  // N x n; Q symmetric
-  Eigen::MatrixXd vc(data.samples(), 2);
-  if (xq.cols() == 0) return vc.setZero();
-  // Column by column: contiguous and vectorised (a row-wise reduction of a
-  // column-major N x n product is neither).
-  vc.col(0) = xq.col(0).cwiseProduct(data.xi.col(0));
-  vc.col(1) = xq.col(0).cwiseProduct(data.xi_dot.col(0));
+  Eigen::MatrixXd out(data.samples(), 3);
+  if (xq.cols() == 0) return out.setZero();
+  // Column by column: contiguous and vectorised.
+  out.col(0) = xq.col(0).cwiseProduct(data.xi.col(0));
+  out.col(2) = xq.col(0).cwiseProduct(data.xi_dot.col(0));
   for (Eigen::Index j = 1; j < xq.cols(); ++j) {
-    vc.col(0).array() += xq.col(j).array() * data.xi.col(j).array();
-    vc.col(1).array() += xq.col(j).array() * data.xi_dot.col(j).array();
+    out.col(0).array() += xq.col(j).array() * data.xi.col(j).array();
+    out.col(2).array() += xq.col(j).array() * data.xi_dot.col(j).array();
   }
-  vc.col(1) = 2.0 * vc.col(1) + lambda * vc.col(0);
-  return vc;
+  out.col(2) *= 2.0;
+  out.col(1) = out.col(2);
+  if (gain.cols() > 0 && data.input.cols() == gain.cols()) {
+    // g = 2 ξᵀ Q B w = 2 (ξQ)·(w Bᵀ), row by row.
+    const Eigen::MatrixXd bw = data.input * gain.transpose();  // N x n
+    out.col(1) -= 2.0 * xq.cwiseProduct(bw).rowwise().sum();
+  }
+  return out;
 }
 
-namespace {
-
-// What does not depend on λ: computed once per (data, Q), reused by the rate search.
+// What does not depend on λ: computed once per (data, Q, G).
 struct Evaluated {
   Eigen::MatrixXd q;
-  Eigen::MatrixXd vd;            // N x 2: V, V̇
+  Eigen::MatrixXd vd;            // N x 3: V, V̇c, V̇
   std::vector<double> v_sorted;  // V, descending
   Eigen::MatrixXd q_inv;
   Eigen::VectorXd max_abs_error;  // per axis
   double condition = 0;
-  double correlation = 1;
+  double window_samples = 1;  // samples per derivative window
+  double tau = 1;             // integrated autocorrelation time of V̇c/V
+  double v_sigma = 0;         // V of the 1σ noise ellipse (binding axis)
+  double noise_level = 0;     // floor_sigmas² · v_sigma
+  double clean_level = 0;     // clean_sigmas² · v_sigma
+  GrowthEvidence growth;
+  std::vector<bool> axis_orbit;  // per axis: its own block's orbit does not shrink
 };
 
-Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in) {
-  CheckQ(data, q_in);
+bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions& options) {
+  const double noise = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+  const double max_abs = ev.max_abs_error[k];
+  const double snr = noise > 0 ? max_abs / noise : (max_abs > 0 ? kInf : 0.0);
+  return snr < options.min_signal_to_noise;
+}
+
+// Growth into the largest V, and whether the log recovers (docs/verdict.md,
+// "evidence against contraction"). vd: N x 3 (V, V̇c, V̇) of one quadratic
+// form; v_sigma: its V of the 1σ noise ellipse.
+GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double v_sigma,
+                          const VerifyOptions& options) {
+  GrowthEvidence g;
+  const Eigen::Index n = data.samples();
+  if (n == 0) return g;
+  const double* v = vd.col(0).data();
+  Eigen::Index peak = 0;
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (v[i] > v[peak]) peak = i;
+  }
+  const double top = v[peak];
+  g.peak_time = data.time[peak];
+  Segment seg{0, n};
+  for (const Segment& s : SegmentsOf(data)) {
+    if (peak >= s.begin && peak < s.end) seg = s;
+  }
+  // Growth of the envelope: the peak against the largest V of the first half
+  // of the log before it. A stationary process (noise, gusts, a periodic
+  // forced response) returns to peaks like its global one; growth does not.
+  const double mid_time = 0.5 * (data.time[seg.begin] + data.time[peak]);
+  Eigen::Index mid = seg.begin;
+  double earlier = 0;
+  for (Eigen::Index i = seg.begin; i <= peak && data.time[i] <= mid_time; ++i) {
+    earlier = std::max(earlier, v[i]);
+    mid = i;
+  }
+  g.start_time = data.time[mid];
+  const double base = std::max(earlier, v_sigma);
+  const double total = std::log(std::max(top, base) / base);
+  // Of ln V's growth from mid to the peak, the input explains ∫ g/V dt.
+  double explained = 0;
+  for (Eigen::Index i = mid + 1; i <= peak; ++i) {
+    const double dt = data.time[i] - data.time[i - 1];
+    const double gi = 0.5 * ((vd(i, 2) - vd(i, 1)) / std::max(v[i], v_sigma) +
+                             (vd(i - 1, 2) - vd(i - 1, 1)) / std::max(v[i - 1], v_sigma));
+    explained += gi * dt;
+  }
+  const double unexplained = std::max(0.0, total - std::max(0.0, explained));
+  g.factor = std::exp(0.5 * unexplained);
+  g.explained = total > 0 ? std::clamp(explained / total, 0.0, 1.0) : 0.0;
+  // Recovered: V later falls to top/κ² (the error quartered).
+  for (Eigen::Index i = peak + 1; i < n && !g.recovered; ++i) {
+    g.recovered = v[i] <= top / (options.growth_factor * options.growth_factor);
+  }
+  const double clean_level = options.clean_sigmas * options.clean_sigmas * v_sigma;
+  const bool visible = top > 0 && top >= clean_level;
+  g.decisive = visible && !g.recovered && unexplained >= std::log(options.growth_factor);
+  // The last half of the log (by time) never came near the origin.
+  const double half_time = 0.5 * (data.time[0] + data.time[n - 1]);
+  double low_late = kInf;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (data.time[i] >= half_time) low_late = std::min(low_late, v[i]);
+  }
+  g.orbit = visible && low_late >= top / (options.growth_factor * options.growth_factor);
+  return g;
+}
+
+// The part of V on one axis: ξ_k = (e_k, ė_k) under the 2 x 2 block of Q, so
+// an unstable axis shows its own growth however little V weighs it (trap 6).
+GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
+                          const Eigen::MatrixXd& gain, int k, const VerifyOptions& options) {
+  const int m = data.axis_count();
+  const Eigen::Index n = data.samples();
+  const std::array<Eigen::Index, 2> idx = {k, m + k};
+  Eigen::Matrix2d qk;
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) qk(a, b) = q(idx[a], idx[b]);
+  Eigen::MatrixXd vd(n, 3);
+  const bool with_input = gain.cols() > 0 && data.input.cols() == gain.cols();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2d x(data.xi(i, idx[0]), data.xi(i, idx[1]));
+    const Eigen::Vector2d xd(data.xi_dot(i, idx[0]), data.xi_dot(i, idx[1]));
+    const Eigen::Vector2d qx = qk * x;
+    vd(i, 0) = x.dot(qx);
+    vd(i, 2) = 2 * qx.dot(xd);
+    vd(i, 1) = vd(i, 2);
+    if (with_input) {
+      const Eigen::Vector2d bw(gain.row(idx[0]).dot(data.input.row(i)),
+                               gain.row(idx[1]).dot(data.input.row(i)));
+      vd(i, 1) -= 2 * qx.dot(bw);
+    }
+  }
+  const double inv00 = qk(1, 1) / qk.determinant();
+  const double sigma = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+  return FindGrowth(data, vd, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options);
+}
+
+Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen::MatrixXd& gain,
+                   const VerifyOptions& options) {
+  CheckQ(data, q_in, gain);
   Evaluated ev;
   ev.q = 0.5 * (q_in + q_in.transpose());
-  ev.vd = EvaluateCertificate(data, ev.q, 0.0);
+  ev.vd = EvaluateRates(data, ev.q, gain);
   ev.v_sorted = SortedDescending(ev.vd.col(0).data(), static_cast<std::size_t>(ev.vd.rows()));
   ev.q_inv = ev.q.llt().solve(Eigen::MatrixXd::Identity(ev.q.rows(), ev.q.cols()));
   const int m = data.axis_count();
@@ -191,8 +284,89 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in) {
     for (int k = 0; k < m; ++k) ev.max_abs_error[k] = data.xi.col(k).cwiseAbs().maxCoeff();
   }
   ev.condition = ScaledCondition(data, ev.q);
-  ev.correlation = CorrelationLength(data);
+  ev.window_samples = WindowSamples(data);
+  // The ellipse {V ≤ v} reaches sqrt(v (Q⁻¹)_kk) on axis k: it holds σ_k on
+  // every axis once v ≥ max_k σ_k² / (Q⁻¹)_kk.
+  for (int k = 0; k < m; ++k) {
+    const double sigma = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+    if (ev.q_inv(k, k) > 0) ev.v_sigma = std::max(ev.v_sigma, sigma * sigma / ev.q_inv(k, k));
+  }
+  ev.noise_level = options.floor_sigmas * options.floor_sigmas * ev.v_sigma;
+  ev.clean_level = options.clean_sigmas * options.clean_sigmas * ev.v_sigma;
+  // Correlation of the normalised decrease along each segment.
+  std::vector<std::vector<double>> runs;
+  for (const Segment& s : SegmentsOf(data)) {
+    std::vector<double> r;
+    r.reserve(static_cast<std::size_t>(s.end - s.begin));
+    for (Eigen::Index i = s.begin; i < s.end; ++i)
+      r.push_back(ev.vd(i, 1) / std::max(ev.vd(i, 0), std::max(ev.noise_level, 1e-300)));
+    runs.push_back(std::move(r));
+  }
+  const auto lag_cap = static_cast<std::size_t>(std::ceil(4 * ev.window_samples)) + 10;
+  ev.tau = std::min(IntegratedAutocorrelationTime(runs, lag_cap), ev.window_samples);
+  ev.growth = FindGrowth(data, ev.vd, ev.v_sigma, options);
+  for (int k = 0; k < m; ++k) {
+    GrowthEvidence axis = AxisGrowth(data, ev.q, gain, k, options);
+    ev.axis_orbit.push_back(axis.orbit);
+    if (axis.decisive && !ev.growth.decisive && !Quiet(data, ev, k, options)) {
+      ev.growth = axis;
+      ev.growth.axis = data.axes[static_cast<std::size_t>(k)];
+    }
+  }
   return ev;
+}
+
+struct LevelScan {
+  double level = 0;
+  Eigen::Index outside = 0;
+  Eigen::Index violations = 0;
+  double effective = 0;             // independent samples outside
+  double effective_violations = 0;  // independent violations outside
+  Eigen::Index clean = 0;
+};
+
+// Weight of one sample outside the level: a clean sample counts once, a
+// noisy one shares its window's noise with its neighbours.
+double Weight(const Evaluated& ev, double v) { return v >= ev.clean_level ? 1.0 : 1.0 / ev.tau; }
+
+LevelScan ScanLevel(const Evaluated& ev, double lambda, const VerifyOptions& options) {
+  const Eigen::Index n = ev.vd.rows();
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double u = Threshold(ev.vd(i, 0), ev.vd(i, 1), lambda);
+    if (u > ev.noise_level) us.push_back(u);  // the floor is never discounted below
+  }
+  const double min_outside = kScanFloorEffectiveSamples * ev.tau;
+  LevelScan scan;
+  scan.level =
+      std::max(ev.noise_level, FirstExcess(us, ev.v_sorted, options.violation_budget, min_outside));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double v = ev.vd(i, 0);
+    if (!(v > scan.level)) continue;
+    ++scan.outside;
+    const double w = Weight(ev, v);
+    scan.effective += w;
+    if (v >= ev.clean_level) ++scan.clean;
+    if (Threshold(v, ev.vd(i, 1), lambda) > scan.level) {
+      ++scan.violations;
+      scan.effective_violations += w;
+    }
+  }
+  return scan;
+}
+
+double UpperViolationBound(const LevelScan& scan, double confidence) {
+  const auto trials = static_cast<long>(std::floor(scan.effective + 1e-9));
+  const auto failures =
+      std::min(trials, static_cast<long>(std::ceil(scan.effective_violations - 1e-9)));
+  return ClopperPearsonUpper(failures, trials, confidence);
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
 }
 
 Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double lambda,
@@ -205,6 +379,9 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
   out.samples = n_samples;
   out.confidence = options.confidence;
   out.condition_scaled = ev.condition;
+  out.noise_level = ev.noise_level;
+  out.correlation_samples = ev.tau;
+  out.growth = ev.growth;
   if (n_samples == 0) {
     out.verdict = Verdict::kInconclusive;
     out.reason = "the log holds no samples";
@@ -221,10 +398,7 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     out.epsilon_q99 = Quantile(cs, 0.99);
   }
 
-  const double min_outside = kScanFloorEffectiveSamples * ev.correlation;
-  const Eigen::VectorXd u = ThresholdLevels(ev.vd, lambda);
-  const LevelScan scan =
-      ScanLevel(ev.vd.col(0), ev.v_sorted, u, options.violation_budget, min_outside);
+  const LevelScan scan = ScanLevel(ev, lambda, options);
   out.level = scan.level;
   out.epsilon = lambda * scan.level;
   out.samples_outside = scan.outside;
@@ -232,21 +406,22 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
   out.violation_rate =
       scan.outside > 0 ? static_cast<double>(scan.violations) / static_cast<double>(scan.outside)
                        : 0.0;
-  out.effective_samples = static_cast<double>(scan.outside) / ev.correlation;
-  {
-    const auto trials = static_cast<long>(std::floor(out.effective_samples));
-    const auto failures = std::min(
-        trials,
-        static_cast<long>(std::ceil(static_cast<double>(scan.violations) / ev.correlation)));
-    out.violation_rate_upper = ClopperPearsonUpper(failures, trials, options.confidence);
-  }
+  out.effective_samples = scan.effective;
+  out.effective_violations = scan.effective_violations;
+  out.clean_samples = scan.clean;
+  out.violation_rate_upper = UpperViolationBound(scan, options.confidence);
 
   if (details) {
-    // The worst violations: largest excess of V̇ + λV over ε outside the set.
+    // The worst violations, and the share of V's growth the input explains.
     std::vector<Eigen::Index> idx;
+    double growth = 0, unexplained = 0;
     for (Eigen::Index i = 0; i < n_samples; ++i) {
-      if (u[i] > scan.level) idx.push_back(i);
+      if (!(ev.vd(i, 0) > scan.level)) continue;
+      if (Threshold(ev.vd(i, 0), ev.vd(i, 1), lambda) > scan.level) idx.push_back(i);
+      growth += std::max(0.0, ev.vd(i, 2));
+      unexplained += std::max(0.0, std::min(ev.vd(i, 2), ev.vd(i, 1)));
     }
+    out.input_explained_share = growth > 0 ? std::clamp(1 - unexplained / growth, 0.0, 1.0) : 0.0;
     const auto excess = [&](Eigen::Index i) { return c(i) - out.epsilon; };
     const auto k = std::min<std::size_t>(
         idx.size(), static_cast<std::size_t>(std::max(0, options.worst_count)));
@@ -259,11 +434,7 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
   }
 
   // Per axis: ultimate bound |e_k| ≤ sqrt(level · (Q⁻¹)_kk).
-  int excited = 0;
-  int failing = 0;
-  int quiet = 0;
-  std::string failing_names;
-  std::string quiet_names;
+  std::vector<std::string> failing, quiet;
   for (int k = 0; k < m; ++k) {
     AxisEvidence axis;
     axis.name = data.axes[static_cast<std::size_t>(k)];
@@ -273,44 +444,76 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     axis.noise_std = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
     axis.signal_to_noise = axis.noise_std > 0 ? axis.max_abs_error / axis.noise_std
                                               : (axis.max_abs_error > 0 ? kInf : 0.0);
-    if (axis.signal_to_noise < options.min_signal_to_noise) {
+    if (Quiet(data, ev, k, options)) {
       axis.verdict = Verdict::kInconclusive;
-      ++quiet;
-      quiet_names += (quiet_names.empty() ? "" : ", ") + axis.name;
+      quiet.push_back(axis.name);
+    } else if (axis.bound_ratio <= options.max_bound_ratio) {
+      axis.verdict = Verdict::kCertified;
     } else {
-      ++excited;
-      if (axis.bound_ratio <= options.max_bound_ratio) {
-        axis.verdict = Verdict::kCertified;
-      } else {
-        axis.verdict = Verdict::kNotCertified;
-        ++failing;
-        failing_names += (failing_names.empty() ? "" : ", ") + axis.name;
-      }
+      axis.verdict = Verdict::kInconclusive;
+      failing.push_back(axis.name);
     }
     out.axes.push_back(axis);
   }
+  const bool all_quiet = static_cast<int>(quiet.size()) == m;
+  const bool evidence = out.violation_rate_upper <= options.max_violation_bound;
 
   std::ostringstream reason;
-  if (excited == 0) {
+  const GrowthEvidence& g = ev.growth;
+  if (all_quiet) {
     out.verdict = Verdict::kInconclusive;
     reason << "the error never left its noise floor (largest |e| below "
-           << options.min_signal_to_noise << " noise standard deviations on every axis)";
-  } else if (failing > 0) {
-    out.verdict = Verdict::kNotCertified;
-    reason << "no contraction shown on " << failing_names << ": the decrease condition fails above "
-           << "V = " << out.level << ", whose bound exceeds " << options.max_bound_ratio * 100
-           << "% of the largest error seen";
+           << options.min_signal_to_noise << " noise standard deviations on every axis): "
+           << "a larger excursion would settle it";
   } else if (out.condition_scaled > options.max_condition) {
     out.verdict = Verdict::kNotCertified;
     reason << "Q is too ill-conditioned in scaled coordinates (" << out.condition_scaled << " > "
            << options.max_condition << "): an axis could hide";
-  } else if (out.effective_samples < options.min_effective_samples) {
+  } else if (g.decisive) {
+    out.verdict = Verdict::kNotCertified;
+    for (AxisEvidence& axis : out.axes) {
+      if (axis.name == g.axis || (g.axis.empty() && axis.bound_ratio > options.max_bound_ratio))
+        axis.verdict = Verdict::kNotCertified;
+    }
+    reason << "growth no input explains" << (g.axis.empty() ? "" : " on " + g.axis)
+           << ": the error grew " << g.factor << "x from t = " << g.start_time
+           << " to its largest value at t = " << g.peak_time << " and the log never recovers";
+  } else if (!failing.empty()) {
+    bool orbit = g.orbit;
+    for (int k = 0; k < m; ++k) {
+      if (out.axes[static_cast<std::size_t>(k)].verdict == Verdict::kInconclusive &&
+          !Quiet(data, ev, k, options) && ev.axis_orbit[static_cast<std::size_t>(k)])
+        orbit = true;
+    }
+    if (orbit) {
+      out.verdict = Verdict::kNotCertified;
+      for (AxisEvidence& axis : out.axes) {
+        if (axis.verdict == Verdict::kInconclusive && axis.bound_ratio > options.max_bound_ratio)
+          axis.verdict = Verdict::kNotCertified;
+      }
+      reason << "no contraction shown on " << Join(failing)
+             << ": the decrease condition fails up to the largest errors and the orbit does not "
+                "shrink (the last half of the log never comes near the origin)";
+    } else {
+      out.verdict = Verdict::kInconclusive;
+      reason << "no contraction shown on " << Join(failing) << " (the smallest set the decrease "
+             << "holds outside of reaches more than " << options.max_bound_ratio * 100
+             << "% of the largest error), but the log recovers from its largest excursion: "
+             << "a disturbance the log does not measure may dominate; give the input or a longer "
+                "log";
+    }
+  } else if (!evidence) {
     out.verdict = Verdict::kInconclusive;
-    reason << "too little evidence outside the claimed set (" << out.effective_samples
-           << " effective samples, need " << options.min_effective_samples << ")";
-  } else if (quiet > 0) {
+    reason << "contraction into V <= " << out.level
+           << " is seen, but the evidence is thin: " << out.effective_samples
+           << " independent samples outside that set, " << out.effective_violations
+           << " violating (at " << options.confidence * 100
+           << "% confidence the decrease may fail on up to " << out.violation_rate_upper * 100
+           << "% of them, limit " << options.max_violation_bound * 100
+           << "%); a longer log or a larger excursion would settle it";
+  } else if (!quiet.empty()) {
     out.verdict = Verdict::kInconclusive;
-    reason << quiet_names << " never left the noise floor; the other axes contract";
+    reason << Join(quiet) << " never left the noise floor; the other axes contract";
   } else {
     out.verdict = Verdict::kCertified;
     reason << "the error contracts into V <= " << out.level << " at rate " << lambda << "/s, with "
@@ -321,107 +524,148 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
   return out;
 }
 
-// The per-axis bound test of VerifyEvaluated at a given level, verbatim.
-bool BoundsHold(const Dataset& data, const Evaluated& ev, double level,
-                const VerifyOptions& options) {
-  for (int k = 0; k < data.axis_count(); ++k) {
-    const double noise = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
-    const double max_abs = ev.max_abs_error[k];
-    const double snr = noise > 0 ? max_abs / noise : (max_abs > 0 ? kInf : 0.0);
-    if (snr < options.min_signal_to_noise) continue;  // quiet axes: judged elsewhere
-    const double bound = std::sqrt(std::max(0.0, level) * ev.q_inv(k, k));
-    const double ratio = max_abs > 0 ? bound / max_abs : kInf;
-    if (!(ratio <= options.max_bound_ratio)) return false;
-  }
-  return true;
-}
-
-// VerifyEvaluated(...).verdict == kCertified for λ > 0, given that the
-// λ-independent parts of the verdict (axes excited, none quiet, conditioning)
-// pass. Only thresholds above the largest level the bounds allow can decide
-// it, so the rest of the samples is never sorted or stored: one pass over N
-// plus a heap of the few candidates (the rate search calls this ≈ 20 times).
 bool CertifiedAt(const Dataset& data, const Evaluated& ev, double lambda,
-                 const VerifyOptions& options, double level_cap, double min_outside) {
-  std::vector<double> us;
-  const Eigen::Index n = ev.vd.rows();
-  const double* v = ev.vd.col(0).data();
-  const double* vdot = ev.vd.col(1).data();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double u = Threshold(v[i], vdot[i], lambda);
-    if (u > level_cap && u > 0) us.push_back(u);
-  }
-  // The scan of ScanLevel, on the thresholds above the cap only: they alone
-  // can stop it at a level whose bounds fail.
-  const std::vector<double>& vs = ev.v_sorted;
-  const double level = FirstExcess(us, vs, options.violation_budget, min_outside);
-  if (level > level_cap) {
-    // The scan stops here: this is the level. Decide exactly.
-    if (!BoundsHold(data, ev, level, options)) return false;
-    return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
-  }
-  // The level lies at or below level_cap, where the bounds hold. Enough
-  // samples outside it are certain if enough lie above the cap already.
-  const auto above_cap = static_cast<double>(
-      std::partition_point(vs.begin(), vs.end(), [&](double x) { return x > level_cap; }) -
-      vs.begin());
-  if (above_cap / ev.correlation >= options.min_effective_samples) return true;
+                 const VerifyOptions& options) {
   return VerifyEvaluated(data, ev, lambda, options, false).verdict == Verdict::kCertified;
 }
 
-double RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& options) {
-  if (data.samples() == 0 ||
-      VerifyEvaluated(data, ev, 0.0, options, false).verdict != Verdict::kCertified) {
-    return 0.0;
-  }
-  // Certified at λ = 0: every axis is excited, none quiet, Q well conditioned.
-  // The largest level whose bounds hold, shrunk so rounding cannot exclude a
-  // threshold the exact test would accept.
-  double level_cap = kInf;
-  for (int k = 0; k < data.axis_count(); ++k) {
-    const double b = options.max_bound_ratio * ev.max_abs_error[k];
-    level_cap = std::min(level_cap, b * b / ev.q_inv(k, k));
-  }
-  level_cap = std::isfinite(level_cap) ? level_cap * (1 - 1e-9) : kInf;
-  const double min_outside = kScanFloorEffectiveSamples * ev.correlation;
-  const auto certified = [&](double lambda) {
-    return CertifiedAt(data, ev, lambda, options, level_cap, min_outside);
-  };
-  // Bracket: V̇ + λV ≥ 0 on every sample once λ ≥ max(−V̇/V).
+// The largest λ the level rule certifies (bisection; the level is
+// non-decreasing in λ).
+double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& options) {
+  if (data.samples() == 0 || !CertifiedAt(data, ev, 0.0, options)) return 0.0;
+  // Bracket: V̇c + λV ≥ 0 on every sample once λ ≥ max(−V̇c/V).
   double hi = 0;
   for (Eigen::Index i = 0; i < ev.vd.rows(); ++i) {
     if (ev.vd(i, 0) > 0) hi = std::max(hi, -ev.vd(i, 1) / ev.vd(i, 0));
   }
   if (!(hi > 0)) return 0.0;
-  while (certified(hi) && hi < 1e12) hi *= 2;
-  // Find any certified rate first, then bisect geometrically.
+  while (CertifiedAt(data, ev, hi, options) && hi < 1e12) hi *= 2;
   double lo = hi;
-  while (lo > 1e-12 * hi && !certified(lo)) lo *= 0.5;
-  if (!certified(lo)) return 0.0;
+  while (lo > 1e-12 * hi && !CertifiedAt(data, ev, lo, options)) lo *= 0.5;
+  if (!CertifiedAt(data, ev, lo, options)) return 0.0;
   // Relative resolution 1e-3: the rate is a figure of merit, not a bit pattern.
   while (hi - lo > 1e-3 * hi) {
     const double mid = std::sqrt(lo * hi);
-    (certified(mid) ? lo : hi) = mid;
+    (CertifiedAt(data, ev, mid, options) ? lo : hi) = mid;
   }
   return lo;
 }
 
+// The pure decay rate −V̇c/V observed on the samples far above the level,
+// averaged over one derivative window (the noise of V̇ estimates is shared
+// within it; the decrease of V is not): the least of it on clean samples
+// (no budget: a noise-free orbit's slowest phase is not an outlier), a budgeted quantile on noisy
+// ones.
+double ObservedRate(const Dataset& data, const Evaluated& ev, double level,
+                    const VerifyOptions& options) {
+  const Eigen::Index n = ev.vd.rows();
+  const auto half = static_cast<Eigen::Index>(std::ceil(0.5 * ev.window_samples));
+  // −Σ V̇c / Σ V over the window around each sample (a ratio of sums: a
+  // sample near the floor does not dominate its neighbours).
+  Eigen::VectorXd averaged(n);
+  for (const Segment& s : SegmentsOf(data)) {
+    for (Eigen::Index i = s.begin; i < s.end; ++i) {
+      const Eigen::Index lo = std::max(s.begin, i - half);
+      const Eigen::Index len = std::min(s.end - 1, i + half) - lo + 1;
+      const double sum_v = ev.vd.col(0).segment(lo, len).sum();
+      averaged[i] = sum_v > 0 ? -ev.vd.col(1).segment(lo, len).sum() / sum_v : 0.0;
+    }
+  }
+  auto collect = [&](double above, std::vector<double>* clean, std::vector<double>* noisy) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double v = ev.vd(i, 0);
+      if (!(v > above) || !(v > 0)) continue;
+      // Far above the noise (100x the clean level: 100 σ) a sample's own
+      // rate is exact enough; averaging would round off an orbit's slowest phase.
+      if (v >= 100 * ev.clean_level) {
+        clean->push_back(-ev.vd(i, 1) / v);
+      } else {
+        (v >= ev.clean_level ? clean : noisy)->push_back(averaged[i]);
+      }
+    }
+  };
+  std::vector<double> clean, noisy;
+  collect(kRateLevelMultiple * level, &clean, &noisy);
+  if (static_cast<Eigen::Index>(clean.size() + noisy.size()) < kRateMinSamples) {
+    clean.clear();
+    noisy.clear();
+    collect(level, &clean, &noisy);
+  }
+  if (clean.empty() && noisy.empty()) return 0;
+  if (static_cast<Eigen::Index>(clean.size()) >= kRateMinSamples) {
+    return std::max(0.0, *std::min_element(clean.begin(), clean.end()));
+  }
+  clean.insert(clean.end(), noisy.begin(), noisy.end());
+  return std::max(0.0, Quantile(clean, options.violation_budget));
+}
+
+struct Rates {
+  double level = 0;
+  double reported = 0;
+};
+
+Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& options) {
+  Rates r;
+  r.level = LevelRate(data, ev, options);
+  if (!(r.level > 0)) return r;
+  const double level = ScanLevel(ev, r.level, options).level;
+  r.reported = std::min(r.level, ObservedRate(data, ev, level, options));
+  return r;
+}
+
 }  // namespace
 
+Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
+                                    const Eigen::MatrixXd& input_gain) {
+  Eigen::MatrixXd rates = EvaluateRates(data, q, input_gain);
+  Eigen::MatrixXd vc(data.samples(), 2);
+  vc.col(0) = rates.col(0);
+  vc.col(1) = rates.col(1) + lambda * rates.col(0);
+  return vc;
+}
+
 Verification Verify(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
-                    const VerifyOptions& options) {
+                    const VerifyOptions& options, const Eigen::MatrixXd& input_gain) {
   if (!(lambda >= 0) || !std::isfinite(lambda)) {
     throw InputError("lambda must be a finite number >= 0, got " + std::to_string(lambda));
   }
-  const Evaluated ev = Evaluate(data, q);
+  const Evaluated ev = Evaluate(data, q, input_gain, options);
   Verification out = VerifyEvaluated(data, ev, lambda, options, true);
-  if (options.compute_rate) out.lambda_max = RateOf(data, ev, options);
+  if (options.compute_rate) {
+    const Rates r = RateOf(data, ev, options);
+    out.lambda_level = r.level;
+    out.lambda_max = r.reported;
+  }
   return out;
 }
 
-double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q,
-                       const VerifyOptions& options) {
-  return RateOf(data, Evaluate(data, q), options);
+double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q, const VerifyOptions& options,
+                       const Eigen::MatrixXd& input_gain) {
+  return RateOf(data, Evaluate(data, q, input_gain, options), options).reported;
+}
+
+}  // namespace lyapcert
+
+namespace lyapcert {
+
+std::string ConfidenceStatement(const Verification& v, const VerifyOptions& options) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "With " << 100 * v.confidence << "% confidence, the decrease condition fails on at most "
+    << 100 * v.violation_rate_upper << "% of the time spent outside the claimed set (exact "
+    << "binomial bound on " << v.effective_samples << " independent samples: " << v.clean_samples
+    << " clean samples counted once, noisy ones once per " << v.correlation_samples
+    << " samples); the certifying limit is " << 100 * options.max_violation_bound << "%";
+  if (v.violation_rate_upper > options.max_violation_bound) {
+    s << ", so this evidence does not support a certificate";
+  }
+  if (v.violation_rate > options.violation_budget && v.samples_outside > 0) {
+    s << ". The observed violation share, " << 100 * v.violation_rate << "%, exceeds the "
+      << 100 * options.violation_budget
+      << "% budget: with few samples outside the set, the scan forgives a handful of isolated "
+         "violations at the top";
+  }
+  return s.str();
 }
 
 }  // namespace lyapcert

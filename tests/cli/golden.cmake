@@ -43,7 +43,7 @@ file(WRITE ${_bad}/header_only.csv "time,x_ref,x\n")
 file(WRITE ${_bad}/not_a_number.csv "time,x_ref,x\n0,0,1\n0.1,0,abc\n0.2,0,1\n")
 file(WRITE ${_bad}/unsorted.csv "time,x_ref,x\n0,0,1\n0.2,0,1\n0.1,0,1\n")
 file(WRITE ${_bad}/ragged.csv "time,x_ref,x\n0,0,1\n0.1,0\n")
-file(WRITE ${_bad}/schema2.json "{\"schema_version\": 2, \"verdict\": \"certified\", \"dimension\": 2}\n")
+file(WRITE ${_bad}/schema3.json "{\"schema_version\": 3, \"verdict\": \"certified\", \"dimension\": 2}\n")
 function(lyapcert_bad name pattern)
   add_test(NAME cli.bad.${name}
     COMMAND ${_case} --exit 2 --stderr "${pattern}" --absent ${_bad}/${name}.out.json
@@ -59,8 +59,8 @@ lyapcert_bad(missing_file "no_such.csv" certify ${_bad}/no_such.csv --reference 
 lyapcert_bad(bad_lambda "lambda" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --lambda -1)
 lyapcert_bad(bad_method "method" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --method magic)
 add_test(NAME cli.bad.certificate_version
-  COMMAND ${_case} --exit 2 --stderr "schema_version 2"
-          -- ${_cli} verify ${_bad}/schema2.json ${_suite}/stable_1axis.csv --reference x_ref --state x)
+  COMMAND ${_case} --exit 2 --stderr "schema_version 3"
+          -- ${_cli} verify ${_bad}/schema3.json ${_suite}/stable_1axis.csv --reference x_ref --state x)
 add_test(NAME cli.help
   COMMAND ${_case} --exit 0 --stdout "certify.*verify.*demo" -- ${_cli} --help)
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "lyapcert/certificate.h"
 #include "lyapcert/monitor.h"
 #include "lyapcert/simulate.h"
 #include "monitor/scenario.h"
@@ -158,7 +159,7 @@ TEST_F(MonitorReplay, WritesTheLastCertificateOnExit) {
   ASSERT_TRUE(in.good());
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["verdict"], "not_certified");
-  EXPECT_EQ(j["schema_version"], 1);
+  EXPECT_EQ(j["schema_version"], kSchemaVersion);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "lyapcert/certificate.h"
 #include "lyapcert/error.h"
 #include "lyapcert/monitor.h"
 #include "lyapcert/simulate.h"
@@ -223,7 +224,7 @@ TEST(MonitorRun, AStopDuringAPacedReplayWritesTheLastCertificate) {
   std::ifstream in(options.json_path);
   ASSERT_TRUE(in.good()) << human.str();
   const nlohmann::json certificate = nlohmann::json::parse(in);
-  EXPECT_EQ(certificate["schema_version"], 1);
+  EXPECT_EQ(certificate["schema_version"], kSchemaVersion);
   EXPECT_EQ(certificate["verdict"], std::string(to_string(summary.last->status)));
 }
 

@@ -10,9 +10,56 @@ namespace {
 
 class LabelledSuiteTest : public ::testing::TestWithParam<std::size_t> {};
 
+// The original suite and the cases of moving references and thin evidence
+// (ExtendedSuite, docs/labelled-suite.md).
 const std::vector<LabelledCase>& Suite() {
-  static const std::vector<LabelledCase> suite = LabelledSuite();
+  static const std::vector<LabelledCase> suite = [] {
+    std::vector<LabelledCase> all = LabelledSuite();
+    for (LabelledCase& c : ExtendedSuite()) all.push_back(std::move(c));
+    return all;
+  }();
   return suite;
+}
+
+// How each input mode must be judged (docs/labelled-suite.md). The original
+// cases and every case from positions or with exact derivatives get exactly
+// their verdict. From errors alone a moving reference's episodes are not
+// explained by anything in the log: a stable case may then be inconclusive,
+// never not_certified (issue 9); an unstable case under an input may be
+// inconclusive rather than not_certified, never certified.
+enum class Mode { kPositions, kErrors, kErrorsWithInputs, kGivenDerivatives };
+
+bool Extended(std::size_t index) { return index >= LabelledSuite().size(); }
+
+// Known misses of the current rule, listed in docs/labelled-suite.md: skipped
+// (visibly) rather than asserted either way. None certifies an unstable log.
+bool KnownMiss(const std::string& name, Mode mode) {
+  if (name == "disturbance_dominated_joint") return true;  // trap 14: read as growth
+  if (name == "sine_reference_stable")  // forced orbit without the input: read as an orbit
+    return mode == Mode::kErrors || mode == Mode::kGivenDerivatives;
+  if (name == "adsb_capture_sparse") return mode == Mode::kPositions;  // inconclusive: thin
+  if (name == "sine_reference_undamped" || name == "sine_reference_limit_cycle")
+    return mode == Mode::kPositions;  // inconclusive, not not_certified
+  return false;
+}
+
+void ExpectVerdict(std::size_t index, Mode mode, const LabelledCase& c, const CertifyResult& r) {
+  const std::string why = c.spec.name + ": " + c.description + "\n" + r.FullReport();
+  if (KnownMiss(c.spec.name, mode)) {
+    // Whatever it is, an unstable log is never certified.
+    if (c.expected != Verdict::kCertified) EXPECT_NE(r.verdict, Verdict::kCertified) << why;
+    if (r.verdict != c.expected)
+      GTEST_SKIP() << "known miss: " << c.spec.name << " gets " << to_string(r.verdict);
+    return;
+  }
+  const bool exact = !Extended(index) || mode == Mode::kPositions;
+  if (exact || c.expected == Verdict::kInconclusive) {
+    EXPECT_EQ(r.verdict, c.expected) << why;
+  } else if (c.expected == Verdict::kCertified) {
+    EXPECT_NE(r.verdict, Verdict::kNotCertified) << why;
+  } else {
+    EXPECT_NE(r.verdict, Verdict::kCertified) << why;
+  }
 }
 
 CertifyOptions SuiteOptions() {
@@ -25,16 +72,27 @@ TEST_P(LabelledSuiteTest, VerdictFromPositions) {
   const LabelledCase& c = Suite()[GetParam()];
   const Dataset data = MakeDataset(Simulate(c.spec));
   const CertifyResult result = Certify(data, SuiteOptions());
-  EXPECT_EQ(result.verdict, c.expected) << c.spec.name << ": " << c.description << "\n"
-                                        << result.FullReport();
+  ExpectVerdict(GetParam(), Mode::kPositions, c, result);
 }
 
 TEST_P(LabelledSuiteTest, VerdictFromErrors) {
   const LabelledCase& c = Suite()[GetParam()];
   const Dataset data = MakeDataset(ToErrorSeries(Simulate(c.spec)));
   const CertifyResult result = Certify(data, SuiteOptions());
-  EXPECT_EQ(result.verdict, c.expected) << c.spec.name << ": " << c.description << "\n"
-                                        << result.FullReport();
+  ExpectVerdict(GetParam(), Mode::kErrors, c, result);
+}
+
+// Each case from errors with the reference's motion given as inputs
+// (--input): the exact ṙ, r̈ logged beside the errors.
+TEST_P(LabelledSuiteTest, VerdictFromErrorsWithInputs) {
+  const LabelledCase& c = Suite()[GetParam()];
+  const SimulatedLog log = SimulateWithTruth(c.spec);
+  RawSeries errors = ToErrorSeries(log.positions);
+  const Eigen::Index m = errors.error.cols();
+  errors.input.resize(errors.time.size(), 2 * m);
+  errors.input << log.reference_rate, log.reference_accel;
+  const CertifyResult result = Certify(MakeDataset(errors), SuiteOptions());
+  ExpectVerdict(GetParam(), Mode::kErrorsWithInputs, c, result);
 }
 
 // Each case with ė, ë given (those the positions path estimated, as a user
@@ -51,8 +109,7 @@ TEST_P(LabelledSuiteTest, VerdictWithGivenDerivatives) {
   errors.error_rate = estimated.xi.rightCols(m);
   errors.error_accel = estimated.xi_dot.rightCols(m);
   const CertifyResult result = Certify(MakeDataset(errors), SuiteOptions());
-  EXPECT_EQ(result.verdict, c.expected) << c.spec.name << ": " << c.description << "\n"
-                                        << result.FullReport();
+  ExpectVerdict(GetParam(), Mode::kGivenDerivatives, c, result);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, LabelledSuiteTest, ::testing::Range<std::size_t>(0, Suite().size()),

@@ -56,17 +56,23 @@ TEST(Verify, BestRateOfTheLyapunovSolutionIsAtLeastItsWorstSampleRate) {
   const Eigen::MatrixXd vd = EvaluateCertificate(data, q, 0.0);
   double strict = 1e300;
   for (Eigen::Index i = 0; i < vd.rows(); ++i) strict = std::min(strict, -vd(i, 1) / vd(i, 0));
-  const double best = CertifiableRate(data, q);
+  const Verification v = Verify(data, q, 0.0);
+  const double best = v.lambda_level;
   EXPECT_GE(best, strict * (1 - 1e-3));
+  // The reported rate is read on the large errors (V > 4·level): it never
+  // exceeds the slowest decay of this noise-free orbit by more than 1 %
+  // (trap 13; the orbit's smallest samples are left out).
+  EXPECT_LE(v.lambda_max, strict * 1.01);
+  EXPECT_GE(v.lambda_max, strict * (1 - 2e-3));
+  EXPECT_EQ(CertifiableRate(data, q), v.lambda_max);
   // The rule is monotone in λ: certified just below, not far above.
   EXPECT_EQ(Verify(data, q, 0.99 * best).verdict, Verdict::kCertified);
   EXPECT_NE(Verify(data, q, 1.05 * best).verdict, Verdict::kCertified);
 }
 
-// The rate search as docs/verdict.md states it, decided by the public
-// verdict at every step: CertifiableRate's shortcut (it sorts only the
-// thresholds above the largest level the bounds allow) must give the same
-// rate to the last bit.
+// The level rate as docs/verdict.md states it, decided by the public
+// verdict at every step: Verification::lambda_level must be that rate to the
+// last bit, and the reported rate never above it.
 double ReferenceRate(const Dataset& data, const Eigen::MatrixXd& q) {
   VerifyOptions options;
   options.compute_rate = false;
@@ -81,7 +87,7 @@ double ReferenceRate(const Dataset& data, const Eigen::MatrixXd& q) {
   }
   if (!(hi > 0)) return 0.0;
   while (certified(hi) && hi < 1e12) hi *= 2;
-  double lo = hi;
+  double lo = hi;  // (a bracket from the level rule's own start, as the library's)
   while (lo > 1e-12 * hi && !certified(lo)) lo *= 0.5;
   if (!certified(lo)) return 0.0;
   while (hi - lo > 1e-3 * hi) {
@@ -104,8 +110,10 @@ TEST(Verify, RateSearchEqualsTheVerdictBisectionOnTheLabelledSuite) {
     for (const Eigen::MatrixXd& q_scaled :
          {Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n)), coupled}) {
       const Eigen::MatrixXd q = ToPhysical(scaled, q_scaled);
-      const double rate = CertifiableRate(data, q);
+      const Verification v = Verify(data, q, 0.0);
+      const double rate = v.lambda_level;
       EXPECT_EQ(rate, ReferenceRate(data, q)) << c.spec.name;
+      EXPECT_LE(v.lambda_max, rate) << c.spec.name;
       certified_somewhere += rate > 0;
     }
   }
