@@ -11,6 +11,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "lyapcert/error.h"
 #include "lyapcert/monitor.h"
 #include "lyapcert/report.h"
+#include "lyapcert/reverify.h"
 #include "lyapcert/simulate.h"
 #include "lyapcert/version.h"
 
@@ -174,6 +176,42 @@ struct LearnFlags {
   }
 };
 
+// The verdict thresholds of `verify` and `report`: this verifier's defaults or
+// these flags, never the ones a certificate file records (docs/certificate.md).
+struct VerifyFlags {
+  lyapcert::VerifyOptions thresholds;
+
+  void Add(CLI::App& app) {
+    app.add_option("--violation-budget", thresholds.violation_budget,
+                   "allowed share of violations outside the claimed set")
+        ->capture_default_str();
+    app.add_option("--confidence", thresholds.confidence,
+                   "confidence level of the violation-rate bound")
+        ->capture_default_str();
+    app.add_option("--max-bound-ratio", thresholds.max_bound_ratio,
+                   "largest ultimate bound / largest |e| seen, on every axis")
+        ->capture_default_str();
+    app.add_option("--max-condition", thresholds.max_condition,
+                   "largest condition number of Q in scaled coordinates")
+        ->capture_default_str();
+    app.add_option("--min-signal-to-noise", thresholds.min_signal_to_noise,
+                   "an axis whose largest |e| is below this many noise sigmas is inconclusive")
+        ->capture_default_str();
+    app.add_option("--min-effective-samples", thresholds.min_effective_samples,
+                   "fewest decorrelated samples outside the claimed set")
+        ->capture_default_str();
+  }
+};
+
+std::string Thresholds(const lyapcert::VerifyOptions& t) {
+  std::ostringstream s;
+  s << "violation budget " << t.violation_budget << ", confidence " << t.confidence
+    << ", max bound ratio " << t.max_bound_ratio << ", max condition " << t.max_condition
+    << ", min signal-to-noise " << t.min_signal_to_noise << ", min effective samples "
+    << t.min_effective_samples;
+  return s.str();
+}
+
 bool StderrIsTerminal() { return ::isatty(STDERR_FILENO) != 0; }
 
 lyapcert::ProgressFn TerminalProgress(bool quiet) {
@@ -270,28 +308,34 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
   return lyapcert::LoadCsv(in.file, in.columns, load);
 }
 
-int RunVerify(const std::string& cert_path, InputFlags in, bool quiet) {
+int RunVerify(const std::string& cert_path, InputFlags in, const VerifyFlags& flags, bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
-  if (data.dimension() != cert.q.rows()) {
-    throw lyapcert::InputError(in.file, 0, "",
-                               "the certificate has dimension " + std::to_string(cert.q.rows()) +
-                                   " but the data has dimension " +
-                                   std::to_string(data.dimension()));
-  }
-  const lyapcert::Verification v = lyapcert::Verify(data, cert.q, cert.lambda, cert.verify);
-  const bool holds = v.verdict == lyapcert::Verdict::kCertified;
+  const lyapcert::Reverification r = lyapcert::Reverify(cert, data, flags.thresholds);
+  const lyapcert::Verification& v = r.verification;
+  const bool holds = r.holds();
   if (!quiet) {
     std::cout << "lyapcert " << lyapcert::kVersion << " — verify " << cert_path << " on "
               << data.source << " (" << data.samples() << " samples)\n";
     std::cout << "certificate " << (holds ? "holds" : "does not hold") << ": "
               << lyapcert::to_string(v.verdict) << "\n  why: " << v.reason << "\n";
+    if (r.issued_verdict != v.verdict) {
+      std::cout << "  the certificate file claims: " << lyapcert::to_string(r.issued_verdict)
+                << " (not used: the verdict above is this verifier's)\n";
+    }
     std::cout << "  lambda = " << cert.lambda << " /s, level on this data " << v.level
               << " (certificate " << cert.level << "), violations " << v.violations << " of "
               << v.samples_outside << "\n";
     for (const auto& a : v.axes) {
       std::cout << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound
                 << " (largest seen " << a.max_abs_error << ")\n";
+    }
+    std::cout << "  judged with this verifier's thresholds: " << Thresholds(r.thresholds) << "\n";
+    if (r.threshold_differences.empty()) {
+      std::cout << "  the certificate was issued with the same thresholds\n";
+    } else {
+      std::cout << "  the certificate was issued with other thresholds (not used):\n";
+      for (const auto& d : r.threshold_differences) std::cout << "    " << d << "\n";
     }
     if (!cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256) {
       std::cout << "  same input as the certificate (sha256 matches)\n";
@@ -398,10 +442,12 @@ int main(int argc, char** argv) {
 
   std::string cert_path;
   InputFlags verify_in;
+  VerifyFlags verify_flags;
   CLI::App* verify =
       app.add_subcommand("verify", "re-check a certificate on the same or other data");
   verify->add_option("CERT", cert_path, "certificate JSON written by certify")->required();
   verify_in.Add(*verify);
+  verify_flags.Add(*verify);
   verify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells");
 
   std::string report_cert;
@@ -464,7 +510,7 @@ int main(int argc, char** argv) {
     if (*certify)
       return RunCertify(certify_in, certify_learn, json_path, certify_report, quiet, full);
     if (*report) return RunReport(report_cert, report_in, report_flags, quiet);
-    if (*verify) return RunVerify(cert_path, verify_in, quiet);
+    if (*verify) return RunVerify(cert_path, verify_in, verify_flags, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
     if (*monitor)
       return RunMonitorCommand(monitor_in, monitor_learn, monitor_options, monitor_replay);

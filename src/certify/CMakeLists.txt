@@ -1,3 +1,4 @@
 target_sources(lyapcert PRIVATE
   certify.cpp
-  certificate.cpp)
+  certificate.cpp
+  reverify.cpp)
