@@ -1,4 +1,5 @@
 target_sources(lyapcert PRIVATE
   certify.cpp
   certificate.cpp
-  reverify.cpp)
+  reverify.cpp
+  digest.cpp)

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "certify/digest.h"
 #include "lyapcert/error.h"
 #include "lyapcert/version.h"
 
@@ -256,6 +257,9 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
                        {"verify", r.timings.verify_seconds},
                        {"total", r.timings.total_seconds}}},
                      {"threads", r.timings.threads}};
+  // Stamped on the document as a reader will parse it back.
+  doc = json::parse(doc.dump());
+  certify::StampDigest(doc);
   return doc.dump(2) + "\n";
 }
 
@@ -281,6 +285,7 @@ StoredCertificate ReadCertificate(const std::string& path) {
         "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
             kVersion + ") reads version " + std::to_string(kSchemaVersion));
   }
+  certify::CheckDigest(doc, path);
   if (doc.contains("version") && doc["version"].is_string())
     c.version = doc["version"].get<std::string>();
   if (doc.contains("method") && doc["method"].is_string())

@@ -11,7 +11,8 @@ import re
 import subprocess
 import sys
 
-SKIP = {"run_info"}
+# The digest hashes exact bits; the fields it covers are compared with tolerance.
+SKIP = {"run_info", "digest"}
 SKIP_PATHS = {("input", "file")}
 # The dual weights of the witness are not unique (any optimal dual will do,
 # and the solver's path decides which one it returns): compare them loosely.

@@ -10,8 +10,11 @@ add_test(NAME cli.certificate.relax_thresholds
           options/verify/max_bound_ratio=1e9 options/verify/violation_budget=0.99
           options/verify/min_signal_to_noise=0 options/verify/max_condition=1e300)
 set_tests_properties(cli.certificate.relax_thresholds PROPERTIES FIXTURES_SETUP cert_relaxed)
+# The thresholds are covered by the digest: the edit is reported as an
+# alteration (exit 2). With the digest re-stamped (as anyone can), the
+# verifier's thresholds still decide: certificate_test.RelaxedThresholds...
 add_test(NAME cli.certificate.relaxed_thresholds_still_fail
-  COMMAND ${_case} --exit 1 --stdout "does not hold.*issued with 1e\\+09, judged with 0.5 \\(stricter here\\)"
+  COMMAND ${_case} --exit 2 --stderr "relaxed.json.*altered.*options/verify no longer matches its digest"
           -- ${_cli} verify ${_cert_out}/relaxed.json ${_suite}/unstable_1axis.csv)
 set_tests_properties(cli.certificate.relaxed_thresholds_still_fail PROPERTIES FIXTURES_REQUIRED cert_relaxed)
 # The verifier's thresholds come from its own command line.
@@ -21,3 +24,31 @@ add_test(NAME cli.certificate.verify_flags
 add_test(NAME cli.certificate.bad_threshold_flag
   COMMAND ${_case} --exit 2 --stderr "confidence.*must be in \\(0, 1\\)"
           -- ${_cli} verify ${_golden}/stable_1axis.json ${_suite}/stable_1axis.csv --confidence 1.5)
+
+# The digest: an edited Q, lambda or level, a field added afterwards or the
+# digest removed is reported as altered (exit 2, naming the fields).
+function(lyapcert_altered name pattern)
+  add_test(NAME cli.certificate.altered.${name}.setup
+    COMMAND ${_tamper} ${_golden}/stable_1axis.json ${_cert_out}/${name}.json ${ARGN})
+  set_tests_properties(cli.certificate.altered.${name}.setup PROPERTIES FIXTURES_SETUP cert_${name})
+  add_test(NAME cli.certificate.altered.${name}
+    COMMAND ${_case} --exit 2 --stderr "${name}.json[:,] ${pattern}"
+            -- ${_cli} verify ${_cert_out}/${name}.json ${_suite}/stable_1axis.csv)
+  set_tests_properties(cli.certificate.altered.${name} PROPERTIES FIXTURES_REQUIRED cert_${name})
+endfunction()
+lyapcert_altered(q "certificate altered since it was issued: Q no longer matches its digest" Q/0/0=2.5)
+lyapcert_altered(lambda "certificate altered since it was issued: lambda no longer matches" lambda=0.1)
+lyapcert_altered(level "certificate altered since it was issued: level no longer matches" level=1e-9)
+lyapcert_altered(q_and_level "certificate altered since it was issued: Q, level no longer match their digest"
+  Q/1/1=1 level=1)
+lyapcert_altered(added_field "certificate altered since it was issued: input_gain no longer matches" input_gain=[[1.0]])
+lyapcert_altered(value "certificate altered since it was issued: the digest's value no longer matches" digest/value="00")
+lyapcert_altered(no_digest "column 'digest': missing" digest=DELETE)
+# Re-saving without any change (another JSON writer's spacing) is not an alteration.
+add_test(NAME cli.certificate.resaved.setup
+  COMMAND ${_tamper} ${_golden}/stable_1axis.json ${_cert_out}/resaved.json)
+set_tests_properties(cli.certificate.resaved.setup PROPERTIES FIXTURES_SETUP cert_resaved)
+add_test(NAME cli.certificate.resaved_holds
+  COMMAND ${_case} --exit 0 --stdout "certificate holds"
+          -- ${_cli} verify ${_cert_out}/resaved.json ${_suite}/stable_1axis.csv)
+set_tests_properties(cli.certificate.resaved_holds PROPERTIES FIXTURES_REQUIRED cert_resaved)

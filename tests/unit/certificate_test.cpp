@@ -1,0 +1,98 @@
+// The certificate file's defences: the digest, and verification with the
+// verifier's thresholds (docs/certificate.md).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "certify/digest.h"
+#include "lyapcert/certificate.h"
+#include "lyapcert/error.h"
+#include "lyapcert/reverify.h"
+#include "support/temp_dir.h"
+
+namespace lyapcert {
+namespace {
+
+using nlohmann::json;
+
+const std::string kGolden = std::string(LYAPCERT_TEST_DATA_DIR) + "/../golden/";
+const std::string kSuite = std::string(LYAPCERT_TEST_DATA_DIR) + "/suite/";
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+void WriteJson(const std::string& path, const json& doc) { std::ofstream(path) << doc.dump(2); }
+
+std::string ErrorOf(const std::string& path) {
+  try {
+    (void)ReadCertificate(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Anyone can re-stamp the digest after an edit (it is not a signature): the
+// verifier's thresholds must still decide.
+TEST(Certificate, RelaxedThresholdsWithAValidDigestStillFail) {
+  testing::TempDir dir("certificate_test");
+  json doc = ReadJson(kGolden + "unstable_1axis.json");
+  doc["options"]["verify"]["max_bound_ratio"] = 1e9;
+  doc["options"]["verify"]["violation_budget"] = 0.99;
+  doc["options"]["verify"]["min_signal_to_noise"] = 0.0;
+  doc["verdict"] = "certified";
+  certify::StampDigest(doc);
+  WriteJson(dir.File("relaxed.json"), doc);
+  const StoredCertificate cert = ReadCertificate(dir.File("relaxed.json"));
+  EXPECT_EQ(cert.verify.max_bound_ratio, 1e9);
+  const Dataset data = LoadCsv(kSuite + "unstable_1axis.csv", cert.columns, cert.load);
+  const Reverification r = Reverify(cert, data);
+  EXPECT_FALSE(r.holds());
+  EXPECT_EQ(r.issued_verdict, Verdict::kCertified);
+  EXPECT_EQ(r.thresholds.max_bound_ratio, VerifyOptions{}.max_bound_ratio);
+  ASSERT_EQ(r.threshold_differences.size(), 3u);
+  EXPECT_EQ(r.threshold_differences[0],
+            "violation budget: issued with 0.99, judged with 0.05 (stricter here)");
+  // The same certificate judged with the relaxed thresholds would pass: the
+  // test above is not vacuous.
+  EXPECT_TRUE(Reverify(cert, data, cert.verify).holds());
+}
+
+TEST(Certificate, DigestNamesEveryAlteredField) {
+  testing::TempDir dir("certificate_test");
+  json doc = ReadJson(kGolden + "stable_2axis.json");
+  ASSERT_EQ(ErrorOf(kGolden + "stable_2axis.json"), "");
+  doc["Q"][0][1] = doc["Q"][0][1].get<double>() * (1 + 1e-12);
+  doc["lambda"] = 0.0;
+  WriteJson(dir.File("altered.json"), doc);
+  EXPECT_EQ(ErrorOf(dir.File("altered.json")),
+            dir.File("altered.json") +
+                ": certificate altered since it was issued: Q, lambda no longer match their "
+                "digest");
+}
+
+TEST(Certificate, FieldsNotCoveredMayChange) {
+  testing::TempDir dir("certificate_test");
+  json doc = ReadJson(kGolden + "stable_1axis.json");
+  doc["reason"] = "edited";
+  doc["run_info"] = json::object();
+  WriteJson(dir.File("notes.json"), doc);
+  EXPECT_EQ(ErrorOf(dir.File("notes.json")), "");
+}
+
+TEST(Certificate, CanonicalContentCoversFutureFieldsWhenPresent) {
+  json doc = {{"lambda", 0.5}, {"Q", {{1.0}}}};
+  const std::string without = certify::CanonicalContent(doc);
+  EXPECT_EQ(without, "/Q\n[[1.0]]\n/lambda\n0.5\n");
+  doc["input_gain"] = {{2.0}};
+  EXPECT_NE(certify::CanonicalContent(doc).find("/input_gain\n[[2.0]]\n"), std::string::npos);
+  // Re-parsing the dumped document gives the same canonical form.
+  EXPECT_EQ(certify::CanonicalContent(json::parse(doc.dump(2))), certify::CanonicalContent(doc));
+}
+
+}  // namespace
+}  // namespace lyapcert
