@@ -2,4 +2,5 @@ target_sources(lyapcert PRIVATE
   certify.cpp
   certificate.cpp
   reverify.cpp
-  digest.cpp)
+  digest.cpp
+  json_read.cpp)

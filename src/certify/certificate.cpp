@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "certify/digest.h"
+#include "certify/json_read.h"
 #include "lyapcert/error.h"
 #include "lyapcert/version.h"
 
@@ -264,22 +265,12 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
 }
 
 StoredCertificate ReadCertificate(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open certificate");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
   StoredCertificate c;
-  c.json = buffer.str();
-  json doc;
-  try {
-    doc = json::parse(c.json);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, 0, "", std::string("not a JSON certificate: ") + e.what());
-  }
+  c.json = certify::ReadBounded(path);
+  const json doc = certify::ParseLocated(c.json, path);
   if (!doc.is_object()) Bad(path, "", "not a JSON object");
-  const json& schema = Field(doc, path, "schema_version");
-  if (!schema.is_number_integer()) Bad(path, "schema_version", "expected an integer");
-  c.schema_version = schema.get<int>();
+  c.schema_version = static_cast<int>(certify::CheckedInteger(
+      Field(doc, path, "schema_version"), path, "schema_version", 0, 1 << 30));
   if (c.schema_version != kSchemaVersion) {
     Bad(path, "schema_version",
         "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
@@ -297,11 +288,11 @@ StoredCertificate ReadCertificate(const std::string& path) {
   } catch (const InputError&) {
     Bad(path, "verdict", "unknown verdict " + verdict.dump());
   }
-  const json& dim = Field(doc, path, "dimension");
-  if (!dim.is_number_integer() || dim.get<int>() < 2 || dim.get<int>() % 2 != 0) {
-    Bad(path, "dimension", "expected an even integer >= 2, got " + dim.dump());
-  }
-  const int n = dim.get<int>();
+  // Up to 256 axes: far above any log, and Q (n² doubles, allocated before
+  // its rows are checked) stays at 2 MB.
+  const int n = static_cast<int>(
+      certify::CheckedInteger(Field(doc, path, "dimension"), path, "dimension", 2, 512));
+  if (n % 2 != 0) Bad(path, "dimension", "expected an even integer >= 2, got " + std::to_string(n));
   c.lambda = GetNumber(doc, path, "lambda");
   if (!(c.lambda >= 0)) Bad(path, "lambda", "must be >= 0");
   if (doc.contains("epsilon") && doc["epsilon"].is_number())

@@ -27,6 +27,9 @@ namespace {
 // its first-touch page faults do not show on small files.
 constexpr std::size_t kBlockBytes = 1 << 18;
 constexpr std::size_t kShownValueChars = 40;
+// Rows reserved at first; the columns then grow by doubling. Never from the
+// file's apparent size: a sparse file (truncate -s 64G) or a device reports
+// a size its rows do not have.
 constexpr std::size_t kRowsForEstimate = 1024;
 
 // Names recognised as the time column, compared after lower-casing and
@@ -79,9 +82,6 @@ class LineReader {
     if (!file_)
       throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
     path_ = path;
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    file_bytes_ = ec ? 0 : static_cast<std::size_t>(size);
   }
 
   // Next physical line without its line break; false at the end.
@@ -108,9 +108,8 @@ class LineReader {
   }
 
   std::size_t line_number() const { return line_number_; }
-  // Bytes of the file consumed so far, and its size (0 if unknown).
+  // Bytes of the file consumed so far.
   std::size_t consumed() const { return read_before_ + pos_; }
-  std::size_t file_bytes() const { return file_bytes_; }
 
  private:
   static bool Strip(std::string_view* line) {
@@ -150,7 +149,6 @@ class LineReader {
   bool eof_ = false;
   std::size_t line_number_ = 0;
   std::size_t read_before_ = 0;  // bytes dropped from the front of buffer_
-  std::size_t file_bytes_ = 0;
 };
 
 // Splits a header line honouring double quotes ("a ""b""" -> a "b").
@@ -466,21 +464,12 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   grow(static_cast<Eigen::Index>(data::kRowsForEstimate));
 
   std::size_t rows_read = 0, rows_skipped = 0, rows_outside = 0;
-  const std::size_t data_start = reader.consumed();
   bool have_time = false;
   double last_time = 0;
   std::size_t last_time_line = 0;
   while (reader.Next(&line)) {
     if (data::Trim(line).empty()) continue;
     ++rows_read;
-    if (rows_read == data::kRowsForEstimate && reader.file_bytes() > 0) {
-      // Reserve for the whole file from the mean row length so far.
-      const double per_row =
-          static_cast<double>(reader.consumed() - data_start) / static_cast<double>(rows_read);
-      const auto estimate = static_cast<Eigen::Index>(
-          1.05 * static_cast<double>(reader.file_bytes() - data_start) / std::max(per_row, 1.0));
-      if (estimate > kept) grow(estimate);
-    }
     const std::size_t line_no = reader.line_number();
     // Split up to the last needed field; quoted fields may hold delimiters.
     const char* p = line.data();

@@ -27,6 +27,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "certify/json_read.h"
 #include "lyapcert/certificate.h"
 #include "lyapcert/error.h"
 #include "lyapcert/verify.h"
@@ -60,12 +61,7 @@ double NumberField(const json& doc, const char* name) {
 }
 
 CertificateView ParseCertificate(const std::string& text, const Dataset& data) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(kCertificateLabel, 0, "", std::string("malformed JSON: ") + e.what());
-  }
+  const json doc = certify::ParseLocated(text, kCertificateLabel);
   if (!doc.is_object()) throw InputError(kCertificateLabel, 0, "", "not a JSON object");
   CertificateView c;
   c.lambda = NumberField(doc, "lambda");

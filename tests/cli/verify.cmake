@@ -52,3 +52,29 @@ add_test(NAME cli.certificate.resaved_holds
   COMMAND ${_case} --exit 0 --stdout "certificate holds"
           -- ${_cli} verify ${_cert_out}/resaved.json ${_suite}/stable_1axis.csv)
 set_tests_properties(cli.certificate.resaved_holds PROPERTIES FIXTURES_REQUIRED cert_resaved)
+
+# Crashes that are now located exit-2 messages: a number beyond double range
+# in Q (was an uncaught nlohmann out_of_range, SIGABRT) for verify and report;
+# an integer that wrapped to 1 when read as int.
+function(lyapcert_bad_certificate name pattern)
+  add_test(NAME cli.certificate.bad.${name}.setup
+    COMMAND ${_tamper} ${_golden}/stable_1axis.json ${_cert_out}/${name}.json ${ARGN})
+  set_tests_properties(cli.certificate.bad.${name}.setup PROPERTIES FIXTURES_SETUP cert_bad_${name})
+  add_test(NAME cli.certificate.bad.${name}.verify
+    COMMAND ${_case} --exit 2 --stderr "${name}.json${pattern}"
+            -- ${_cli} verify ${_cert_out}/${name}.json ${_suite}/stable_1axis.csv)
+  add_test(NAME cli.certificate.bad.${name}.report
+    COMMAND ${_case} --exit 2 --stderr "${name}.json${pattern}" --absent ${_cert_out}/${name}.html
+            -- ${_cli} report ${_cert_out}/${name}.json ${_suite}/stable_1axis.csv -o ${_cert_out}/${name}.html)
+  set_tests_properties(cli.certificate.bad.${name}.verify cli.certificate.bad.${name}.report
+    PROPERTIES FIXTURES_REQUIRED cert_bad_${name})
+endfunction()
+lyapcert_bad_certificate(q_overflow ":[0-9]+: column [0-9]+: not valid JSON: number overflow parsing '1e400'"
+  "TEXT=\"Q\": [=>\"Q\": [1e400, ")
+lyapcert_bad_certificate(schema_wraps ", column 'schema_version': integer 4294967297 out of range"
+  schema_version=4294967297)
+lyapcert_bad_certificate(deep ":1: column [0-9]+: nested deeper than 64"
+  "TEXT={=>{\"x\": [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]],")
+add_test(NAME cli.certificate.bad.endless
+  COMMAND ${_case} --exit 2 --stderr "/dev/zero: larger than 64 MiB"
+          -- ${_cli} verify /dev/zero ${_suite}/stable_1axis.csv)

@@ -94,5 +94,19 @@ TEST(Certificate, CanonicalContentCoversFutureFieldsWhenPresent) {
   EXPECT_EQ(certify::CanonicalContent(json::parse(doc.dump(2))), certify::CanonicalContent(doc));
 }
 
+// Integers out of range are refused, not wrapped (4294967298 was read as 2).
+TEST(Certificate, IntegersAreRangeChecked) {
+  testing::TempDir dir("certificate_test");
+  for (const json& dimension : {json(4294967298ULL), json(-2), json(2.0), json(1e30), json(514)}) {
+    json doc = ReadJson(kGolden + "stable_1axis.json");
+    doc["dimension"] = dimension;
+    certify::StampDigest(doc);  // past the digest: the range check must stand on its own
+    WriteJson(dir.File("dimension.json"), doc);
+    const std::string error = ErrorOf(dir.File("dimension.json"));
+    EXPECT_NE(error.find("column 'dimension': "), std::string::npos) << error;
+    EXPECT_NE(error.find("[2, 512]"), std::string::npos) << error;
+  }
+}
+
 }  // namespace
 }  // namespace lyapcert
