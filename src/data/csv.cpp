@@ -31,6 +31,13 @@ constexpr std::size_t kShownValueChars = 40;
 // file's apparent size: a sparse file (truncate -s 64G) or a device reports
 // a size its rows do not have.
 constexpr std::size_t kRowsForEstimate = 1024;
+// Reader bounds (docs/data.md): a longer line or cell is an error, so a
+// stream without line breaks (/dev/zero, a flood of bytes) never grows the
+// buffer beyond ~2 x kMaxLineBytes.
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+constexpr std::size_t kMaxCellBytes = 4096;
+// Columns named in a message about a missing column.
+constexpr std::size_t kShownColumns = 20;
 
 // Names recognised as the time column, compared after lower-casing and
 // removing blanks.
@@ -91,21 +98,29 @@ class LineReader {
       const void* newline = std::memchr(start, '\n', end_ - pos_);
       if (newline != nullptr) {
         const auto len = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
+        if (len > kMaxLineBytes) TooLong();
         *line = std::string_view(start, len);
         pos_ += len + 1;
         ++line_number_;
+        terminated_ = true;
         return Strip(line);
       }
+      if (end_ - pos_ > kMaxLineBytes) TooLong();
       if (eof_) {
         if (pos_ == end_) return false;
         *line = std::string_view(start, end_ - pos_);
         pos_ = end_;
         ++line_number_;
+        terminated_ = false;
         return Strip(line);
       }
       Refill();
     }
   }
+
+  // Whether the last line returned ended with a line break (false only for
+  // a last line cut off at the end of the file).
+  bool terminated() const { return terminated_; }
 
   std::size_t line_number() const { return line_number_; }
   // Bytes of the file consumed so far.
@@ -131,7 +146,16 @@ class LineReader {
       capacity_ *= 2;
     }
     const std::size_t got = std::fread(buffer_.get() + end_, 1, capacity_ - end_, file_.get());
-    if (got > 0) hash_->Update(buffer_.get() + end_, got);
+    if (got > 0) {
+      if (read_before_ == 0 && end_ == 0 && got >= 2) {
+        const auto b0 = static_cast<unsigned char>(buffer_[0]);
+        const auto b1 = static_cast<unsigned char>(buffer_[1]);
+        utf16_ = (b0 == 0xff && b1 == 0xfe) || (b0 == 0xfe && b1 == 0xff);
+      }
+      const void* nul = utf16_ ? nullptr : std::memchr(buffer_.get() + end_, '\0', got);
+      if (nul != nullptr) Binary(static_cast<const char*>(nul));
+      hash_->Update(buffer_.get() + end_, got);
+    }
     end_ += got;
     if (got == 0) {
       if (std::ferror(file_.get())) throw InputError(path_, line_number_, "", "read error");
@@ -139,8 +163,33 @@ class LineReader {
     }
   }
 
+  [[noreturn]] void TooLong() const {
+    throw InputError(path_, line_number_ + 1, "",
+                     "line longer than " + std::to_string(kMaxLineBytes) +
+                         " bytes (the reader's bound): not a CSV log, or a line break is missing");
+  }
+
+  // A NUL byte: binary data (a sparse or preallocated file, /dev/zero), not
+  // text. Located by counting the line breaks before it.
+  [[noreturn]] void Binary(const char* nul) const {
+    std::size_t line = line_number_ + 1;
+    const char* line_start = buffer_.get() + pos_;
+    for (const char* c = line_start; c < nul; ++c) {
+      if (*c == '\n') {
+        ++line;
+        line_start = c + 1;
+      }
+    }
+    throw InputError(path_, line, "",
+                     "NUL byte at byte " + std::to_string(nul - line_start + 1) +
+                         " of the line: binary data, not a text CSV (a sparse, preallocated or "
+                         "truncated file?)");
+  }
+
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
   std::string path_;
+  bool terminated_ = true;
+  bool utf16_ = false;
   Sha256* hash_;
   std::unique_ptr<char[]> buffer_;
   std::size_t capacity_ = 0;
@@ -201,8 +250,24 @@ char SniffDelimiter(std::string_view header) {
 
 std::string AvailableColumns(const std::vector<std::string>& header) {
   std::string out;
-  for (const std::string& name : header) out += (out.empty() ? "'" : ", '") + name + "'";
+  for (std::size_t i = 0; i < header.size() && i < kShownColumns; ++i) {
+    out += (out.empty() ? "'" : ", '") + Shown(header[i]) + "'";
+  }
+  if (header.size() > kShownColumns) {
+    out += " and " + std::to_string(header.size() - kShownColumns) + " more";
+  }
   return out;
+}
+
+// A header name or a used cell longer than kMaxCellBytes.
+void CheckCellLength(std::string_view cell, const std::string& path, std::size_t line,
+                     const std::string& column) {
+  if (cell.size() > kMaxCellBytes) {
+    throw InputError(path, line, column,
+                     "cell of " + std::to_string(cell.size()) + " bytes, longer than " +
+                         std::to_string(kMaxCellBytes) + " (the reader's bound): '" +
+                         Shown(cell) + "'");
+  }
 }
 
 enum class Cell { kOk, kEmpty, kNotNumber, kNaN, kInfinite };
@@ -415,7 +480,11 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   if (!have_header) throw InputError(path, 0, "", "empty file: no header line");
   const std::size_t header_line = reader.line_number();
   const char delimiter = options.delimiter != '\0' ? options.delimiter : data::SniffDelimiter(line);
-  data::Resolver resolver(path, header_line, data::SplitHeader(line, delimiter));
+  std::vector<std::string> header = data::SplitHeader(line, delimiter);
+  for (std::size_t f = 0; f < header.size(); ++f) {
+    data::CheckCellLength(header[f], path, header_line, "field " + std::to_string(f + 1));
+  }
+  data::Resolver resolver(path, header_line, std::move(header));
 
   const int time_slot = resolver.TimeSlot(columns.time);
   const bool positions = !columns.state.empty();
@@ -508,9 +577,12 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
             p < end ? std::memchr(p, delimiter, static_cast<std::size_t>(end - p)) : nullptr;
         cell_end = d ? static_cast<const char*>(d) : end;
       }
-      if (slot >= 0)
+      if (slot >= 0) {
         cells[static_cast<std::size_t>(slot)] =
             std::string_view(p, static_cast<std::size_t>(cell_end - p));
+        data::CheckCellLength(cells[static_cast<std::size_t>(slot)], path, line_no,
+                              slots[static_cast<std::size_t>(slot)].name);
+      }
       if (cell_end == end) {
         line_done = true;
       } else {
