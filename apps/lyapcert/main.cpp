@@ -51,6 +51,7 @@ struct InputFlags {
   std::optional<double> smooth, from, to;
   double gap_factor = lyapcert::LoadOptions{}.gap_factor;
   bool skip_bad_rows = false;
+  bool allow_extra_fields = false;
 
   void Add(CLI::App& app, bool monitor = false) {
     if (monitor) {
@@ -87,6 +88,8 @@ struct InputFlags {
     app.add_option("--to", to, "last time stamp to use");
     app.add_flag("--skip-bad-rows", skip_bad_rows,
                  "drop (and count) rows with non-numeric, NaN or Inf cells");
+    app.add_flag("--allow-extra-fields", allow_extra_fields,
+                 "ignore fields beyond the header's (default: an error naming the line)");
   }
 
   lyapcert::LoadOptions Load() const {
@@ -104,6 +107,7 @@ struct InputFlags {
     o.from = from;
     o.to = to;
     o.skip_bad_rows = skip_bad_rows;
+    o.allow_extra_fields = allow_extra_fields;
     return o;
   }
 };
@@ -304,6 +308,7 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
     if (!in.smooth) load.smooth_seconds = cert.load.smooth_seconds;
     if (in.delimiter.empty()) load.delimiter = cert.load.delimiter;
     if (in.gap_factor == lyapcert::LoadOptions{}.gap_factor) load.gap_factor = cert.load.gap_factor;
+    if (!in.allow_extra_fields) load.allow_extra_fields = cert.load.allow_extra_fields;
   }
   return lyapcert::LoadCsv(in.file, in.columns, load);
 }

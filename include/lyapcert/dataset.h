@@ -86,6 +86,10 @@ struct LoadOptions {
   std::optional<double> to;
   /// Drop (and count) rows with non-numeric, NaN or Inf cells instead of failing.
   bool skip_bad_rows = false;
+  /// Accept rows with more fields than the header (the extra ones ignored).
+  /// Off: such a row is an error naming its line — in a comma-delimited file
+  /// it is how a decimal comma (99,9856) shows, which would read as 99.
+  bool allow_extra_fields = false;
   /// A time step larger than gap_factor x the median step splits the log.
   double gap_factor = 5.0;
   /// Fewest samples a dataset may hold after loading.

@@ -234,6 +234,7 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
           {"from", load->from ? json(*load->from) : json(nullptr)},
           {"to", load->to ? json(*load->to) : json(nullptr)},
           {"skip_bad_rows", load->skip_bad_rows},
+          {"allow_extra_fields", load->allow_extra_fields},
           {"gap_factor", load->gap_factor}};
     }
     doc["options"] = options;
@@ -341,6 +342,9 @@ StoredCertificate ReadCertificate(const std::string& path) {
       }
       if (l.contains("skip_bad_rows") && l["skip_bad_rows"].is_boolean()) {
         c.load.skip_bad_rows = l["skip_bad_rows"].get<bool>();
+      }
+      if (l.contains("allow_extra_fields") && l["allow_extra_fields"].is_boolean()) {
+        c.load.allow_extra_fields = l["allow_extra_fields"].get<bool>();
       }
       if (l.contains("gap_factor") && l["gap_factor"].is_number())
         c.load.gap_factor = l["gap_factor"].get<double>();

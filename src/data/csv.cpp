@@ -259,6 +259,17 @@ std::string AvailableColumns(const std::vector<std::string>& header) {
   return out;
 }
 
+// Delimiters in [p, end) outside double quotes.
+std::size_t CountDelimiters(const char* p, const char* end, char delimiter) {
+  std::size_t n = 0;
+  bool quoted = false;
+  for (; p < end; ++p) {
+    if (*p == '"') quoted = !quoted;
+    n += !quoted && *p == delimiter;
+  }
+  return n;
+}
+
 // A header name or a used cell longer than kMaxCellBytes.
 void CheckCellLength(std::string_view cell, const std::string& path, std::size_t line,
                      const std::string& column) {
@@ -484,6 +495,7 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   for (std::size_t f = 0; f < header.size(); ++f) {
     data::CheckCellLength(header[f], path, header_line, "field " + std::to_string(f + 1));
   }
+  const std::size_t header_fields = header.size();
   data::Resolver resolver(path, header_line, std::move(header));
 
   const int time_slot = resolver.TimeSlot(columns.time);
@@ -588,6 +600,31 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
       } else {
         p = cell_end + 1;
       }
+    }
+    // Fields of the row: those split above, plus the rest of the line
+    // (delimiters outside quotes), counted only when something is left.
+    std::size_t fields = field;
+    if (!ragged && !line_done) fields += 1 + data::CountDelimiters(p, end, delimiter);
+    // A last line without a line break is a row cut off (a disconnect, a
+    // writer still writing) when it is short of the header's fields or its
+    // last cell is empty or ends in '.': never data (docs/data.md). It is
+    // counted among the skipped rows.
+    if (!reader.terminated()) {
+      const std::string_view trimmed = data::Trim(line);
+      if (fields < header_fields ||
+          (!trimmed.empty() && (trimmed.back() == '.' || trimmed.back() == delimiter))) {
+        ++rows_skipped;
+        continue;
+      }
+    }
+    if (fields > header_fields && !options.allow_extra_fields) {
+      throw InputError(path, line_no, "",
+                       std::to_string(fields) + " fields but the header has " +
+                           std::to_string(header_fields) +
+                           (delimiter == ',' ? " (a decimal comma, like 99,9856, in a "
+                                               "comma-delimited file?)"
+                                             : "") +
+                           "; allow_extra_fields (--allow-extra-fields) ignores extra fields");
     }
     if (ragged) {
       if (options.skip_bad_rows) {

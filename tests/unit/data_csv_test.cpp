@@ -381,5 +381,40 @@ TEST(LoadCsv, LargeFileStreams) {
   EXPECT_NEAR(d.xi_dot(100000, 3), -std::cos(100.0), 1e-3);  // ë_2 = -cos t
 }
 
+// Silent misreads (issue 12): a decimal comma in a comma-delimited file made
+// a row of more fields than the header, read as 99 with 9856 dropped.
+TEST(LoadCsv, MoreFieldsThanTheHeaderIsAnError) {
+  const std::string path =
+      Write("decimal_comma.csv", kHeader + Rows(20) + "2.0,1,99,9856,ok\n" + Rows(20, ",", "\n", 21));
+  EXPECT_EQ(ErrorOf(path, Positions()),
+            path + ":22: 5 fields but the header has 4 (a decimal comma, like 99,9856, in a "
+                   "comma-delimited file?); allow_extra_fields (--allow-extra-fields) ignores "
+                   "extra fields");
+  // Quoted delimiters are one field.
+  const std::string quoted =
+      Write("quoted_extra.csv", kHeader + Rows(20) + "2.0,1,0.5,\"a,b\"\n" + Rows(20, ",", "\n", 21));
+  EXPECT_EQ(LoadCsv(quoted, Positions()).samples(), 41);
+  LoadOptions allow;
+  allow.allow_extra_fields = true;
+  EXPECT_EQ(LoadCsv(path, Positions(), allow).samples(), 41);
+}
+
+// A last line without a line break that is short of the header's fields, or
+// whose last cell ends in '.', was cut off: never data.
+TEST(LoadCsv, PartialLastRowIsNotData) {
+  for (const std::string& tail : {"3.0,1,0.", "3.0,1", "3.0,1,0.95,"}) {
+    const std::string path = Write("partial.csv", kHeader + Rows(30) + tail);
+    const Dataset d = LoadCsv(path, Positions());
+    EXPECT_EQ(d.samples(), 30) << tail;
+    EXPECT_EQ(d.rows_skipped, 1u) << tail;
+  }
+  // A complete last row without a line break is data.
+  const std::string whole = kHeader + Rows(30) + "3.0,1,0.95,ok";
+  EXPECT_EQ(LoadCsv(Write("whole_last.csv", whole), Positions()).samples(), 31);
+  // A short row with its line break is still an error (ragged).
+  const std::string ragged = Write("ragged_last.csv", kHeader + Rows(30) + "3.0,1\n");
+  EXPECT_HAS(ErrorOf(ragged, Positions()), ":32: ragged row");
+}
+
 }  // namespace
 }  // namespace lyapcert
