@@ -17,9 +17,9 @@ namespace lyapcert {
 /// cannot relax the test it is put to. The recorded ones are kept to be shown
 /// beside them.
 struct Reverification {
-  Verification verification;  ///< Verify(data, Q, λ, thresholds)
-  VerifyOptions thresholds;   ///< what the verdict was computed with
-  VerifyOptions issued;       ///< what the certificate records (not used)
+  Verification verification;                  ///< Verify(data, Q, λ, thresholds)
+  VerifyOptions thresholds;                   ///< what the verdict was computed with
+  VerifyOptions issued;                       ///< what the certificate records (not used)
   Verdict issued_verdict = Verdict::kNotRun;  ///< what the certificate claims
   /// One sentence per threshold that differs between `issued` and
   /// `thresholds`, e.g. "violation budget: issued with 0.5, judged with 0.05

@@ -270,8 +270,8 @@ StoredCertificate ReadCertificate(const std::string& path) {
   c.json = certify::ReadBounded(path);
   const json doc = certify::ParseLocated(c.json, path);
   if (!doc.is_object()) Bad(path, "", "not a JSON object");
-  c.schema_version = static_cast<int>(certify::CheckedInteger(
-      Field(doc, path, "schema_version"), path, "schema_version", 0, 1 << 30));
+  c.schema_version = static_cast<int>(certify::CheckedInteger(Field(doc, path, "schema_version"),
+                                                              path, "schema_version", 0, 1 << 30));
   if (c.schema_version != kSchemaVersion) {
     Bad(path, "schema_version",
         "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +

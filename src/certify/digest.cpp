@@ -19,11 +19,22 @@ std::string Hash(const std::string& bytes) {
 const std::vector<std::string>& DigestFields() {
   // Everything `verify` and `report` read from the file, and what the
   // certificate claims. Schema 2 adds its fields here (e.g. "/input_gain").
-  static const std::vector<std::string> fields = {
-      "/schema_version", "/version", "/verdict",         "/method",     "/dimension",
-      "/axes",           "/Q",       "/lambda",          "/level",      "/epsilon",
-      "/input_sha256",   "/options/verify", "/options/columns", "/options/load", "/input_gain",
-      "/input_names"};
+  static const std::vector<std::string> fields = {"/schema_version",
+                                                  "/version",
+                                                  "/verdict",
+                                                  "/method",
+                                                  "/dimension",
+                                                  "/axes",
+                                                  "/Q",
+                                                  "/lambda",
+                                                  "/level",
+                                                  "/epsilon",
+                                                  "/input_sha256",
+                                                  "/options/verify",
+                                                  "/options/columns",
+                                                  "/options/load",
+                                                  "/input_gain",
+                                                  "/input_names"};
   return fields;
 }
 
@@ -72,8 +83,9 @@ void CheckDigest(const json& doc, const std::string& path) {
   }
   if (!altered.empty()) {
     const bool one = altered.find(',') == std::string::npos;
-    throw InputError(path, 0, "", "certificate altered since it was issued: " + altered +
-        (one ? " no longer matches its digest" : " no longer match their digest"));
+    throw InputError(path, 0, "",
+                     "certificate altered since it was issued: " + altered +
+                         (one ? " no longer matches its digest" : " no longer match their digest"));
   }
   if (d["value"] != Hash(CanonicalContent(doc))) {
     throw InputError(path, 0, "",

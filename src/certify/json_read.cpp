@@ -114,9 +114,9 @@ std::string ReadBounded(const std::string& path) {
     const std::size_t got = std::fread(buffer, 1, sizeof(buffer), f.get());
     if (got == 0) break;
     if (out.size() + got > kMaxCertificateBytes) {
-      throw InputError(path, 0, "",
-                       "larger than " + std::to_string(kMaxCertificateBytes >> 20) +
-                           " MiB: not a certificate");
+      throw InputError(
+          path, 0, "",
+          "larger than " + std::to_string(kMaxCertificateBytes >> 20) + " MiB: not a certificate");
     }
     out.append(buffer, got);
   }
@@ -142,11 +142,11 @@ std::int64_t CheckedInteger(const json& value, const std::string& path, const st
   if (!value.is_number_integer()) {
     throw InputError(path, 0, field, "expected an integer in " + range + ", got " + value.dump());
   }
-  const bool in_range =
-      value.is_number_unsigned()
-          ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi) && hi >= 0 &&
-                static_cast<std::int64_t>(value.get<std::uint64_t>()) >= lo
-          : value.get<std::int64_t>() >= lo && value.get<std::int64_t>() <= hi;
+  const bool in_range = value.is_number_unsigned()
+                            ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi) &&
+                                  hi >= 0 &&
+                                  static_cast<std::int64_t>(value.get<std::uint64_t>()) >= lo
+                            : value.get<std::int64_t>() >= lo && value.get<std::int64_t>() <= hi;
   if (!in_range) {
     throw InputError(path, 0, field, "integer " + value.dump() + " out of range " + range);
   }

@@ -47,7 +47,8 @@ void ValidateThresholds(const VerifyOptions& t) {
   if (!(t.max_condition > 1 && std::isfinite(t.max_condition)))
     fail("max_condition", "must be a finite number > 1, got " + Number(t.max_condition));
   if (!(t.min_signal_to_noise >= 0 && std::isfinite(t.min_signal_to_noise)))
-    fail("min_signal_to_noise", "must be a finite number >= 0, got " + Number(t.min_signal_to_noise));
+    fail("min_signal_to_noise",
+         "must be a finite number >= 0, got " + Number(t.min_signal_to_noise));
   if (!(t.min_effective_samples >= 0 && std::isfinite(t.min_effective_samples)))
     fail("min_effective_samples",
          "must be a finite number >= 0, got " + Number(t.min_effective_samples));

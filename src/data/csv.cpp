@@ -276,8 +276,8 @@ void CheckCellLength(std::string_view cell, const std::string& path, std::size_t
   if (cell.size() > kMaxCellBytes) {
     throw InputError(path, line, column,
                      "cell of " + std::to_string(cell.size()) + " bytes, longer than " +
-                         std::to_string(kMaxCellBytes) + " (the reader's bound): '" +
-                         Shown(cell) + "'");
+                         std::to_string(kMaxCellBytes) + " (the reader's bound): '" + Shown(cell) +
+                         "'");
   }
 }
 

@@ -1,5 +1,7 @@
 // The certificate file's defences: the digest, and verification with the
 // verifier's thresholds (docs/certificate.md).
+#include "lyapcert/certificate.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -7,7 +9,6 @@
 #include <sstream>
 
 #include "certify/digest.h"
-#include "lyapcert/certificate.h"
 #include "lyapcert/error.h"
 #include "lyapcert/reverify.h"
 #include "support/temp_dir.h"

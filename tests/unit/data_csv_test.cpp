@@ -384,15 +384,16 @@ TEST(LoadCsv, LargeFileStreams) {
 // Silent misreads (issue 12): a decimal comma in a comma-delimited file made
 // a row of more fields than the header, read as 99 with 9856 dropped.
 TEST(LoadCsv, MoreFieldsThanTheHeaderIsAnError) {
-  const std::string path =
-      Write("decimal_comma.csv", kHeader + Rows(20) + "2.0,1,99,9856,ok\n" + Rows(20, ",", "\n", 21));
+  const std::string path = Write(
+      "decimal_comma.csv", kHeader + Rows(20) + "2.0,1,99,9856,ok\n" + Rows(20, ",", "\n", 21));
   EXPECT_EQ(ErrorOf(path, Positions()),
-            path + ":22: 5 fields but the header has 4 (a decimal comma, like 99,9856, in a "
-                   "comma-delimited file?); allow_extra_fields (--allow-extra-fields) ignores "
-                   "extra fields");
+            path +
+                ":22: 5 fields but the header has 4 (a decimal comma, like 99,9856, in a "
+                "comma-delimited file?); allow_extra_fields (--allow-extra-fields) ignores "
+                "extra fields");
   // Quoted delimiters are one field.
-  const std::string quoted =
-      Write("quoted_extra.csv", kHeader + Rows(20) + "2.0,1,0.5,\"a,b\"\n" + Rows(20, ",", "\n", 21));
+  const std::string quoted = Write(
+      "quoted_extra.csv", kHeader + Rows(20) + "2.0,1,0.5,\"a,b\"\n" + Rows(20, ",", "\n", 21));
   EXPECT_EQ(LoadCsv(quoted, Positions()).samples(), 41);
   LoadOptions allow;
   allow.allow_extra_fields = true;

@@ -170,7 +170,13 @@ TEST_F(ReportTest, RejectsBadCertificatesWithAMessage) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message("{\"Q\": [1, 2").find("malformed JSON"), std::string::npos);
+  EXPECT_EQ(message("{\"Q\": [1, 2"),
+            "<certificate>:1: column 12: not valid JSON: syntax error while parsing array - "
+            "unexpected end of input; expected ']'");
+  EXPECT_NE(message("{\"Q\": [1e400]}")
+                .find("<certificate>:1: column 8: not valid JSON: number "
+                      "overflow parsing '1e400'"),
+            std::string::npos);
   EXPECT_NE(message("[1, 2]").find("not a JSON object"), std::string::npos);
 
   json doc = json::parse(CertificateFor(data));
