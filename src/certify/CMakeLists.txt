@@ -1,3 +1,6 @@
 target_sources(lyapcert PRIVATE
   certify.cpp
-  certificate.cpp)
+  certificate.cpp
+  reverify.cpp
+  digest.cpp
+  json_read.cpp)

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "certify/digest.h"
+#include "certify/json_read.h"
 #include "lyapcert/error.h"
 #include "lyapcert/version.h"
 
@@ -264,6 +266,7 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
           {"from", load->from ? json(*load->from) : json(nullptr)},
           {"to", load->to ? json(*load->to) : json(nullptr)},
           {"skip_bad_rows", load->skip_bad_rows},
+          {"allow_extra_fields", load->allow_extra_fields},
           {"gap_factor", load->gap_factor}};
     }
     doc["options"] = options;
@@ -288,31 +291,27 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
                        {"verify", r.timings.verify_seconds},
                        {"total", r.timings.total_seconds}}},
                      {"threads", r.timings.threads}};
+  // Stamped on the document as a reader will parse it back.
+  doc = json::parse(doc.dump());
+  certify::StampDigest(doc);
   return doc.dump(2) + "\n";
 }
 
 StoredCertificate ReadCertificate(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open certificate");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
   StoredCertificate c;
-  c.json = buffer.str();
-  json doc;
-  try {
-    doc = json::parse(c.json);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, 0, "", std::string("not a JSON certificate: ") + e.what());
-  }
+  c.json = certify::ReadBounded(path);
+  const json doc = certify::ParseLocated(c.json, path);
   if (!doc.is_object()) Bad(path, "", "not a JSON object");
-  const json& schema = Field(doc, path, "schema_version");
-  if (!schema.is_number_integer()) Bad(path, "schema_version", "expected an integer");
-  c.schema_version = schema.get<int>();
+  c.schema_version = static_cast<int>(certify::CheckedInteger(Field(doc, path, "schema_version"),
+                                                              path, "schema_version", 0, 1 << 30));
   if (c.schema_version != kSchemaVersion && c.schema_version != 1) {
     Bad(path, "schema_version",
         "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
             kVersion + ") reads versions 1 and " + std::to_string(kSchemaVersion));
   }
+  // Schema 1 predates the digest: such a file is read (without an input),
+  // and cannot be checked for alteration.
+  if (c.schema_version >= 2) certify::CheckDigest(doc, path);
   if (doc.contains("version") && doc["version"].is_string())
     c.version = doc["version"].get<std::string>();
   if (doc.contains("method") && doc["method"].is_string())
@@ -324,11 +323,11 @@ StoredCertificate ReadCertificate(const std::string& path) {
   } catch (const InputError&) {
     Bad(path, "verdict", "unknown verdict " + verdict.dump());
   }
-  const json& dim = Field(doc, path, "dimension");
-  if (!dim.is_number_integer() || dim.get<int>() < 2 || dim.get<int>() % 2 != 0) {
-    Bad(path, "dimension", "expected an even integer >= 2, got " + dim.dump());
-  }
-  const int n = dim.get<int>();
+  // Up to 256 axes: far above any log, and Q (n² doubles, allocated before
+  // its rows are checked) stays at 2 MB.
+  const int n = static_cast<int>(
+      certify::CheckedInteger(Field(doc, path, "dimension"), path, "dimension", 2, 512));
+  if (n % 2 != 0) Bad(path, "dimension", "expected an even integer >= 2, got " + std::to_string(n));
   c.lambda = GetNumber(doc, path, "lambda");
   if (!(c.lambda >= 0)) Bad(path, "lambda", "must be >= 0");
   if (doc.contains("epsilon") && doc["epsilon"].is_number())
@@ -410,6 +409,9 @@ StoredCertificate ReadCertificate(const std::string& path) {
       }
       if (l.contains("skip_bad_rows") && l["skip_bad_rows"].is_boolean()) {
         c.load.skip_bad_rows = l["skip_bad_rows"].get<bool>();
+      }
+      if (l.contains("allow_extra_fields") && l["allow_extra_fields"].is_boolean()) {
+        c.load.allow_extra_fields = l["allow_extra_fields"].get<bool>();
       }
       if (l.contains("gap_factor") && l["gap_factor"].is_number())
         c.load.gap_factor = l["gap_factor"].get<double>();

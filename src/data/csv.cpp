@@ -27,7 +27,17 @@ namespace {
 // its first-touch page faults do not show on small files.
 constexpr std::size_t kBlockBytes = 1 << 18;
 constexpr std::size_t kShownValueChars = 40;
+// Rows reserved at first; the columns then grow by doubling. Never from the
+// file's apparent size: a sparse file (truncate -s 64G) or a device reports
+// a size its rows do not have.
 constexpr std::size_t kRowsForEstimate = 1024;
+// Reader bounds (docs/data.md): a longer line or cell is an error, so a
+// stream without line breaks (/dev/zero, a flood of bytes) never grows the
+// buffer beyond ~2 x kMaxLineBytes.
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+constexpr std::size_t kMaxCellBytes = 4096;
+// Columns named in a message about a missing column.
+constexpr std::size_t kShownColumns = 20;
 
 // Names recognised as the time column, compared after lower-casing and
 // removing blanks.
@@ -79,9 +89,6 @@ class LineReader {
     if (!file_)
       throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
     path_ = path;
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    file_bytes_ = ec ? 0 : static_cast<std::size_t>(size);
   }
 
   // Next physical line without its line break; false at the end.
@@ -91,26 +98,33 @@ class LineReader {
       const void* newline = std::memchr(start, '\n', end_ - pos_);
       if (newline != nullptr) {
         const auto len = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
+        if (len > kMaxLineBytes) TooLong();
         *line = std::string_view(start, len);
         pos_ += len + 1;
         ++line_number_;
+        terminated_ = true;
         return Strip(line);
       }
+      if (end_ - pos_ > kMaxLineBytes) TooLong();
       if (eof_) {
         if (pos_ == end_) return false;
         *line = std::string_view(start, end_ - pos_);
         pos_ = end_;
         ++line_number_;
+        terminated_ = false;
         return Strip(line);
       }
       Refill();
     }
   }
 
+  // Whether the last line returned ended with a line break (false only for
+  // a last line cut off at the end of the file).
+  bool terminated() const { return terminated_; }
+
   std::size_t line_number() const { return line_number_; }
-  // Bytes of the file consumed so far, and its size (0 if unknown).
+  // Bytes of the file consumed so far.
   std::size_t consumed() const { return read_before_ + pos_; }
-  std::size_t file_bytes() const { return file_bytes_; }
 
  private:
   static bool Strip(std::string_view* line) {
@@ -132,7 +146,16 @@ class LineReader {
       capacity_ *= 2;
     }
     const std::size_t got = std::fread(buffer_.get() + end_, 1, capacity_ - end_, file_.get());
-    if (got > 0) hash_->Update(buffer_.get() + end_, got);
+    if (got > 0) {
+      if (read_before_ == 0 && end_ == 0 && got >= 2) {
+        const auto b0 = static_cast<unsigned char>(buffer_[0]);
+        const auto b1 = static_cast<unsigned char>(buffer_[1]);
+        utf16_ = (b0 == 0xff && b1 == 0xfe) || (b0 == 0xfe && b1 == 0xff);
+      }
+      const void* nul = utf16_ ? nullptr : std::memchr(buffer_.get() + end_, '\0', got);
+      if (nul != nullptr) Binary(static_cast<const char*>(nul));
+      hash_->Update(buffer_.get() + end_, got);
+    }
     end_ += got;
     if (got == 0) {
       if (std::ferror(file_.get())) throw InputError(path_, line_number_, "", "read error");
@@ -140,8 +163,33 @@ class LineReader {
     }
   }
 
+  [[noreturn]] void TooLong() const {
+    throw InputError(path_, line_number_ + 1, "",
+                     "line longer than " + std::to_string(kMaxLineBytes) +
+                         " bytes (the reader's bound): not a CSV log, or a line break is missing");
+  }
+
+  // A NUL byte: binary data (a sparse or preallocated file, /dev/zero), not
+  // text. Located by counting the line breaks before it.
+  [[noreturn]] void Binary(const char* nul) const {
+    std::size_t line = line_number_ + 1;
+    const char* line_start = buffer_.get() + pos_;
+    for (const char* c = line_start; c < nul; ++c) {
+      if (*c == '\n') {
+        ++line;
+        line_start = c + 1;
+      }
+    }
+    throw InputError(path_, line, "",
+                     "NUL byte at byte " + std::to_string(nul - line_start + 1) +
+                         " of the line: binary data, not a text CSV (a sparse, preallocated or "
+                         "truncated file?)");
+  }
+
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
   std::string path_;
+  bool terminated_ = true;
+  bool utf16_ = false;
   Sha256* hash_;
   std::unique_ptr<char[]> buffer_;
   std::size_t capacity_ = 0;
@@ -150,7 +198,6 @@ class LineReader {
   bool eof_ = false;
   std::size_t line_number_ = 0;
   std::size_t read_before_ = 0;  // bytes dropped from the front of buffer_
-  std::size_t file_bytes_ = 0;
 };
 
 // Splits a header line honouring double quotes ("a ""b""" -> a "b").
@@ -203,8 +250,35 @@ char SniffDelimiter(std::string_view header) {
 
 std::string AvailableColumns(const std::vector<std::string>& header) {
   std::string out;
-  for (const std::string& name : header) out += (out.empty() ? "'" : ", '") + name + "'";
+  for (std::size_t i = 0; i < header.size() && i < kShownColumns; ++i) {
+    out += (out.empty() ? "'" : ", '") + Shown(header[i]) + "'";
+  }
+  if (header.size() > kShownColumns) {
+    out += " and " + std::to_string(header.size() - kShownColumns) + " more";
+  }
   return out;
+}
+
+// Delimiters in [p, end) outside double quotes.
+std::size_t CountDelimiters(const char* p, const char* end, char delimiter) {
+  std::size_t n = 0;
+  bool quoted = false;
+  for (; p < end; ++p) {
+    if (*p == '"') quoted = !quoted;
+    n += !quoted && *p == delimiter;
+  }
+  return n;
+}
+
+// A header name or a used cell longer than kMaxCellBytes.
+void CheckCellLength(std::string_view cell, const std::string& path, std::size_t line,
+                     const std::string& column) {
+  if (cell.size() > kMaxCellBytes) {
+    throw InputError(path, line, column,
+                     "cell of " + std::to_string(cell.size()) + " bytes, longer than " +
+                         std::to_string(kMaxCellBytes) + " (the reader's bound): '" + Shown(cell) +
+                         "'");
+  }
 }
 
 enum class Cell { kOk, kEmpty, kNotNumber, kNaN, kInfinite };
@@ -424,7 +498,12 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   if (!have_header) throw InputError(path, 0, "", "empty file: no header line");
   const std::size_t header_line = reader.line_number();
   const char delimiter = options.delimiter != '\0' ? options.delimiter : data::SniffDelimiter(line);
-  data::Resolver resolver(path, header_line, data::SplitHeader(line, delimiter));
+  std::vector<std::string> header = data::SplitHeader(line, delimiter);
+  for (std::size_t f = 0; f < header.size(); ++f) {
+    data::CheckCellLength(header[f], path, header_line, "field " + std::to_string(f + 1));
+  }
+  const std::size_t header_fields = header.size();
+  data::Resolver resolver(path, header_line, std::move(header));
 
   const int time_slot = resolver.TimeSlot(columns.time);
   const bool positions = !columns.state.empty();
@@ -478,21 +557,12 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
   grow(static_cast<Eigen::Index>(data::kRowsForEstimate));
 
   std::size_t rows_read = 0, rows_skipped = 0, rows_outside = 0;
-  const std::size_t data_start = reader.consumed();
   bool have_time = false;
   double last_time = 0;
   std::size_t last_time_line = 0;
   while (reader.Next(&line)) {
     if (data::Trim(line).empty()) continue;
     ++rows_read;
-    if (rows_read == data::kRowsForEstimate && reader.file_bytes() > 0) {
-      // Reserve for the whole file from the mean row length so far.
-      const double per_row =
-          static_cast<double>(reader.consumed() - data_start) / static_cast<double>(rows_read);
-      const auto estimate = static_cast<Eigen::Index>(
-          1.05 * static_cast<double>(reader.file_bytes() - data_start) / std::max(per_row, 1.0));
-      if (estimate > kept) grow(estimate);
-    }
     const std::size_t line_no = reader.line_number();
     // Split up to the last needed field; quoted fields may hold delimiters.
     const char* p = line.data();
@@ -531,14 +601,42 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
             p < end ? std::memchr(p, delimiter, static_cast<std::size_t>(end - p)) : nullptr;
         cell_end = d ? static_cast<const char*>(d) : end;
       }
-      if (slot >= 0)
+      if (slot >= 0) {
         cells[static_cast<std::size_t>(slot)] =
             std::string_view(p, static_cast<std::size_t>(cell_end - p));
+        data::CheckCellLength(cells[static_cast<std::size_t>(slot)], path, line_no,
+                              slots[static_cast<std::size_t>(slot)].name);
+      }
       if (cell_end == end) {
         line_done = true;
       } else {
         p = cell_end + 1;
       }
+    }
+    // Fields of the row: those split above, plus the rest of the line
+    // (delimiters outside quotes), counted only when something is left.
+    std::size_t fields = field;
+    if (!ragged && !line_done) fields += 1 + data::CountDelimiters(p, end, delimiter);
+    // A last line without a line break is a row cut off (a disconnect, a
+    // writer still writing) when it is short of the header's fields or its
+    // last cell is empty or ends in '.': never data (docs/data.md). It is
+    // counted among the skipped rows.
+    if (!reader.terminated()) {
+      const std::string_view trimmed = data::Trim(line);
+      if (fields < header_fields ||
+          (!trimmed.empty() && (trimmed.back() == '.' || trimmed.back() == delimiter))) {
+        ++rows_skipped;
+        continue;
+      }
+    }
+    if (fields > header_fields && !options.allow_extra_fields) {
+      throw InputError(path, line_no, "",
+                       std::to_string(fields) + " fields but the header has " +
+                           std::to_string(header_fields) +
+                           (delimiter == ',' ? " (a decimal comma, like 99,9856, in a "
+                                               "comma-delimited file?)"
+                                             : "") +
+                           "; allow_extra_fields (--allow-extra-fields) ignores extra fields");
     }
     if (ragged) {
       if (options.skip_bad_rows) {
