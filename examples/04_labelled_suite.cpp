@@ -1,39 +1,75 @@
 // Example 4: the labelled suite as a table — each simulated log, the verdict
-// it must get and the verdicts lyapcert gives from positions and from errors.
+// it must get and the verdicts lyapcert gives in four input modes: from
+// positions, from errors alone, from errors with the reference's motion
+// given as inputs (--input), and from errors with ė, ë given.
+// Exits 1 if any verdict is unsafe: an unstable or noise-floor log
+// certified, or a stable one called not_certified from positions.
 #include <cstdio>
+#include <string>
 
 #include "lyapcert/certify.h"
 #include "lyapcert/simulate.h"
 
+namespace {
+
+std::string Short(lyapcert::Verdict v) {
+  switch (v) {
+    case lyapcert::Verdict::kCertified:
+      return "certified";
+    case lyapcert::Verdict::kNotCertified:
+      return "not_cert";
+    case lyapcert::Verdict::kInconclusive:
+      return "inconcl";
+    case lyapcert::Verdict::kNotRun:
+      break;
+  }
+  return "-";
+}
+
+}  // namespace
+
 int main() {
-  int wrong = 0;
-  std::printf("%-28s %-14s %-14s %-14s %10s %8s %12s %12s %10s %11s %11s %8s\n", "case", "expected",
-              "positions", "errors", "lambda_max", "ratio", "eps_convex", "eps_neural", "cvx_lmax",
-              "hinge_opt", "hinge_nn", "above");
-  for (const lyapcert::LabelledCase& c : lyapcert::LabelledSuite()) {
-    const lyapcert::RawSeries raw = lyapcert::Simulate(c.spec);
-    const lyapcert::CertifyResult p = lyapcert::Certify(lyapcert::MakeDataset(raw));
-    const lyapcert::CertifyResult e =
-        lyapcert::Certify(lyapcert::MakeDataset(lyapcert::ToErrorSeries(raw)));
+  using namespace lyapcert;
+  std::vector<LabelledCase> suite = LabelledSuite();
+  for (LabelledCase& c : ExtendedSuite()) suite.push_back(std::move(c));
+  int right = 0, total = 0, unsafe = 0;
+  std::printf("%-32s %-10s %-10s %-10s %-10s %-10s %10s %7s %7s\n", "case", "expected", "positions",
+              "errors", "err+input", "err+deriv", "lambda_max", "ratio", "input%");
+  for (const LabelledCase& c : suite) {
+    const SimulatedLog log = SimulateWithTruth(c.spec);
+    const Dataset positions = MakeDataset(log.positions);
+    const RawSeries errors = ToErrorSeries(log.positions);
+    RawSeries with_input = errors;
+    const Eigen::Index m = errors.error.cols();
+    with_input.input.resize(errors.time.size(), 2 * m);
+    with_input.input << log.reference_rate, log.reference_accel;
+    RawSeries with_derivatives = errors;
+    with_derivatives.error_rate = positions.xi.rightCols(m);
+    with_derivatives.error_accel = positions.xi_dot.rightCols(m);
+    CertifyOptions options;
+    options.cross_check = false;
+    const CertifyResult p = Certify(positions, options);
+    const CertifyResult e = Certify(MakeDataset(errors), options);
+    const CertifyResult ei = Certify(MakeDataset(with_input), options);
+    const CertifyResult ed = Certify(MakeDataset(with_derivatives), options);
     double ratio = 0;
     for (const auto& a : p.verification.axes) ratio = std::max(ratio, a.bound_ratio);
-    wrong += (p.verdict != c.expected) + (e.verdict != c.expected);
-    // The learner against the exact optimum of the same programme (scaled units).
-    const double eps_convex = p.convex.epsilon_scaled;
-    // The learner's own loss against its exact optimum: how well it optimises.
-    const double hinge_opt = p.convex.hinge_optimum;
-    const double hinge_nn = p.convex.hinge_learned;
-    const double above = hinge_opt > 0 ? 100 * (hinge_nn / hinge_opt - 1) : 0;
-    std::printf("%-28s %-14s %-14s %-14s %10.4g %8.3f %12.4g %12.4g %10.4g %11.4g %11.4g %7.2f%%\n",
-                c.spec.name.c_str(), std::string(lyapcert::to_string(c.expected)).c_str(),
-                std::string(lyapcert::to_string(p.verdict)).c_str(),
-                std::string(lyapcert::to_string(e.verdict)).c_str(), p.verification.lambda_max,
-                ratio, eps_convex, eps_convex + p.convex.gap_scaled, p.convex.lambda_max, hinge_opt,
-                hinge_nn, above);
-    for (const lyapcert::CertifyResult* r : {&p, &e}) {
-      if (r->verdict != c.expected) std::printf("    why: %s\n", r->verification.reason.c_str());
+    std::printf("%-32s %-10s %-10s %-10s %-10s %-10s %10.4g %7.3f %6.0f%%\n", c.spec.name.c_str(),
+                Short(c.expected).c_str(), Short(p.verdict).c_str(), Short(e.verdict).c_str(),
+                Short(ei.verdict).c_str(), Short(ed.verdict).c_str(), p.verification.lambda_max,
+                ratio, 100 * p.verification.input_explained_share);
+    for (const CertifyResult* r : {&p, &e, &ei, &ed}) {
+      ++total;
+      right += r->verdict == c.expected;
+      const bool certified_wrongly =
+          r->verdict == Verdict::kCertified && c.expected != Verdict::kCertified;
+      const bool alarm_on_stable =
+          r == &p && r->verdict == Verdict::kNotCertified && c.expected == Verdict::kCertified;
+      unsafe += certified_wrongly || alarm_on_stable;
     }
+    if (p.verdict != c.expected)
+      std::printf("    why (positions): %s\n", p.verification.reason.c_str());
   }
-  std::printf("%d wrong verdicts\n", wrong);
-  return wrong == 0 ? 0 : 1;
+  std::printf("%d of %d verdicts right; %d unsafe\n", right, total, unsafe);
+  return unsafe == 0 ? 0 : 1;
 }

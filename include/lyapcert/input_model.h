@@ -36,11 +36,20 @@ struct InputModel {
 /// input columns, an n x 0 gain.
 [[nodiscard]] InputModel IdentifyInputModel(const Dataset& data);
 
-/// RMS of the acceleration residual when B is fixed to `gain` and only the
-/// state coefficients and the offset are fitted. The verifier compares it
-/// with the identified model's: a gain that does not explain the data's
-/// accelerations (an edited certificate) cannot be used to explain growth.
-[[nodiscard]] double InputResidualRms(const Dataset& data, const Eigen::MatrixXd& gain);
+/// The best linear autonomous model of what the input does not explain:
+/// ë − B₂w = A₂ξ + c + residual (least squares), A = [0 I; A₂].
+struct AutonomousFit {
+  Eigen::MatrixXd a;  ///< n x n
+  double residual_rms = 0;
+  double r_squared = 0;  ///< share of the variance of ë − B₂w the fit explains
+  /// Of the eigenvalue of A with the largest real part: Re/|λ| (−1 a real
+  /// decay, 0 undamped, > 0 growing). A diagnostic of the verdict's "orbit"
+  /// evidence, never a reason to certify (docs/verdict.md).
+  double damping_ratio = -1;
+  double spectral_abscissa = 0;  ///< largest Re λ(A), 1/(time unit)
+};
+
+[[nodiscard]] AutonomousFit IdentifyAutonomous(const Dataset& data, const Eigen::MatrixXd& gain);
 
 /// A copy of `data` with ξ̇ replaced by the part the input does not explain,
 /// ξ̇ − B w: what a learner fits a Q to (then V̇ of the copy is V̇ − 2ξᵀGw).

@@ -112,6 +112,9 @@ struct Verification {
   /// Share of the growth of V (∫ max(0, V̇) outside the set) the input explains.
   double input_explained_share = 0;
   GrowthEvidence growth;
+  /// Damping ratio (Re/|λ|) of the slowest mode of the linear model fitted to
+  /// ξ̇ − Bw, when no contraction was shown (else 0): orbit evidence.
+  double undamped_mode = 0;
   double condition_scaled = 0;  ///< cond(Q) in unit-RMS coordinates
   double lambda_max = 0;        ///< best rate this Q certifies (0 if none)
   std::vector<Violation> worst;

@@ -519,6 +519,12 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
     fit = FitLocalPolynomial(s.time, error, pieces, window, kFitDegree);
     out.smoothing_window = window;
     for (Eigen::Index k = 0; k < m; ++k) out.noise_std[k] = RobustResidualStd(error.col(k), fit, k);
+    // The estimated ë is the local fit's: smooth(A ξ + B w). A given input
+    // is seen through the same window, so the two stay consistent at the
+    // onset of a move (an exact r̈ jumps where the fitted ë ramps).
+    if (Given(s.input) && !rate_given) {
+      s.input = FitLocalPolynomial(s.time, s.input, pieces, window, kFitDegree).value;
+    }
   }
 
   // Noise floor per axis: never below the quantisation noise q/sqrt(12) of

@@ -2,7 +2,9 @@
 #include "lyapcert/input_model.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <complex>
 
 #include "lyapcert/error.h"
 
@@ -95,14 +97,35 @@ InputModel IdentifyInputModel(const Dataset& data) {
   return model;
 }
 
-double InputResidualRms(const Dataset& data, const Eigen::MatrixXd& gain) {
+AutonomousFit IdentifyAutonomous(const Dataset& data, const Eigen::MatrixXd& gain) {
   const int m = data.axis_count();
   const int n = data.dimension();
-  if (data.samples() == 0) return 0;
+  AutonomousFit fit;
+  fit.a = Eigen::MatrixXd::Zero(n, n);
+  if (data.samples() < n + 2 || m == 0) return fit;
   Eigen::MatrixXd accel = data.xi_dot.rightCols(m);
-  if (gain.cols() > 0) accel -= data.input * gain.bottomRows(m).transpose();
+  if (gain.cols() > 0 && gain.cols() == data.input.cols())
+    accel -= data.input * gain.bottomRows(m).transpose();
   const std::vector<bool> use(static_cast<std::size_t>(n), true);
-  return Fit(data.xi, accel, use).residual_rms;
+  const Regression r = Fit(data.xi, accel, use);
+  fit.a.topRightCorner(m, m).setIdentity();
+  fit.a.bottomRows(m) = r.coefficients.transpose();
+  fit.residual_rms = r.residual_rms;
+  const Eigen::RowVectorXd mean = accel.colwise().mean();
+  const double variance =
+      (accel.rowwise() - mean).squaredNorm() / static_cast<double>(accel.rows() * accel.cols());
+  fit.r_squared = variance > 0 ? 1 - r.residual_rms * r.residual_rms / variance : 0;
+  if (!fit.a.allFinite()) return fit;
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(fit.a, false);
+  if (eig.info() != Eigen::Success) return fit;
+  Eigen::Index top = 0;
+  for (Eigen::Index i = 1; i < n; ++i) {
+    if (eig.eigenvalues()[i].real() > eig.eigenvalues()[top].real()) top = i;
+  }
+  const std::complex<double> lambda = eig.eigenvalues()[top];
+  fit.spectral_abscissa = lambda.real();
+  fit.damping_ratio = std::abs(lambda) > 0 ? lambda.real() / std::abs(lambda) : 0.0;
+  return fit;
 }
 
 Dataset WithoutInput(const Dataset& data, const Eigen::MatrixXd& gain) {

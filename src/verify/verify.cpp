@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "lyapcert/error.h"
+#include "lyapcert/input_model.h"
 #include "verify/statistics.h"
 
 namespace lyapcert {
@@ -38,6 +39,11 @@ constexpr double kScanFloorEffectiveSamples = 10;
 // the level's share of V − v is at most a quarter there).
 constexpr double kRateLevelMultiple = 4;
 constexpr Eigen::Index kRateMinSamples = 10;
+// The orbit evidence of a fitted linear model: it explains at least half of
+// the accelerations' variance and its slowest mode has a damping ratio of at
+// most 2 % (docs/verdict.md). Only ever used where no contraction is shown.
+constexpr double kOrbitMinRSquared = 0.5;
+constexpr double kOrbitMaxDamping = 0.02;
 
 double AllowedViolations(double budget, double outside, double min_outside) {
   return budget * std::max(outside, min_outside);
@@ -171,6 +177,8 @@ struct Evaluated {
   double clean_level = 0;     // clean_sigmas² · v_sigma
   GrowthEvidence growth;
   std::vector<bool> axis_orbit;  // per axis: its own block's orbit does not shrink
+  AutonomousFit autonomous;      // the best linear model of ξ̇ − Bw
+  bool has_input = false;        // an input column with a non-zero gain
 };
 
 bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions& options) {
@@ -304,6 +312,8 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen
   }
   const auto lag_cap = static_cast<std::size_t>(std::ceil(4 * ev.window_samples)) + 10;
   ev.tau = std::min(IntegratedAutocorrelationTime(runs, lag_cap), ev.window_samples);
+  ev.autonomous = IdentifyAutonomous(data, gain);
+  ev.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
   ev.growth = FindGrowth(data, ev.vd, ev.v_sigma, options);
   for (int k = 0; k < m; ++k) {
     GrowthEvidence axis = AxisGrowth(data, ev.q, gain, k, options);
@@ -479,10 +489,21 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
            << ": the error grew " << g.factor << "x from t = " << g.start_time
            << " to its largest value at t = " << g.peak_time << " and the log never recovers";
   } else if (!failing.empty()) {
-    bool orbit = g.orbit;
+    // Under an input the orbit of V mixes the forced response with the free
+    // one; the free motion's own damping decides then: a fitted linear model
+    // of ξ̇ − Bw that explains the accelerations and has an undamped or
+    // growing mode.
+    // Without an input, a stable loop's forced response to an unmeasured
+    // periodic reference also keeps V up; the fitted model must then agree
+    // that the free motion is undamped.
+    const bool fitted = ev.autonomous.r_squared >= kOrbitMinRSquared;
+    const bool undamped = fitted && ev.autonomous.damping_ratio >= -kOrbitMaxDamping;
+    bool orbit = ev.has_input ? (g.orbit || undamped) : (g.orbit && (undamped || !fitted));
+    out.undamped_mode = ev.autonomous.damping_ratio;
     for (int k = 0; k < m; ++k) {
       if (out.axes[static_cast<std::size_t>(k)].verdict == Verdict::kInconclusive &&
-          !Quiet(data, ev, k, options) && ev.axis_orbit[static_cast<std::size_t>(k)])
+          !Quiet(data, ev, k, options) && ev.axis_orbit[static_cast<std::size_t>(k)] &&
+          (ev.has_input || undamped || !fitted))
         orbit = true;
     }
     if (orbit) {

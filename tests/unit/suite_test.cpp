@@ -22,8 +22,9 @@ const std::vector<LabelledCase>& Suite() {
 }
 
 // How each input mode must be judged (docs/labelled-suite.md). The original
-// cases and every case from positions or with exact derivatives get exactly
-// their verdict. From errors alone a moving reference's episodes are not
+// cases in every mode, and every case from positions or from errors with the
+// reference's motion given as inputs, get exactly their verdict. From errors
+// alone (with or without ė, ë) a moving reference's episodes are not
 // explained by anything in the log: a stable case may then be inconclusive,
 // never not_certified (issue 9); an unstable case under an input may be
 // inconclusive rather than not_certified, never certified.
@@ -38,8 +39,6 @@ bool KnownMiss(const std::string& name, Mode mode) {
   if (name == "sine_reference_stable")  // forced orbit without the input: read as an orbit
     return mode == Mode::kErrors || mode == Mode::kGivenDerivatives;
   if (name == "adsb_capture_sparse") return mode == Mode::kPositions;  // inconclusive: thin
-  if (name == "sine_reference_undamped" || name == "sine_reference_limit_cycle")
-    return mode == Mode::kPositions;  // inconclusive, not not_certified
   return false;
 }
 
@@ -52,7 +51,8 @@ void ExpectVerdict(std::size_t index, Mode mode, const LabelledCase& c, const Ce
       GTEST_SKIP() << "known miss: " << c.spec.name << " gets " << to_string(r.verdict);
     return;
   }
-  const bool exact = !Extended(index) || mode == Mode::kPositions;
+  const bool exact =
+      !Extended(index) || mode == Mode::kPositions || mode == Mode::kErrorsWithInputs;
   if (exact || c.expected == Verdict::kInconclusive) {
     EXPECT_EQ(r.verdict, c.expected) << why;
   } else if (c.expected == Verdict::kCertified) {
