@@ -40,8 +40,14 @@ struct MonitorEvaluation {
   /// newest seconds hold a fresh excursion that cannot show its decay yet
   /// (docs/monitor.md, "trailing guard").
   double judged_until = 0;
-  bool window_full = false;        ///< the stream has lasted at least `window` seconds
-  bool warm = false;               ///< the previous certificate was reused (no re-learning)
+  bool window_full = false;  ///< the stream has lasted at least `window` seconds
+  bool warm = false;         ///< the previous certificate was reused (no re-learning)
+  /// A background learning runs after this evaluation (its Q is tried at the
+  /// next one); learning is never on the evaluation path.
+  bool learning = false;
+  /// This evaluation raised an alert (a full window turned not_certified
+  /// after a certified one, or at the start).
+  bool alert = false;
   std::size_t malformed_rows = 0;  ///< malformed lines skipped so far
   std::string reason;              ///< one sentence from the verifier (or why none ran)
   Eigen::MatrixXd q;               ///< the Q verified, physical units (empty if none)

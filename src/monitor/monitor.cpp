@@ -68,6 +68,8 @@ nlohmann::ordered_json BriefJson(const MonitorEvaluation& e, const std::vector<s
   j["window_full"] = e.window_full;
   j["judged_until"] = Number(e.judged_until);
   j["warm"] = e.warm;
+  j["learning"] = e.learning;
+  j["alert"] = e.alert;
   j["malformed_rows"] = e.malformed_rows;
   j["reason"] = e.reason;
   return j;
@@ -115,7 +117,12 @@ std::string DashboardJson(const MonitorEvaluation& e, const std::vector<std::str
   recent["t"] = nlohmann::ordered_json::array();
   recent["e"] = nlohmann::ordered_json::array();
   recent["e_dot"] = nlohmann::ordered_json::array();
+  // The measured input (the reference's rate and acceleration per moving
+  // axis, logged inputs), shown beside the error.
+  recent["w"] = nlohmann::ordered_json::array();
+  recent["w_names"] = nlohmann::ordered_json::array();
   if (data != nullptr && data->samples() > 0) {
+    for (const std::string& name : data->input_names) recent["w_names"].push_back(name);
     const Eigen::Index n = data->samples();
     const int m = data->axis_count();
     const Eigen::Index stride =
@@ -124,12 +131,15 @@ std::string DashboardJson(const MonitorEvaluation& e, const std::vector<std::str
       recent["e"].push_back(nlohmann::ordered_json::array());
       recent["e_dot"].push_back(nlohmann::ordered_json::array());
     }
+    const Eigen::Index p = data->input.rows() == n ? data->input.cols() : 0;
+    for (Eigen::Index j = 0; j < p; ++j) recent["w"].push_back(nlohmann::ordered_json::array());
     for (Eigen::Index i = (n - 1) % stride; i < n; i += stride) {
       recent["t"].push_back(Number(data->time(i)));
       for (int k = 0; k < m; ++k) {
         recent["e"][k].push_back(Number(data->xi(i, k)));
         recent["e_dot"][k].push_back(Number(data->xi(i, m + k)));
       }
+      for (Eigen::Index j = 0; j < p; ++j) recent["w"][j].push_back(Number(data->input(i, j)));
     }
   }
   j["recent"] = recent;
@@ -254,6 +264,10 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     if (!window || window->empty()) return;
     const double t = window->back_time();
     next_tick = stream_start + options.every * (std::floor((t - stream_start) / options.every) + 1);
+    // A replay lets a background learning finish first, as the log time
+    // between two evaluations would live (learning takes a fraction of
+    // --every): the verdicts do not depend on the replay speed or the load.
+    if (!live) recertifier.AwaitLearning();
     const auto started = Clock::now();
     MonitorEvaluation evaluation;
     bool have_data = false;
@@ -273,13 +287,15 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     evaluation.malformed_rows = summary.malformed_rows;
     const std::vector<std::string>& axes = parser.layout().axis_names;
 
-    json_out << MonitorEvaluationJson(evaluation, axes) << '\n';
-    json_out.flush();
-    human_err << HumanLine(evaluation, axes) << '\n';
     // An alert fires when a full window turns not_certified; it is re-armed
     // by the next certified window (not by an inconclusive one).
     if (evaluation.status == Verdict::kCertified) alert_armed = true;
-    if (evaluation.status == Verdict::kNotCertified && evaluation.window_full && alert_armed) {
+    evaluation.alert =
+        evaluation.status == Verdict::kNotCertified && evaluation.window_full && alert_armed;
+    json_out << MonitorEvaluationJson(evaluation, axes) << '\n';
+    json_out.flush();
+    human_err << HumanLine(evaluation, axes) << '\n';
+    if (evaluation.alert) {
       alert_armed = false;
       ++summary.alerts;
       human_err << "ALERT t=" << FormatNumber(t, 8) << ": stability can no longer be certified\n";

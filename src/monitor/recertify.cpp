@@ -2,12 +2,17 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <string>
+#include <thread>
 #include <utility>
+#include <vector>
 
 #include "lyapcert/error.h"
+#include "lyapcert/input_model.h"
 #include "lyapcert/scaling.h"
 #include "lyapcert/verify.h"
 
@@ -36,30 +41,100 @@ Recertifier::Recertifier(CertifyOptions options, int relearn_every, double guard
   options_.progress = {};
 }
 
+Recertifier::~Recertifier() { (void)AwaitLearning(); }
+
 void Recertifier::Reset() {
-  q_.resize(0, 0);
-  failed_q_.resize(0, 0);
+  (void)AwaitLearning();
+  job_ = {};
+  fresh_.reset();
+  failed_.reset();
+  certified_.reset();
+  gain_columns_.clear();
+  gain_rows_ = 0;
   backoff_ = cold_wait_ = 0;
-  lambda_ = 0;
   since_learning_ = 0;
   last_.reset();
+}
+
+double Recertifier::AwaitLearning() {
+  if (!job_.valid()) return 0;
+  const auto start = std::chrono::steady_clock::now();
+  job_.wait();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+Eigen::MatrixXd Recertifier::GainFor(const Dataset& data) const {
+  std::vector<std::string> names;
+  Eigen::MatrixXd gain(data.dimension(), 0);
+  if (gain_rows_ == data.dimension() && !gain_columns_.empty()) {
+    gain.resize(data.dimension(), static_cast<Eigen::Index>(gain_columns_.size()));
+    Eigen::Index j = 0;
+    for (const auto& [name, column] : gain_columns_) {
+      names.push_back(name);
+      gain.col(j++) = column;
+    }
+  }
+  return GainForInputs(data, names, gain);
+}
+
+Eigen::MatrixXd Recertifier::WindowGain(const Dataset& data) const {
+  if (gain_cache_data_ == &data && gain_cache_samples_ == data.samples()) return gain_cache_;
+  // B as Certify would identify it on this window (least squares on the
+  // accelerations, knowing nothing of V): a window holding a large move
+  // identifies its own gain best. An input this window cannot identify (it
+  // hardly moves here) keeps the gain of the last certificate for it.
+  Eigen::MatrixXd gain = GainFor(data);
+  if (data.input.cols() > 0) {
+    const InputModel own = IdentifyInputModel(data);
+    for (Eigen::Index j = 0; j < own.gain.cols() && j < gain.cols(); ++j) {
+      const auto s = static_cast<std::size_t>(j);
+      if (s < own.identified.size() && own.identified[s]) gain.col(j) = own.gain.col(j);
+    }
+  }
+  gain_cache_data_ = &data;
+  gain_cache_samples_ = data.samples();
+  gain_cache_ = gain;
+  return gain;
+}
+
+void Recertifier::RememberGain(const InputModel& input) {
+  if (input.gain.rows() != gain_rows_) {
+    gain_columns_.clear();
+    gain_rows_ = input.gain.rows();
+  }
+  for (Eigen::Index j = 0; j < input.gain.cols(); ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    if (s >= input.names.size()) break;
+    // A column the window could not identify (the input never moved) keeps
+    // what an earlier window identified.
+    if (s < input.identified.size() && !input.identified[s]) continue;
+    gain_columns_[input.names[s]] = input.gain.col(j);
+  }
 }
 
 std::optional<CertifyResult> Recertifier::TryQ(const Dataset& data, const Eigen::MatrixXd& q,
                                                double lambda_hint, bool certified_only) const {
   if (q.rows() != data.dimension() || data.samples() < 4) return std::nullopt;
+  const Eigen::MatrixXd gain = WindowGain(data);
   // The rate the certificate is stated at: the user's λ, or — as Certify
   // does — half the best rate this Q certifies on the window. Verify
   // computes that best rate; the hint (the previous stated rate) is tried
   // first and kept while it stays within 10 % of half of it.
   double lambda = options_.lambda.value_or(lambda_hint);
-  Verification verification = Verify(data, q, lambda, options_.verify);
+  Verification verification = Verify(data, q, lambda, options_.verify, gain);
   if (!options_.lambda) {
     const double half = 0.5 * verification.lambda_max;
     if (!(half > 0) && certified_only) return std::nullopt;
     if (half > 0 && std::abs(lambda - half) > kRestateTolerance * half) {
+      // The rate search is not repeated: λ_max does not depend on the λ
+      // the certificate is stated at.
       lambda = half;
-      verification = Verify(data, q, lambda, options_.verify);
+      VerifyOptions at_half = options_.verify;
+      at_half.compute_rate = false;
+      const double lambda_max = verification.lambda_max;
+      verification = Verify(data, q, lambda, at_half, gain);
+      verification.lambda_max = lambda_max;
     }
   }
   if (verification.verdict != Verdict::kCertified && certified_only) return std::nullopt;
@@ -71,6 +146,13 @@ std::optional<CertifyResult> Recertifier::TryQ(const Dataset& data, const Eigen:
   result.q = q;
   result.l = q.llt().matrixL();
   result.verification = std::move(verification);
+  result.verify_options = options_.verify;
+  result.input.names = data.input_names;
+  result.input.gain = gain;
+  result.input.identified.assign(data.input_names.size(), false);
+  for (std::size_t j = 0; j < data.input_names.size(); ++j) {
+    result.input.identified[j] = gain.col(static_cast<Eigen::Index>(j)).squaredNorm() > 0;
+  }
   result.scaling = Scale(data);
   result.scaling.xi.resize(0, 0);
   result.scaling.xi_dot.resize(0, 0);
@@ -85,45 +167,89 @@ double Recertifier::GuardSeconds(double lambda) const {
   return guard;
 }
 
+void Recertifier::StartLearning(const RawSeries& series, const LoadOptions& load) {
+  CertifyOptions options = options_;
+  // One core stays free for the evaluations (and the system being watched).
+  if (options.threads == 0) {
+    options.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+  }
+  since_learning_ = 0;
+  job_ = std::async(std::launch::async, [series, load, options]() {
+    Learned learned;
+    // The differentiator window is chosen from the data here, off the
+    // evaluation path; the evaluations keep it until the next learning.
+    const Dataset data = MakeDataset(series, load);
+    learned.smoothing_window = data.smoothing_window;
+    learned.result = Certify(data, options);
+    return learned;
+  });
+}
+
+void Recertifier::AdoptLearning() {
+  if (!job_.valid()) return;
+  if (job_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  try {
+    Learned learned = job_.get();
+    const CertifyResult& r = learned.result;
+    if (learned.smoothing_window > 0) smooth_seconds_ = learned.smoothing_window;
+    if (r.q.size() > 0 && r.q.allFinite() && r.q.norm() > 0) {
+      RememberGain(r.input);
+      fresh_ = Candidate{r.q, r.lambda, "the certificate learned on a recent window"};
+    }
+  } catch (const std::exception&) {
+    // A window too small to learn from: nothing to adopt (retried later).
+  }
+  job_ = {};
+}
+
 MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptions& load) {
   MonitorEvaluation evaluation;
-  const bool may_warm = q_.size() > 0 && (relearn_every_ <= 0 || since_learning_ < relearn_every_);
+  AdoptLearning();
+  gain_cache_data_ = nullptr;
   // The differentiator window is chosen from the data when learning and
-  // kept for the warm checks in between (choosing it is most of the cost of
-  // building a dataset; noise and sampling rate change slowly).
+  // kept for the evaluations in between (choosing it is most of the cost
+  // of building a dataset; noise and sampling rate change slowly).
   LoadOptions fixed = load;
   if (!load.smooth_seconds && smooth_seconds_ > 0) fixed.smooth_seconds = smooth_seconds_;
-  const LoadOptions& warm_load = may_warm ? fixed : load;
-  dataset_ = MakeDataset(series, warm_load);
-  if (!may_warm) smooth_seconds_ = dataset_->smoothing_window;
+  dataset_ = MakeDataset(series, fixed);
+  if (!load.smooth_seconds && !(smooth_seconds_ > 0)) smooth_seconds_ = dataset_->smoothing_window;
+  fixed.smooth_seconds = load.smooth_seconds ? load.smooth_seconds : smooth_seconds_;
   const Dataset& data = *dataset_;
+  if (fresh_ && fresh_->q.rows() != data.dimension()) fresh_.reset();
+  if (certified_ && certified_->q.rows() != data.dimension()) certified_.reset();
+  if (failed_ && failed_->q.rows() != data.dimension()) failed_.reset();
   const double t_end = data.samples() > 0 ? data.time(data.samples() - 1) : 0;
   const double t_begin = data.samples() > 0 ? data.time(0) : 0;
   evaluation.judged_until = t_end;
   std::optional<Dataset> guarded_dataset;
+  double head_guard = -1;
+  std::optional<Dataset> head;
 
   // A window that ends in a fresh excursion (a setpoint step, a gust) holds
   // large-V samples whose decay has not happened yet: no quadratic V can be
   // shown to decrease there. Before calling that an alarm, the window is
   // judged without its newest `guard` seconds; the result says so.
-  const auto guarded = [&](const Eigen::MatrixXd& q,
-                           double lambda) -> std::optional<CertifyResult> {
-    const double guard = GuardSeconds(lambda);
+  const auto guarded = [&](const Candidate& c) -> std::optional<CertifyResult> {
+    const double guard = GuardSeconds(c.lambda);
     if (!(guard > 0) || t_end - guard - t_begin < kMinGuardedShare * (t_end - t_begin)) {
       return std::nullopt;
     }
     // Derivatives are estimated afresh on the shorter window: the fresh
     // excursion must not leak into them through the local fits.
-    Dataset head;
-    try {
-      head = MakeDataset(HeadSeries(series, t_end - guard), fixed);
-    } catch (const InputError&) {
-      return std::nullopt;
+    if (guard != head_guard) {
+      head_guard = guard;
+      head.reset();
+      try {
+        head = MakeDataset(HeadSeries(series, t_end - guard), fixed);
+      } catch (const InputError&) {
+        return std::nullopt;
+      }
     }
-    std::optional<CertifyResult> result = TryQ(head, q, lambda, true);
+    if (!head) return std::nullopt;
+    std::optional<CertifyResult> result = TryQ(*head, c.q, c.lambda, true);
     if (result) {
-      evaluation.judged_until = head.time(head.samples() - 1);
-      guarded_dataset = std::move(head);
+      evaluation.judged_until = head->time(head->samples() - 1);
+      guarded_dataset = *head;
       result->notes.push_back("monitor: the newest " +
                               std::to_string(t_end - evaluation.judged_until) +
                               " s (a fresh excursion) are not judged yet");
@@ -131,60 +257,82 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     return result;
   };
 
+  // Every candidate is judged on this window by the verifier; the first that
+  // certifies wins, else the newest candidate's verdict stands.
+  // At most two: the failed candidate only stands in for a missing one.
+  std::vector<Candidate*> candidates;
+  for (std::optional<Candidate>* c : {&fresh_, &certified_, &failed_}) {
+    if (*c && candidates.size() < 2) candidates.push_back(&**c);
+  }
   std::optional<CertifyResult> result;
-  if (may_warm) {
-    result = TryQ(data, q_, lambda_, true);
-    if (!result) result = guarded(q_, lambda_);
-    if (result) {
-      evaluation.warm = true;
-      result->notes.push_back(
-          "monitor: the previous window's certificate re-verified (no re-learning)");
-      ++since_learning_;
+  std::optional<CertifyResult> primary;
+  const Candidate* chosen = nullptr;
+  for (Candidate* c : candidates) {
+    std::optional<CertifyResult> r = TryQ(data, c->q, c->lambda, false);
+    if (!r) continue;
+    if (r->verdict == Verdict::kCertified) {
+      result = std::move(r);
+      chosen = c;
+      break;
+    }
+    // The trailing guard is tried with the newest candidate only (each
+    // try costs a dataset and a verification).
+    const bool newest = !primary;
+    if (!primary) primary = std::move(r);
+    if (!newest) continue;
+    if (std::optional<CertifyResult> g = guarded(*c)) {
+      result = std::move(g);
+      chosen = c;
+      break;
     }
   }
-  if (!result && cold_wait_ > 0 && failed_q_.rows() == data.dimension()) {
-    // Learning failed on a recent window: until the back-off has passed,
-    // the candidate it produced is re-verified instead (the verdict is still
-    // the verifier's on this window; only the search is skipped).
-    --cold_wait_;
-    result = TryQ(data, failed_q_, failed_lambda_, false);
-    if (result && result->verdict != Verdict::kCertified) {
-      if (std::optional<CertifyResult> head = guarded(failed_q_, failed_lambda_)) result = head;
-    }
-    if (result) {
-      evaluation.warm = true;
-      result->notes.push_back(
-          "monitor: the last learned candidate re-verified (learning backs off)");
-    }
+  const bool was_fresh = fresh_.has_value();
+  const bool certified = result.has_value();
+  if (certified) {
+    evaluation.warm = !(was_fresh && chosen == &*fresh_);
+    certified_ = Candidate{chosen->q, result->lambda, chosen->what};
+    result->notes.push_back(evaluation.warm ? "monitor: the previous certificate re-verified"
+                                            : "monitor: a certificate learned in the background, "
+                                              "verified on this window");
+    backoff_ = 0;
+    cold_wait_ = 0;
+    ++since_learning_;
+  } else if (primary) {
+    evaluation.warm = !was_fresh;
+    result = std::move(primary);
   }
-  if (!result) {
-    if (may_warm && !load.smooth_seconds) {
-      dataset_ = MakeDataset(series, load);
-      smooth_seconds_ = dataset_->smoothing_window;
-      fixed.smooth_seconds = smooth_seconds_;
-    }
-    CertifyResult learned = Certify(data, options_);
-    since_learning_ = 0;
-    const bool usable = learned.q.size() > 0 && learned.q.allFinite() && learned.q.norm() > 0;
-    if (learned.verdict != Verdict::kCertified && usable) {
-      result = guarded(learned.q, learned.lambda);
-    }
-    if (!result && learned.verdict != Verdict::kCertified && usable) {
-      failed_q_ = learned.q;
-      failed_lambda_ = learned.lambda;
+  if (was_fresh) {
+    // The fresh candidate has been tried: it certified (it is now the
+    // certified one) or it becomes the failed one, and learning backs off.
+    if (!certified) {
+      failed_ = fresh_;
       backoff_ = std::min(2 * backoff_ + 1, kMaxBackoff);
       cold_wait_ = backoff_;
     }
-    if (!result) {
-      evaluation.judged_until = t_end;
-      result = std::move(learned);
+    fresh_.reset();
+  }
+
+  // Learning, off the evaluation path: when nothing certifies (after the
+  // back-off), or every relearn_every evaluations.
+  if (!job_.valid()) {
+    if (!certified) {
+      if (candidates.empty() || cold_wait_ == 0) {
+        StartLearning(series, load);
+      } else if (!was_fresh) {
+        --cold_wait_;
+      }
+    } else if (relearn_every_ > 0 && since_learning_ >= relearn_every_) {
+      StartLearning(series, load);
     }
   }
-  if (result->verdict == Verdict::kCertified) {
-    q_ = result->q;
-    lambda_ = result->lambda;
-    backoff_ = 0;
-    cold_wait_ = 0;
+  evaluation.learning = job_.valid();
+
+  if (!result) {
+    evaluation.status = Verdict::kInconclusive;
+    evaluation.reason = "no certificate to verify yet: the first one is being learned";
+    evaluation.samples = data.samples();
+    window_dataset_.reset();
+    return evaluation;
   }
   FillEvaluation(*result, &evaluation);
   if (evaluation.judged_until < t_end && evaluation.status == Verdict::kCertified) {

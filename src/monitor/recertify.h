@@ -1,8 +1,13 @@
-// Re-certification of one window, warm-started from the last certificate.
+// Re-certification of one window, warm-started from the last certificate,
+// with learning off the evaluation path.
 #pragma once
 
 #include <Eigen/Core>
+#include <future>
+#include <map>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "lyapcert/certify.h"
 #include "lyapcert/dataset.h"
@@ -10,23 +15,46 @@
 
 namespace lyapcert::monitor {
 
-/// Keeps the last certified Q. On a new window it first re-verifies that Q
-/// (cheap: a few passes over the samples); only when it no longer certifies
-/// (or every `relearn_every` evaluations) does it learn afresh with Certify.
-/// While learning keeps failing (an unstable loop), learning is retried
-/// after 1, 3, 7, 7, ... evaluations, and the last learned Q is re-verified
-/// in between. A window that fails only because of its newest seconds (a fresh
-/// excursion that has not decayed yet) is judged without them: at least
-/// `guard_seconds`, at least 1/λ of the certificate tried. Either way the
-/// verdict is the verifier's, on the data it names (judged_until).
+/// Judges each window with the verifier (docs/verdict.md, docs/monitor.md).
+///
+/// Candidates, in order: the Q the last background learning produced (new
+/// since the last evaluation), the last certified Q, the last learned Q that
+/// did not certify. Each is verified on the window with the input gain B it
+/// was learned with, laid out for the window's input columns by name
+/// (GainForInputs; an input never identified gets 0, its effect counts as
+/// unexplained). The first that certifies gives the verdict; else the
+/// verdict is the newest candidate's, so `not_certified` (an alert) is always
+/// the verifier's evidence of non-contraction on this window, and
+/// `inconclusive` is never turned into one.
+///
+/// Learning (Certify) never runs on the evaluation path: when no candidate
+/// certifies (or every `relearn_every` evaluations), a background thread
+/// learns on a copy of the window; its Q is adopted at the next evaluation
+/// after it finished (`AwaitLearning` first makes a replay deterministic: as
+/// if the log time between two evaluations had passed). While learning
+/// keeps failing it is retried after 1, 3, 7, 7, ... evaluations.
+///
+/// A window that fails only because of its newest seconds (a fresh excursion
+/// that has not decayed yet) is judged without them: at least
+/// `guard_seconds`, at least 1/λ of the certificate tried, and only as long
+/// as the window itself shows no decisive growth.
 class Recertifier {
  public:
   Recertifier(CertifyOptions options, int relearn_every, double guard_seconds);
+  ~Recertifier();
+  Recertifier(const Recertifier&) = delete;
+  Recertifier& operator=(const Recertifier&) = delete;
 
   /// Builds the window's dataset (MakeDataset) and judges it. Fills every
   /// field of the evaluation but t, latency_ms, window_full and
   /// malformed_rows. Throws InputError if the window is not usable.
   [[nodiscard]] MonitorEvaluation Evaluate(const RawSeries& series, const LoadOptions& load);
+  /// Blocks until a background learning (if any) has finished; its result is
+  /// adopted by the next Evaluate. Returns the wall time waited (ms).
+  double AwaitLearning();
+  /// A background learning is running.
+  [[nodiscard]] bool learning() const { return job_.valid(); }
+
   /// The data the last verdict rests on (the guarded window if it was used).
   [[nodiscard]] const std::optional<Dataset>& dataset() const { return dataset_; }
   /// The whole last window (differs from dataset() when guarded).
@@ -41,23 +69,48 @@ class Recertifier {
   void Reset();
 
  private:
+  struct Candidate {
+    Eigen::MatrixXd q;  // physical units
+    double lambda = 0;  // rate it was last stated at
+    std::string what;   // for the notes
+  };
+  struct Learned {
+    CertifyResult result;
+    double smoothing_window = 0;
+  };
+
   // The verified result for `q` on the data (nothing if it does not
   // certify and `certified_only`, or if q does not fit the data).
   [[nodiscard]] std::optional<CertifyResult> TryQ(const Dataset& data, const Eigen::MatrixXd& q,
                                                   double lambda_hint, bool certified_only) const;
   [[nodiscard]] double GuardSeconds(double lambda) const;
+  // The known input gain laid out for the data's input columns.
+  [[nodiscard]] Eigen::MatrixXd GainFor(const Dataset& data) const;
+  // The gain the window is judged with: B identified on the window itself
+  // for the inputs it moves, GainFor's for the others.
+  [[nodiscard]] Eigen::MatrixXd WindowGain(const Dataset& data) const;
+  void RememberGain(const InputModel& input);
+  void StartLearning(const RawSeries& series, const LoadOptions& load);
+  void AdoptLearning();
 
   CertifyOptions options_;
   int relearn_every_;
   double guard_seconds_;
-  double smooth_seconds_ = 0;  // differentiator window chosen when last learning
-  Eigen::MatrixXd failed_q_;   // last learned Q that did not certify
-  double failed_lambda_ = 0;
+  double smooth_seconds_ = 0;           // differentiator window chosen when last learning
+  std::optional<Candidate> fresh_;      // learned, not yet tried on a window
+  std::optional<Candidate> failed_;     // last learned Q that did not certify
+  std::optional<Candidate> certified_;  // last certified Q
+  // Column of B per input name, from every learning (the reference may rest
+  // during one window and move in the next: its gain stays known).
+  std::map<std::string, Eigen::VectorXd> gain_columns_;
+  Eigen::Index gain_rows_ = 0;
+  mutable const Dataset* gain_cache_data_ = nullptr;  // WindowGain's last dataset
+  mutable Eigen::Index gain_cache_samples_ = 0;
+  mutable Eigen::MatrixXd gain_cache_;
   int backoff_ = 0;    // evaluations to skip learning after a failure
   int cold_wait_ = 0;  // of which still to go
   int since_learning_ = 0;
-  Eigen::MatrixXd q_;  // last certified Q, physical units
-  double lambda_ = 0;  // rate it was stated at
+  std::future<Learned> job_;
   std::optional<CertifyResult> last_;
   std::optional<Dataset> dataset_;
   std::optional<Dataset> window_dataset_;

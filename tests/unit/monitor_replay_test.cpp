@@ -124,11 +124,15 @@ TEST_F(MonitorReplay, PrintsOneJsonLinePerEvaluationWithTheDocumentedFields) {
   while (std::getline(lines, line)) {
     const nlohmann::json j = nlohmann::json::parse(line);
     for (const char* key : {"t", "status", "lambda_max", "epsilon", "ultimate_bound",
-                            "violation_rate", "latency_ms"}) {
+                            "violation_rate", "latency_ms", "learning", "alert"}) {
       EXPECT_TRUE(j.contains(key)) << key << " missing in " << line;
     }
     EXPECT_TRUE(j["ultimate_bound"].is_array());
-    EXPECT_EQ(j["ultimate_bound"].size(), 1u);
+    // Empty only before the first certificate has been learned (t = 2).
+    const std::string reason = j["reason"];
+    if (reason.rfind("no certificate to verify yet", 0) != 0) {
+      EXPECT_EQ(j["ultimate_bound"].size(), 1u) << line;
+    }
     const std::string status = j["status"];
     EXPECT_TRUE(status == "certified" || status == "not_certified" || status == "inconclusive")
         << status;

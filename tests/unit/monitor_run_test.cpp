@@ -216,11 +216,16 @@ TEST(MonitorRun, AStopDuringAPacedReplayWritesTheLastCertificate) {
   options.json_path = dir.File("last.json");
   std::atomic<int> stop{0};
   options.stop = &stop;
-  options.on_evaluation = [&](const MonitorEvaluation&) { stop.store(2); };
+  // The first evaluation starts learning (off the evaluation path); the
+  // second verifies the learned Q: stop after it.
+  int seen = 0;
+  options.on_evaluation = [&](const MonitorEvaluation&) {
+    if (++seen == 2) stop.store(2);
+  };
   std::ostringstream json, human;
   const MonitorSummary summary = RunMonitor(options, json, human);
   EXPECT_EQ(summary.exit_code, 130);
-  EXPECT_EQ(summary.evaluations, 1u);
+  EXPECT_EQ(summary.evaluations, 2u);
   std::ifstream in(options.json_path);
   ASSERT_TRUE(in.good()) << human.str();
   const nlohmann::json certificate = nlohmann::json::parse(in);
@@ -387,9 +392,10 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
     std::getline(in, text);
     if (text.empty()) ::usleep(kWaitMs * 1000);
   }
-  // The window (10 s) is full from t = 10 on: the t = 6 evaluation is not
-  // an alert yet, the t = 12 one is.
-  EXPECT_EQ(text, "not_certified not_certified 12");
+  // The window (10 s) is full from t = 10 on: the t = 6 evaluation (no
+  // certificate yet, learning in the background: inconclusive) is not an
+  // alert, the t = 12 one is.
+  EXPECT_EQ(text, "not_certified inconclusive 12");
 }
 
 // A minimal HTTP/1.0 client: the response (headers and body) as text.
