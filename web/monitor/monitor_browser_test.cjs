@@ -7,7 +7,9 @@
 //  - the status element shows "certified" (green) once the stable part is
 //    replayed, then turns to "not_certified" (the alert, red) after the loop
 //    goes unstable, at a log time after the change;
-//  - the four plots have drawn content.
+//  - the alert is marked on the timeline: listed under the status, and
+//    drawn as a red mark at its time on the λmax and bound plots;
+//  - the five plots (error, input, phase, λmax, bound) have drawn content.
 // Usage: node monitor_browser_test.cjs DRIVER OUT_DIR [SPEED]
 // Environment: CHROMIUM (default /usr/bin/chromium); NODE_PATH must reach
 // playwright-core.
@@ -99,8 +101,32 @@ test('the status turns from certified to alert while the replayed loop goes unst
   });
   assert.ok(tAlert > CHANGE_TIME && tAlert <= CHANGE_TIME + 20, `alert at t = ${tAlert}`);
 
+  // The alert on the timeline: listed, and marked in red at its time.
+  const alerts = await page.evaluate(() => {
+    const el = document.getElementById('alerts');
+    return { count: Number(el.dataset.count), text: el.textContent };
+  });
+  assert.ok(alerts.count >= 1, `alerts listed: ${JSON.stringify(alerts)}`);
+  const tListed = Number((alerts.text.match(/t = ([0-9.e+-]+) s/) || [])[1]);
+  assert.ok(tListed > CHANGE_TIME && tListed <= tAlert, `first alert listed at t = ${tListed}`);
+  for (const id of ['lambda-plot', 'bound-plot']) {
+    const mark = await page.evaluate((cid) => {
+      const c = document.getElementById(cid);
+      const marks = JSON.parse(c.dataset.alertMarks || '[]');
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let red = 0;  // pixels of the alert colour #cf222e
+      for (let i = 0; i < d.length; i += 4) {
+        if (Math.abs(d[i] - 207) < 8 && Math.abs(d[i + 1] - 34) < 8 && Math.abs(d[i + 2] - 46) < 8 &&
+            d[i + 3] > 200) red++;
+      }
+      return { marks, red };
+    }, id);
+    assert.ok(mark.marks.some((t) => Math.abs(t - tListed) < 1e-6), `${id}: marks ${mark.marks}`);
+    assert.ok(mark.red > 50, `${id}: ${mark.red} red pixels for the alert mark`);
+  }
+
   // Every plot has drawn something (some non-transparent pixel).
-  for (const id of ['error-plot', 'phase-plot', 'lambda-plot', 'bound-plot']) {
+  for (const id of ['error-plot', 'input-plot', 'phase-plot', 'lambda-plot', 'bound-plot']) {
     const drawn = await page.evaluate((cid) => {
       const c = document.getElementById(cid);
       const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;

@@ -109,6 +109,75 @@ function polyline(ctx, xs, ys, X, Y, color) {
   ctx.stroke();
 }
 
+const ALERT_COLOR = '#cf222e';
+
+// The times of the alerts in the history (evaluations that raised one).
+function alertTimes() {
+  return state.history.filter((e) => e.alert).map((e) => e.t);
+}
+
+// Red vertical marks at the alert times inside the plot's time range.
+function markAlerts(ctx, f, xr, canvas) {
+  const marks = alertTimes().filter((t) => t >= xr[0] && t <= xr[1]);
+  ctx.save();
+  ctx.strokeStyle = ALERT_COLOR;
+  ctx.fillStyle = ALERT_COLOR;
+  ctx.lineWidth = 2;
+  ctx.textAlign = 'left';
+  for (const t of marks) {
+    const x = f.X(t);
+    ctx.beginPath();
+    ctx.moveTo(x, f.m.t);
+    ctx.lineTo(x, f.m.t + f.h);
+    ctx.stroke();
+    ctx.beginPath();
+    ctx.moveTo(x - 5, f.m.t);
+    ctx.lineTo(x + 5, f.m.t);
+    ctx.lineTo(x, f.m.t + 7);
+    ctx.closePath();
+    ctx.fill();
+    ctx.fillText('ALERT', x + 4, f.m.t + 16);
+  }
+  ctx.restore();
+  canvas.dataset.alertMarks = JSON.stringify(marks);
+}
+
+function updateAlerts() {
+  const times = alertTimes();
+  const el = document.getElementById('alerts');
+  el.dataset.count = String(times.length);
+  el.textContent = times.length === 0 ? '' :
+    `Alerts: ${times.map((t) => 't = ' + fmt(t, 6) + ' s').join(', ')}`;
+}
+
+function drawInput() {
+  const canvas = document.getElementById('input-plot');
+  const ctx = prepare(canvas);
+  const e = state.latest;
+  if (!e || !e.recent || e.recent.t.length === 0) return;
+  const t = e.recent.t;
+  const xr = extent(t, false);
+  const f = frame(ctx, canvas, xr, [-1.05, 1.05]);
+  const w = e.recent.w || [];
+  const names = e.recent.w_names || [];
+  ctx.fillStyle = '#57606a';
+  ctx.textAlign = 'left';
+  if (w.length === 0) {
+    ctx.fillText('no input: the reference rests in this window (or errors are given)',
+      f.m.l + 6, f.m.t + 14);
+  }
+  w.forEach((series, j) => {
+    let peak = 0;
+    for (const v of series) if (Number.isFinite(v)) peak = Math.max(peak, Math.abs(v));
+    const scaled = series.map((v) => (peak > 0 ? v / peak : 0));
+    const color = AXIS_COLORS[j % AXIS_COLORS.length];
+    polyline(ctx, t, scaled, f.X, f.Y, color);
+    ctx.fillStyle = color;
+    ctx.fillText(`${names[j] || 'w' + (j + 1)} (max |w| ${fmt(peak)})`, f.m.l + 6, f.m.t + 14 + 13 * j);
+  });
+  markAlerts(ctx, f, xr, canvas);
+}
+
 function drawError() {
   const canvas = document.getElementById('error-plot');
   const ctx = prepare(canvas);
@@ -116,7 +185,9 @@ function drawError() {
   if (!e || !e.recent || e.recent.t.length === 0) return;
   const t = e.recent.t;
   const all = [].concat(...e.recent.e);
-  const f = frame(ctx, canvas, extent(t, false), extent(all, true));
+  const xr = extent(t, false);
+  const f = frame(ctx, canvas, xr, extent(all, true));
+  markAlerts(ctx, f, xr, canvas);
   ctx.strokeStyle = '#afb8c1';
   ctx.beginPath();
   ctx.moveTo(f.m.l, f.Y(0));
@@ -219,7 +290,8 @@ function drawHistory(id, pick, count) {
   const t = h.map((e) => e.t);
   const series = [];
   for (let k = 0; k < count; k++) series.push(h.map((e) => pick(e, k)));
-  const f = frame(ctx, canvas, extent(t, false), extent([0].concat(...series), false));
+  const xr = extent(t, false);
+  const f = frame(ctx, canvas, xr, extent([0].concat(...series), false));
   // Status bands behind the curves.
   for (let i = 0; i < h.length; i++) {
     const x0 = f.X(i === 0 ? t[0] : (t[i - 1] + t[i]) / 2);
@@ -230,10 +302,13 @@ function drawHistory(id, pick, count) {
   }
   ctx.globalAlpha = 1;
   series.forEach((s, k) => polyline(ctx, t, s, f.X, f.Y, AXIS_COLORS[k % AXIS_COLORS.length]));
+  markAlerts(ctx, f, xr, canvas);
 }
 
 function redraw() {
+  updateAlerts();
   drawError();
+  drawInput();
   drawPhase();
   drawHistory('lambda-plot', (e) => e.lambda_max, 1);
   const m = state.latest && state.latest.ultimate_bound ? state.latest.ultimate_bound.length : 0;
