@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include "lyapcert/certify.h"
@@ -152,6 +153,63 @@ BENCHMARK(BM_MonitorColdRecertify)
     ->Arg(3000)
     ->Arg(10000)
     ->Iterations(10)
+    ->Unit(benchmark::kMillisecond);
+
+// Every evaluation of a replay at 10⁴ samples per window, learning ones
+// included (issue 11): a 100 Hz loop with moving references (a window of
+// 100 s) that loses its damping at t = 250 s, evaluated every 2 s of log
+// time from t = 100 s. The evaluations run as live: the Q of a background
+// learning is adopted when it is ready, with `gap` ms of wall time between
+// two evaluations (range(1); the log's 2 s would be 2000 ms) during which
+// the learner runs on the other core. Counters: p50/p99/max over all
+// evaluations, the share that adopted a learned Q, started a learning, or
+// were certified.
+const lyapcert::RawSeries& ChangingLog() {
+  static const lyapcert::RawSeries log = [] {
+    lyapcert::SimulationSpec spec = lyapcert::monitor::MovingReferenceSpec(1, 100, 400, 7);
+    spec.change_time = 250;
+    spec.damping_after = Eigen::MatrixXd::Constant(1, 1, -0.4);
+    return lyapcert::Simulate(spec);
+  }();
+  return log;
+}
+
+void BM_MonitorEveryEvaluation(benchmark::State& state) {
+  const lyapcert::RawSeries& log = ChangingLog();
+  const Eigen::Index samples = state.range(0);
+  const auto gap = std::chrono::milliseconds(state.range(1));
+  const auto slide = static_cast<Eigen::Index>(kSlide / kSamplePeriod);
+  std::vector<double> ms;
+  std::size_t adopted = 0, started = 0, certified = 0, not_certified = 0;
+  for (auto _ : state) {
+    lyapcert::monitor::Recertifier recertifier(lyapcert::CertifyOptions{}, 0, kSlide);
+    bool learning = false;
+    for (Eigen::Index end = samples; end <= log.time.size(); end += slide) {
+      const lyapcert::RawSeries window = Slice(log, end - samples, samples);
+      const auto start = Clock::now();
+      const lyapcert::MonitorEvaluation e = recertifier.Evaluate(window, {});
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      adopted += !e.warm && e.status != lyapcert::Verdict::kInconclusive ? 1 : 0;
+      started += e.learning && !learning ? 1 : 0;
+      learning = e.learning;
+      certified += e.status == lyapcert::Verdict::kCertified ? 1 : 0;
+      not_certified += e.status == lyapcert::Verdict::kNotCertified ? 1 : 0;
+      state.PauseTiming();
+      std::this_thread::sleep_for(gap);
+      state.ResumeTiming();
+    }
+  }
+  Report(state, ms);
+  const auto n = static_cast<double>(ms.size());
+  state.counters["evaluations"] = n;
+  state.counters["learned_share"] = static_cast<double>(adopted) / n;
+  state.counters["learning_started"] = static_cast<double>(started);
+  state.counters["certified_share"] = static_cast<double>(certified) / n;
+  state.counters["not_certified_share"] = static_cast<double>(not_certified) / n;
+}
+BENCHMARK(BM_MonitorEveryEvaluation)
+    ->Args({10000, 200})
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
