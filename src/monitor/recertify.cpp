@@ -301,6 +301,17 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     evaluation.warm = !was_fresh;
     result = std::move(primary);
   }
+  // A turn to not_certified decided by a Q learned on an older window (the
+  // last certified one) is confirmed, at the next evaluation, by a Q learned
+  // on this window: until then it is inconclusive (one evaluation of delay).
+  bool provisional = false;
+  if (!certified && result && result->verdict == Verdict::kNotCertified && !was_fresh &&
+      last_status_ != Verdict::kNotCertified && certified_ && candidates.front() == &*certified_) {
+    provisional = true;
+    if (!job_.valid()) {
+      cold_wait_ = 0;  // the confirmation needs a learning now
+    }
+  }
   if (was_fresh) {
     // The fresh candidate has been tried: it certified (it is now the
     // certified one) or it becomes the failed one, and learning backs off.
@@ -335,6 +346,12 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     return evaluation;
   }
   FillEvaluation(*result, &evaluation);
+  if (provisional) {
+    evaluation.status = Verdict::kInconclusive;
+    evaluation.reason = "the previous certificate fails here (" + evaluation.reason +
+                        "); a Q is being learned on this window to confirm";
+  }
+  last_status_ = evaluation.status;
   if (evaluation.judged_until < t_end && evaluation.status == Verdict::kCertified) {
     evaluation.reason = "certified up to t = " + FormatTime(evaluation.judged_until) +
                         "; the newest " + FormatTime(t_end - evaluation.judged_until) +

@@ -110,6 +110,7 @@ class Recertifier {
   int backoff_ = 0;    // evaluations to skip learning after a failure
   int cold_wait_ = 0;  // of which still to go
   int since_learning_ = 0;
+  Verdict last_status_ = Verdict::kNotRun;  // the previous evaluation's status
   std::future<Learned> job_;
   std::optional<CertifyResult> last_;
   std::optional<Dataset> dataset_;

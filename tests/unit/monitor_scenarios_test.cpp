@@ -206,13 +206,13 @@ void ExpectTimelyAlert(const char* name, const Replay& replay, double change, do
 TEST(MonitorScenarios, LossOfDampingAt20HzAlertsWithinTwentySeconds) {
   constexpr double kChange = 200;
   const Replay replay = ReplayLog(Simulate(LosingDamping20HzSpec(-0.4, kChange, 250, 41)), 30, 2);
-  ExpectTimelyAlert("loss of damping, 20 Hz", replay, kChange, 20, 1);
+  ExpectTimelyAlert("loss of damping, 20 Hz", replay, kChange, 20);
 }
 
 TEST(MonitorScenarios, SlowlyGrowingOscillationAt20HzAlertsWithinTwentySeconds) {
   constexpr double kChange = 200;
   const Replay replay = ReplayLog(Simulate(LosingDamping20HzSpec(-0.1, kChange, 290, 42)), 30, 2);
-  ExpectTimelyAlert("slowly growing oscillation, 20 Hz", replay, kChange, 20, 2);
+  ExpectTimelyAlert("slowly growing oscillation, 20 Hz", replay, kChange, 20);
 }
 
 TEST(MonitorScenarios, SuddenLossOfAltitudeInASparseQuantisedLogAlertsWithinSixtySeconds) {
