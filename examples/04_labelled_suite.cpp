@@ -72,8 +72,9 @@ int main() {
     if (p.verdict != c.expected)
       std::printf("    why (positions): %s\n", p.verification.reason.c_str());
   }
-  std::printf("%d of %d verdicts right; %d unsafe (unstable certified); %d false alarms "
-              "(stable not_certified from positions)\n",
-              right, total, unsafe, false_alarms);
+  std::printf(
+      "%d of %d verdicts right; %d unsafe (unstable certified); %d false alarms "
+      "(stable not_certified from positions)\n",
+      right, total, unsafe, false_alarms);
   return unsafe == 0 ? 0 : 1;
 }

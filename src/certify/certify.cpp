@@ -346,6 +346,19 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
               "): " + std::string(to_string(convex.status)) + ": " + convex.message);
         }
       }
+      // Without a given λ the question is the best rate: the Q of the
+      // exact rate programme (Dinkelbach) is a candidate too. On clean data
+      // it attains the best quadratic rate, which a Q optimal at one fixed λ
+      // need not.
+      if (!lambda_given) {
+        const ConvexRate rate = SolveConvexRate(scaled, options.convex);
+        if (rate.q_scaled.size() > 0 && rate.q_scaled.allFinite() && rate.lambda_scaled > 0) {
+          Candidate c;
+          c.q = ToPhysical(scaled, rate.q_scaled);
+          c.final_loss = -rate.lambda_scaled;
+          candidates.push_back(std::move(c));
+        }
+      }
       break;
     }
   }
