@@ -238,8 +238,12 @@ double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
   }
   // A handful of changes (setpoint steps) is no evidence of a grid. Logs
   // that mostly sit still on the grid (ADS-B altitude in cruise) change on
-  // few samples, so the evidence asked for is a count, not a share.
-  if (changes < kQuantumMinChanges) return 0;
+  // few samples, so the evidence asked for is a count, not a share — or,
+  // in a short window, a signal that mostly repeats its value exactly (a
+  // sensor holding one level: trap 12), with every change on the grid.
+  const bool holds_levels =
+      changes >= 5 && static_cast<double>(changes) <= 0.5 * static_cast<double>(x.size() - 1);
+  if (changes < kQuantumMinChanges && !holds_levels) return 0;
   Eigen::Index multiples = 0;
   for (Eigen::Index i = 1; i < x.size(); ++i) {
     const double ratio = std::abs(x[i] - x[i - 1]) / q;
@@ -248,7 +252,8 @@ double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
       ++multiples;
     }
   }
-  return multiples >= kQuantisedShare * static_cast<double>(changes) ? q : 0.0;
+  const double share = changes < kQuantumMinChanges ? 1.0 : kQuantisedShare;
+  return multiples >= share * static_cast<double>(changes) ? q : 0.0;
 }
 
 void CheckOptions(const LoadOptions& o, const std::string& source) {

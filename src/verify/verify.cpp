@@ -44,6 +44,8 @@ constexpr Eigen::Index kRateMinSamples = 10;
 // most 2 % (docs/verdict.md). Only ever used where no contraction is shown.
 constexpr double kOrbitMinRSquared = 0.5;
 constexpr double kOrbitMaxDamping = 0.02;
+// Growth is decisive only where the input explains less than this share of it.
+constexpr double kDecisiveMaxExplained = 0.1;
 
 double AllowedViolations(double budget, double outside, double min_outside) {
   return budget * std::max(outside, min_outside);
@@ -218,14 +220,16 @@ GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double
     mid = i;
   }
   g.start_time = data.time[mid];
-  const double base = std::max(earlier, v_sigma);
+  // A floor that is never zero: a log that sat exactly at the setpoint has V = 0.
+  const double floor_v = std::max(v_sigma, 1e-300 + 1e-12 * top);
+  const double base = std::max(earlier, floor_v);
   const double total = std::log(std::max(top, base) / base);
   // Of ln V's growth from mid to the peak, the input explains ∫ g/V dt.
   double explained = 0;
   for (Eigen::Index i = mid + 1; i <= peak; ++i) {
     const double dt = data.time[i] - data.time[i - 1];
-    const double gi = 0.5 * ((vd(i, 2) - vd(i, 1)) / std::max(v[i], v_sigma) +
-                             (vd(i - 1, 2) - vd(i - 1, 1)) / std::max(v[i - 1], v_sigma));
+    const double gi = 0.5 * ((vd(i, 2) - vd(i, 1)) / std::max(v[i], floor_v) +
+                             (vd(i - 1, 2) - vd(i - 1, 1)) / std::max(v[i - 1], floor_v));
     explained += gi * dt;
   }
   const double unexplained = std::max(0.0, total - std::max(0.0, explained));
@@ -237,7 +241,11 @@ GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double
   }
   const double clean_level = options.clean_sigmas * options.clean_sigmas * v_sigma;
   const bool visible = top > 0 && top >= clean_level;
-  g.decisive = visible && !g.recovered && unexplained >= std::log(options.growth_factor);
+  // Decisive only while the inputs rest (they explain under a tenth of the
+  // growth): growth during a move whose onset the derivative windows blur is
+  // judged by the level rule and the orbit evidence instead.
+  g.decisive = visible && !g.recovered && unexplained >= std::log(options.growth_factor) &&
+               g.explained < kDecisiveMaxExplained;
   // The last half of the log (by time) never came near the origin.
   const double half_time = 0.5 * (data.time[0] + data.time[n - 1]);
   double low_late = kInf;
@@ -475,10 +483,6 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     reason << "the error never left its noise floor (largest |e| below "
            << options.min_signal_to_noise << " noise standard deviations on every axis): "
            << "a larger excursion would settle it";
-  } else if (out.condition_scaled > options.max_condition) {
-    out.verdict = Verdict::kNotCertified;
-    reason << "Q is too ill-conditioned in scaled coordinates (" << out.condition_scaled << " > "
-           << options.max_condition << "): an axis could hide";
   } else if (g.decisive) {
     out.verdict = Verdict::kNotCertified;
     for (AxisEvidence& axis : out.axes) {
@@ -498,12 +502,14 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     // that the free motion is undamped.
     const bool fitted = ev.autonomous.r_squared >= kOrbitMinRSquared;
     const bool undamped = fitted && ev.autonomous.damping_ratio >= -kOrbitMaxDamping;
-    bool orbit = ev.has_input ? (g.orbit || undamped) : (g.orbit && (undamped || !fitted));
+    // Under an input V's orbit holds the forced response: only the free
+    // motion's damping is evidence then.
+    bool orbit = ev.has_input ? undamped : (g.orbit && (undamped || !fitted));
     out.undamped_mode = ev.autonomous.damping_ratio;
     for (int k = 0; k < m; ++k) {
       if (out.axes[static_cast<std::size_t>(k)].verdict == Verdict::kInconclusive &&
           !Quiet(data, ev, k, options) && ev.axis_orbit[static_cast<std::size_t>(k)] &&
-          (ev.has_input || undamped || !fitted))
+          !ev.has_input && (undamped || !fitted))
         orbit = true;
     }
     if (orbit) {
@@ -523,6 +529,12 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
              << "a disturbance the log does not measure may dominate; give the input or a longer "
                 "log";
     }
+  } else if (out.condition_scaled > options.max_condition) {
+    // A badly conditioned Q certifies nothing (an axis could hide behind it,
+    // trap 6), but it says nothing about the loop either.
+    out.verdict = Verdict::kInconclusive;
+    reason << "Q is too ill-conditioned in scaled coordinates (" << out.condition_scaled << " > "
+           << options.max_condition << "): an axis could hide; it certifies nothing";
   } else if (!evidence) {
     out.verdict = Verdict::kInconclusive;
     reason << "contraction into V <= " << out.level

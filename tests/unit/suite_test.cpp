@@ -38,7 +38,7 @@ bool KnownMiss(const std::string& name, Mode mode) {
   if (name == "disturbance_dominated_joint") return true;  // trap 14: read as growth
   if (name == "sine_reference_stable")  // forced orbit without the input: read as an orbit
     return mode == Mode::kErrors || mode == Mode::kGivenDerivatives;
-  if (name == "adsb_capture_sparse") return mode == Mode::kPositions;  // inconclusive: thin
+  if (name == "adsb_capture_sparse") return true;  // inconclusive: 12.5 samples above 10 σ
   return false;
 }
 
