@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "lyapcert/certify.h"
+#include "lyapcert/input_model.h"
 #include "lyapcert/simulate.h"
 #include "lyapcert/verify.h"
 
@@ -12,7 +13,12 @@ int main() {
 
   spec.seed = 7;  // another flight: other noise and gusts
   const lyapcert::Dataset second = lyapcert::MakeDataset(lyapcert::Simulate(spec));
-  const lyapcert::Verification check = lyapcert::Verify(second, learned.q, learned.lambda);
+  // The input (the reference's motion) enters through the learned gain,
+  // laid out by input name for the new flight.
+  const Eigen::MatrixXd gain =
+      lyapcert::GainForInputs(second, learned.input.names, learned.input.gain);
+  const lyapcert::Verification check =
+      lyapcert::Verify(second, learned.q, learned.lambda, {}, gain);
   std::cout << "learned: " << lyapcert::to_string(learned.verdict)
             << ", on a new flight: " << lyapcert::to_string(check.verdict) << " (" << check.reason
             << ")\n";

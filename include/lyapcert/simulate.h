@@ -189,8 +189,9 @@ struct LabelledCase {
 [[nodiscard]] std::vector<LabelledCase> ExtendedSuite();
 
 /// The built-in demo: a drone altitude-hold loop (axis "altitude", metres,
-/// ω_n 2 rad/s, ζ 0.6, 100 Hz, 60 s, steps of 2–5 m, 2 cm sensor noise,
-/// gusts), stable.
+/// ω_n 2 rad/s, ζ 0.6, 100 Hz, 60 s, rate-limited (trapezoid) setpoint
+/// moves of 2–5 m over 2.5–4 s without velocity feed-forward, 2 cm sensor
+/// noise, gusts), stable.
 [[nodiscard]] SimulationSpec DemoSpec();
 
 }  // namespace lyapcert

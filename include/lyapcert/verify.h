@@ -123,11 +123,16 @@ struct Verification {
   std::string reason;  ///< one sentence: why this verdict
 };
 
-/// V_i and c_i = V̇_i + λV_i − 2ξᵢᵀG wᵢ for every sample (N x 2: V, c), G = Q·gain
-/// (gain: n x p input gain B, empty without input). Vectorised.
+/// V_i, c_i = V̇_i + λV_i − 2ξᵢᵀG wᵢ and V̇_i − 2ξᵢᵀG wᵢ for every sample (N x 3),
+/// G = Q·gain (gain: n x p input gain B, empty without input). Vectorised.
 [[nodiscard]] Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q,
                                                   double lambda,
                                                   const Eigen::MatrixXd& input_gain = {});
+
+/// The largest level a sample with (V, V̇ − 2ξᵀGw) violates at rate λ: it is a
+/// violation of a certificate with level v exactly when this exceeds v (the
+/// one rule the verifier and the report's plots share).
+[[nodiscard]] double DecreaseThreshold(double v, double vdot, double lambda);
 
 /// Verifies Q (physical units, symmetric positive definite) at decay rate
 /// λ ≥ 0 on the data, with the input entering through G = Q·input_gain (n x p,

@@ -30,6 +30,7 @@
 #include "certify/json_read.h"
 #include "lyapcert/certificate.h"
 #include "lyapcert/error.h"
+#include "lyapcert/input_model.h"
 #include "lyapcert/verify.h"
 #include "lyapcert/version.h"
 #include "report/assets.h"
@@ -48,6 +49,7 @@ constexpr const char* kCertificateLabel = "<certificate>";
 // The numbers of the certificate the plotted series depend on.
 struct CertificateView {
   Eigen::MatrixXd q;
+  Eigen::MatrixXd gain;  // the stored input gain laid out for the data's inputs
   double lambda = 0;
   double level = 0;
   double epsilon = 0;
@@ -90,6 +92,34 @@ CertificateView ParseCertificate(const std::string& text, const Dataset& data) {
       }
       c.q(i, j) = q[i][j].get<double>();
     }
+  }
+  // Schema 2: the input gain B (n x p), by input name.
+  c.gain = Eigen::MatrixXd::Zero(n, data.input.cols());
+  if (doc.contains("input_model") && doc["input_model"].is_object()) {
+    const json& im = doc["input_model"];
+    std::vector<std::string> names;
+    if (im.contains("inputs") && im["inputs"].is_array()) {
+      for (const json& x : im["inputs"]) {
+        if (x.is_string()) names.push_back(x.get<std::string>());
+      }
+    }
+    const auto p = static_cast<Eigen::Index>(names.size());
+    Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, p);
+    if (p > 0 && im.contains("B") && im["B"].is_array() && static_cast<int>(im["B"].size()) == n) {
+      for (int i = 0; i < n; ++i) {
+        const json& row = im["B"][static_cast<std::size_t>(i)];
+        if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != p)
+          throw InputError(kCertificateLabel, 0, "input_model.B",
+                           "row " + std::to_string(i) + " has the wrong length");
+        for (Eigen::Index j = 0; j < p; ++j) {
+          const json& x = row[static_cast<std::size_t>(j)];
+          if (!x.is_number())
+            throw InputError(kCertificateLabel, 0, "input_model.B", "not a number");
+          b(i, j) = x.get<double>();
+        }
+      }
+    }
+    c.gain = GainForInputs(data, names, b);
   }
   if (!doc.contains("axes") || !doc["axes"].is_array())
     throw InputError(kCertificateLabel, 0, "axes", "missing or not an array");
@@ -155,15 +185,16 @@ std::string PlotPayload(const Dataset& data, const CertificateView& cert,
                         const ReportOptions& options, const std::string& title) {
   const Eigen::Index n = data.samples();
   const int m = data.axis_count();
-  const Eigen::MatrixXd vc = EvaluateCertificate(data, cert.q, cert.lambda);  // N x 2: V, c
+  // N x 3: V, c, V̇c (with the input term, as the verifier evaluates them)
+  const Eigen::MatrixXd vc = EvaluateCertificate(data, cert.q, cert.lambda, cert.gain);
   const Eigen::VectorXd v = vc.col(0);
   const Eigen::VectorXd c = vc.col(1);
   const Eigen::VectorXd& t = data.time;
 
-  // Violations exactly as the verifier counts them: V > level and c > ε.
+  // Violations exactly as the verifier counts them (one rule, DecreaseThreshold).
   std::vector<Eigen::Index> violations;
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (v(i) > cert.level && c(i) > cert.epsilon) violations.push_back(i);
+    if (DecreaseThreshold(v(i), vc(i, 2), cert.lambda) > cert.level) violations.push_back(i);
   }
   const std::size_t violation_count = violations.size();
   const auto cap = static_cast<std::size_t>(std::max(0, options.max_violation_points));

@@ -631,9 +631,15 @@ SimulationSpec DemoSpec() {
   s.duration = 60;
   s.sample_period = 0.01;
   s.reference_offset = 10.0;  // hover at 10 m
-  s.steps = {{5, 0, 3.0}, {18, 0, -2.0}, {30, 0, 4.0}, {44, 0, -5.0}};
-  s.sensor_noise = 0.02;  // baro / range finder, 2 cm
-  s.disturbance = 0.3;    // vertical gusts, m/s^2
+  // Rate-limited setpoint changes, as a flight stack's position controller
+  // plans them: acceleration-limited moves of 2–5 m over 2.5–4 s.
+  s.moves = {{5, 0, 3.0, 3.0, MoveProfile::kTrapezoid},
+             {18, 0, -2.0, 2.5, MoveProfile::kTrapezoid},
+             {30, 0, 4.0, 3.5, MoveProfile::kTrapezoid},
+             {44, 0, -5.0, 4.0, MoveProfile::kTrapezoid}};
+  s.rate_feedthrough = Eigen::MatrixXd::Constant(1, 1, 2 * 0.6 * 2.0);  // no velocity feed-forward
+  s.sensor_noise = 0.02;                                                // baro / range finder, 2 cm
+  s.disturbance = 0.3;                                                  // vertical gusts, m/s^2
   s.disturbance_bandwidth = 2.0;
   s.seed = 42;
   return s;

@@ -648,12 +648,17 @@ Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& opti
 
 }  // namespace
 
+double DecreaseThreshold(double v, double vdot, double lambda) {
+  return Threshold(v, vdot, lambda);
+}
+
 Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
                                     const Eigen::MatrixXd& input_gain) {
   Eigen::MatrixXd rates = EvaluateRates(data, q, input_gain);
-  Eigen::MatrixXd vc(data.samples(), 2);
+  Eigen::MatrixXd vc(data.samples(), 3);
   vc.col(0) = rates.col(0);
   vc.col(1) = rates.col(1) + lambda * rates.col(0);
+  vc.col(2) = rates.col(1);
   return vc;
 }
 
