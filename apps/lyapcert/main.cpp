@@ -255,6 +255,8 @@ struct ReportFlags {
   std::string plots;               // directory for SVG figures, empty: none
   std::vector<std::string> units;  // one per axis
   std::string time_unit = "s";
+  // The verifier's verdict to show (report re-verifies); empty: the file's.
+  std::optional<lyapcert::Reverification> verification;
 
   void Add(CLI::App& app, bool with_report_option) {
     if (with_report_option) {
@@ -272,6 +274,7 @@ struct ReportFlags {
     lyapcert::ReportOptions o;
     o.units = units;
     o.time_unit = time_unit;
+    o.verification = verification;
     return o;
   }
 
@@ -362,15 +365,31 @@ int RunVerify(const std::string& cert_path, InputFlags in, const VerifyFlags& fl
 
 // `lyapcert report CERT.json FILE`: the HTML report of an existing
 // certificate on its log (columns as recorded in the certificate unless given).
-int RunReport(const std::string& cert_path, InputFlags in, ReportFlags report, bool quiet) {
+// The certificate is re-verified on that log with this verifier's thresholds
+// (as `verify` does) and the page shows that verdict, not the file's; the exit
+// code is verify's (0 holds, 1 does not hold, 2 error).
+int RunReport(const std::string& cert_path, InputFlags in, ReportFlags report,
+              const VerifyFlags& flags, bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   if (!cert.input_sha256.empty() && cert.input_sha256 != data.input_sha256 && !quiet) {
     std::cerr << "lyapcert: note: " << in.file
               << " is not the certificate's input (sha256 differs)\n";
   }
+  lyapcert::Reverification r = lyapcert::Reverify(cert, data, flags.thresholds);
+  const bool holds = r.holds();
+  if (!quiet) {
+    std::cout << "certificate " << (holds ? "holds" : "does not hold") << " on " << data.source
+              << ": " << lyapcert::to_string(r.verification.verdict)
+              << "\n  why: " << r.verification.reason << "\n";
+    if (r.issued_verdict != r.verification.verdict) {
+      std::cout << "  the certificate file claims: " << lyapcert::to_string(r.issued_verdict)
+                << " (not used: the report shows this verifier's verdict)\n";
+    }
+  }
+  report.verification = std::move(r);
   report.Write(cert.json, data, quiet);
-  return kExitOk;
+  return holds ? kExitOk : kExitNegative;
 }
 
 int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
@@ -476,7 +495,9 @@ int main(int argc, char** argv) {
   report_in.Add(*report);
   report->add_option("--out,-o", report_flags.report, "HTML file to write")->capture_default_str();
   report_flags.Add(*report, false);
-  report->add_flag("--quiet,-q", quiet, "print nothing");
+  VerifyFlags report_verify_flags;
+  report_verify_flags.Add(*report);
+  report->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells (as verify)");
 
   std::string demo_dir = "demo";
   LearnFlags demo_learn;
@@ -525,7 +546,7 @@ int main(int argc, char** argv) {
   try {
     if (*certify)
       return RunCertify(certify_in, certify_learn, json_path, certify_report, quiet, full);
-    if (*report) return RunReport(report_cert, report_in, report_flags, quiet);
+    if (*report) return RunReport(report_cert, report_in, report_flags, report_verify_flags, quiet);
     if (*verify) return RunVerify(cert_path, verify_in, verify_flags, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
     if (*monitor)

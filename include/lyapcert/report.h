@@ -1,17 +1,28 @@
 // lyapcert — the HTML report and the static figures (docs/report.md).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "lyapcert/dataset.h"
+#include "lyapcert/reverify.h"
 
 namespace lyapcert {
 
 /// What the report shows besides the certificate. Every number about the
 /// certificate comes from the certificate JSON; the data only supplies the
-/// time series, evaluated with the certificate's Q and λ.
+/// time series, evaluated with the certificate's Q and λ — except the
+/// verdict, when `verification` is given.
 struct ReportOptions {
+  /// The verifier's verdict on the plotted log (Reverify with the verifier's
+  /// thresholds). When given, the page's badge, reason and colour are this
+  /// verdict, not the file's; a certificate that does not hold gets a red page
+  /// that says so, with the file's claim and the threshold differences beside
+  /// it. Empty: the file's verdict is shown, which is right only for a
+  /// certificate just issued on this data (`certify --report`); `lyapcert
+  /// report` always sets it.
+  std::optional<Reverification> verification;
   /// Page title; empty: "lyapcert report — <data.source>".
   std::string title;
   /// Unit of each axis' position/error (e.g. "ft", "rad"), shown beside the

@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -30,6 +31,7 @@
 #include "certify/json_read.h"
 #include "lyapcert/certificate.h"
 #include "lyapcert/error.h"
+#include "lyapcert/reverify.h"
 #include "lyapcert/verify.h"
 #include "lyapcert/version.h"
 #include "report/assets.h"
@@ -123,6 +125,16 @@ class Writer {
     const auto r = std::to_chars(buf, buf + sizeof(buf), x, std::chars_format::general, precision);
     out_.append(buf, r.ptr);
   }
+  // The shortest text that reads back as x.
+  void Exact(double x) {
+    if (!std::isfinite(x)) {
+      out_ += "null";
+      return;
+    }
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), x);
+    out_.append(buf, r.ptr);
+  }
   void Integer(long long x) { out_ += std::to_string(x); }
   void String(const std::string& s) { out_ += json(s).dump(); }
   void Key(const char* k) {
@@ -145,6 +157,79 @@ class Writer {
  private:
   std::string out_;
 };
+
+// The verifier's verdict on this log (ReportOptions::verification): what the
+// page shows instead of the file's verdict.
+void WriteVerification(Writer& w, const Reverification& r) {
+  const Verification& v = r.verification;
+  w.Raw("{");
+  w.Key("verdict");
+  w.String(std::string(to_string(v.verdict)));
+  w.Raw(",");
+  w.Key("holds");
+  w.Raw(r.holds() ? "true" : "false");
+  w.Raw(",");
+  w.Key("reason");
+  w.String(v.reason);
+  w.Raw(",");
+  w.Key("issued_verdict");
+  w.String(std::string(to_string(r.issued_verdict)));
+  w.Raw(",");
+  w.Key("level");
+  w.Exact(v.level);
+  w.Raw(",");
+  w.Key("violations");
+  w.Integer(static_cast<long long>(v.violations));
+  w.Raw(",");
+  w.Key("samples_outside");
+  w.Integer(static_cast<long long>(v.samples_outside));
+  w.Raw(",");
+  w.Key("violation_rate_upper");
+  w.Exact(v.violation_rate_upper);
+  w.Raw(",");
+  w.Key("axes");
+  w.Raw("[");
+  for (std::size_t k = 0; k < v.axes.size(); ++k) {
+    const AxisEvidence& a = v.axes[k];
+    if (k) w.Raw(",");
+    w.Raw("{");
+    w.Key("axis");
+    w.String(a.name);
+    w.Raw(",");
+    w.Key("bound");
+    w.Exact(a.ultimate_bound);
+    w.Raw(",");
+    w.Key("max_abs_error");
+    w.Exact(a.max_abs_error);
+    w.Raw(",");
+    w.Key("verdict");
+    w.String(std::string(to_string(a.verdict)));
+    w.Raw("}");
+  }
+  w.Raw("],");
+  const VerifyOptions& t = r.thresholds;
+  w.Key("thresholds");
+  w.Raw("{");
+  const std::pair<const char*, double> numbers[] = {{"violation_budget", t.violation_budget},
+                                                    {"confidence", t.confidence},
+                                                    {"max_violation_bound", t.max_violation_bound},
+                                                    {"max_bound_ratio", t.max_bound_ratio},
+                                                    {"max_condition", t.max_condition},
+                                                    {"min_signal_to_noise", t.min_signal_to_noise}};
+  for (std::size_t i = 0; i < std::size(numbers); ++i) {
+    if (i) w.Raw(",");
+    w.Key(numbers[i].first);
+    w.Exact(numbers[i].second);
+  }
+  w.Raw("},");
+  w.Key("threshold_differences");
+  w.Raw("[");
+  for (std::size_t i = 0; i < r.threshold_differences.size(); ++i) {
+    if (i) w.Raw(",");
+    w.String(r.threshold_differences[i]);
+  }
+  w.Raw("]}");
+}
 
 // Time stamps need more digits than values: a 1e6-sample log at 1 kHz has
 // t ≈ 1000.000 with 1e-3 steps.
@@ -355,6 +440,11 @@ std::string PlotPayload(const Dataset& data, const CertificateView& cert,
   w.Raw("],");
   w.Key("decimated");
   w.Raw(decimated ? "true" : "false");
+  if (options.verification) {
+    w.Raw(",");
+    w.Key("verification");
+    WriteVerification(w, *options.verification);
+  }
   w.Raw("}");
   return w.Take();
 }

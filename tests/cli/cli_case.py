@@ -65,6 +65,8 @@ def main():
     p.add_argument("--stdout", default=None, help="regex that stdout must match")
     p.add_argument("--stderr", default=None, help="regex that stderr must match")
     p.add_argument("--absent", action="append", default=[], help="file that must not exist after the run")
+    p.add_argument("--file-matches", nargs=2, action="append", default=[], metavar=("FILE", "REGEX"),
+                   help="a file written by the run whose text must match REGEX")
     p.add_argument("--json", default=None, help="JSON file written by the run")
     p.add_argument("--golden", default=None, help="golden JSON to compare --json with")
     p.add_argument("--rtol", type=float, default=1e-6)
@@ -73,7 +75,7 @@ def main():
     p.add_argument("cmd", nargs=argparse.REMAINDER)
     a = p.parse_args()
     cmd = a.cmd[1:] if a.cmd and a.cmd[0] == "--" else a.cmd
-    for f in a.absent + ([a.json] if a.json else []):
+    for f in a.absent + [f for f, _ in a.file_matches] + ([a.json] if a.json else []):
         if os.path.exists(f):
             os.remove(f)
     r = subprocess.run(cmd, capture_output=True, text=True)
@@ -87,6 +89,17 @@ def main():
     if a.stderr and not re.search(a.stderr, r.stderr, re.S):
         print(f"stderr does not match {a.stderr!r}")
         ok = False
+    for f, pattern in a.file_matches:
+        try:
+            with open(f, encoding="utf-8") as fh:
+                text = fh.read()
+        except OSError as e:
+            print(f"{f}: {e}")
+            ok = False
+            continue
+        if not re.search(pattern, text, re.S):
+            print(f"{f} does not match {pattern!r}")
+            ok = False
     for f in a.absent:
         if os.path.exists(f):
             print(f"{f} exists but must not (partial output)")

@@ -14,7 +14,8 @@ add_test(NAME report_browser
   COMMAND ${LYAPCERT_NODE} ${CMAKE_SOURCE_DIR}/web/test/report_browser_test.cjs
           ${report_out}/demo.html ${report_out}/demo.json
           ${report_out}/multi.html ${report_out}/multi.json
-          ${report_out}/witness.html ${report_out}/witness.json)
+          ${report_out}/witness.html ${report_out}/witness.json
+          ${report_out}/rejected.html ${report_out}/rejected.json)
 set_tests_properties(report_browser PROPERTIES
   FIXTURES_REQUIRED report_files
   ENVIRONMENT "NODE_PATH=${report_node_modules}"

@@ -1,7 +1,8 @@
 // Writes the reports the browser test opens: a certified one-axis log (the
 // demo loop, neural learner) and a three-axis log with one growing axis
 // (convex learner, not certified), each as certificate JSON + HTML report,
-// the latter once more with convex witness spans (witness.*); with --plots
+// the latter once more with convex witness spans (witness.*), the demo's
+// certificate re-verified on a log where it fails (rejected.*); with --plots
 // also the SVG figures of the first.
 //   report_fixture OUT_DIR [--plots]
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "lyapcert/certificate.h"
 #include "lyapcert/certify.h"
 #include "lyapcert/report.h"
+#include "lyapcert/reverify.h"
 #include "lyapcert/simulate.h"
 
 namespace {
@@ -78,6 +80,31 @@ int main(int argc, char** argv) {
       const lyapcert::Dataset data = lyapcert::MakeDataset(series);
       Write(dir + "/witness.json", doc.dump());
       lyapcert::WriteHtmlReport(dir + "/witness.html", doc.dump(), data);
+    }
+    {
+      // The demo's certificate re-verified on a log where the loop loses its
+      // damping at t = 30 s (as `lyapcert report` does): the verifier rejects
+      // it there, so the page must be red whatever the file claims.
+      const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(dir + "/demo.json");
+      lyapcert::SimulationSpec failing = demo;
+      failing.change_time = 30;
+      failing.damping_after = Eigen::MatrixXd::Constant(1, 1, -0.4);
+      lyapcert::RawSeries series = lyapcert::Simulate(failing);
+      series.source = "rejected.csv";
+      const lyapcert::Dataset data = lyapcert::MakeDataset(series);
+      lyapcert::ReportOptions report;
+      report.units = {"m"};
+      report.verification = lyapcert::Reverify(cert, data);
+      if (report.verification->holds()) {
+        std::fprintf(stderr, "report_fixture: the demo certificate holds on the failing log\n");
+        return 1;
+      }
+      Write(dir + "/rejected.json", cert.json);
+      lyapcert::WriteHtmlReport(dir + "/rejected.html", cert.json, data, report);
+      std::printf(
+          "rejected: the file claims %s, the verifier finds %s\n",
+          std::string(lyapcert::to_string(report.verification->issued_verdict)).c_str(),
+          std::string(lyapcert::to_string(report.verification->verification.verdict)).c_str());
     }
     if (plots) {
       lyapcert::RawSeries series = lyapcert::Simulate(demo);

@@ -78,3 +78,24 @@ lyapcert_bad_certificate(deep ":1: column [0-9]+: nested deeper than 64"
 add_test(NAME cli.certificate.bad.endless
   COMMAND ${_case} --exit 2 --stderr "/dev/zero: larger than 64 MiB"
           -- ${_cli} verify /dev/zero ${_suite}/stable_1axis.csv)
+
+# `report` re-verifies the certificate on the log it draws with this
+# verifier's thresholds (defaults or verify's flags) and shows that verdict,
+# not the file's; its exit code is verify's. The stable log's certificate on
+# the unstable log: a red page that says it does not hold.
+add_test(NAME cli.report.rejected_on_other_log
+  COMMAND ${_case} --exit 1
+          --stdout "certificate does not hold on [^\n]*unstable_1axis.csv: not_certified.*the certificate file claims: certified"
+          --file-matches ${_cert_out}/rejected.html "\"verification\":\\{\"verdict\":\"not_certified\",\"holds\":false,.*\"issued_verdict\":\"certified\""
+          -- ${_cli} report ${_golden}/stable_1axis.json ${_suite}/unstable_1axis.csv -o ${_cert_out}/rejected.html)
+add_test(NAME cli.report.holds_on_its_log
+  COMMAND ${_case} --exit 0 --stdout "certificate holds on [^\n]*stable_1axis.csv: certified"
+          --file-matches ${_cert_out}/holds.html "\"verification\":\\{\"verdict\":\"certified\",\"holds\":true,.*\"threshold_differences\":\\[\\]"
+          -- ${_cli} report ${_golden}/stable_1axis.json ${_suite}/stable_1axis.csv -o ${_cert_out}/holds.html)
+add_test(NAME cli.report.verify_flags
+  COMMAND ${_case} --exit 1 --stdout "certificate does not hold"
+          --file-matches ${_cert_out}/strict.html "\"max_bound_ratio\":0.001,.*\"threshold_differences\":\\[\"max bound ratio: issued with 0.8, judged with 0.001 \\(stricter here\\)\"\\]"
+          -- ${_cli} report ${_golden}/stable_1axis.json ${_suite}/stable_1axis.csv --max-bound-ratio 0.001 -o ${_cert_out}/strict.html)
+add_test(NAME cli.report.bad_threshold_flag
+  COMMAND ${_case} --exit 2 --stderr "confidence.*must be in \\(0, 1\\)" --absent ${_cert_out}/bad_flag.html
+          -- ${_cli} report ${_golden}/stable_1axis.json ${_suite}/stable_1axis.csv --confidence 1.5 -o ${_cert_out}/bad_flag.html)

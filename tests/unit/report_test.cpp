@@ -19,6 +19,7 @@
 #include "lyapcert/certificate.h"
 #include "lyapcert/certify.h"
 #include "lyapcert/error.h"
+#include "lyapcert/reverify.h"
 #include "lyapcert/simulate.h"
 #include "lyapcert/verify.h"
 #include "report/decimate.h"
@@ -240,6 +241,49 @@ TEST_F(ReportTest, PlottedViolationsAreTheVerifiers) {
   EXPECT_EQ(payload["decrease"]["t"].size(), static_cast<std::size_t>(data.samples()));
   EXPECT_EQ(payload["axes"][0]["error"]["t"].size(), static_cast<std::size_t>(data.samples()));
   EXPECT_EQ(payload["axes"][0]["phase"]["t"].size(), static_cast<std::size_t>(data.samples()));
+}
+
+TEST_F(ReportTest, ShowsTheVerifiersVerdictWhenGiven) {
+  // `lyapcert report` re-verifies and passes the verdict: the page's data
+  // carries it (page.js shows it instead of the file's, red when it fails).
+  const Dataset data = Oscillator(2000, 20.0);
+  const std::string cert = CertificateFor(data);  // claims "certified"
+  const fs::path plain = dir_ / "plain.html";
+  WriteHtmlReport(plain.string(), cert, data);
+  EXPECT_FALSE(json::parse(ScriptJson(Slurp(plain), "lyapcert-data")).contains("verification"));
+
+  ReportOptions options;
+  Reverification r;
+  r.verification.verdict = Verdict::kNotCertified;
+  r.verification.reason = "growth no input explains";
+  r.verification.level = 0.25;
+  r.verification.violations = 7;
+  r.verification.samples_outside = 9;
+  r.verification.axes.push_back({"x", 0.5, 1.0, 0.5, 0.001, 1000.0, Verdict::kNotCertified});
+  r.issued_verdict = Verdict::kCertified;
+  r.thresholds.max_bound_ratio = 0.001;
+  r.threshold_differences = {"max bound ratio: issued with 0.8, judged with 0.001 (stricter here)"};
+  options.verification = r;
+  const fs::path out = dir_ / "checked.html";
+  WriteHtmlReport(out.string(), cert, data, options);
+  const std::string html = Slurp(out);
+  EXPECT_EQ(ScriptJson(html, "lyapcert-certificate"), cert)
+      << "the file is still embedded verbatim";
+  const json v = json::parse(ScriptJson(html, "lyapcert-data"))["verification"];
+  EXPECT_EQ(v["verdict"], "not_certified");
+  EXPECT_EQ(v["holds"], false);
+  EXPECT_EQ(v["reason"], "growth no input explains");
+  EXPECT_EQ(v["issued_verdict"], "certified");
+  EXPECT_EQ(v["level"], 0.25);
+  EXPECT_EQ(v["violations"], 7);
+  EXPECT_EQ(v["samples_outside"], 9);
+  EXPECT_EQ(v["axes"][0]["verdict"], "not_certified");
+  EXPECT_EQ(v["thresholds"]["max_bound_ratio"], 0.001);
+  EXPECT_EQ(v["thresholds"]["violation_budget"], 0.05);
+  ASSERT_EQ(v["threshold_differences"].size(), 1u);
+  // The page has the sentence and the red style for it.
+  EXPECT_NE(html.find("This certificate does not hold on this log"), std::string::npos);
+  EXPECT_NE(html.find("body.does-not-hold"), std::string::npos);
 }
 
 TEST_F(ReportTest, MillionSampleLogStaysAFewMegabytes) {

@@ -499,6 +499,9 @@
 
   /// Every figure of the report, in page order.
   function build(cert, data, options) {
+    // The verifier's verdict on this log, when the report carries one, decides
+    // what is marked (witness spans): never the file's claim.
+    if (data.verification) cert = Object.assign({}, cert, { verdict: data.verification.verdict });
     const opts = options || {};
     const out = [];
     const m = data.axes.length;

@@ -71,24 +71,62 @@
     return el('table', { class: 'matrix' }, [el('thead', {}, [head]), el('tbody', {}, rows)]);
   }
 
+  // What re-verification found, in words: a certificate that does not hold
+  // on this log says so first, whatever the file claims.
+  function verificationSentence(cert, check) {
+    const claims = check.issued_verdict && check.issued_verdict !== check.verdict
+      ? ' The certificate file claims “' + verdictWords(check.issued_verdict) + '”; that claim is not used.' : '';
+    const found = ' On this log: level ' + fmt(check.level) + ', ' + check.violations + ' violations of ' +
+      check.samples_outside + ' samples outside the claimed set.';
+    const text = check.holds
+      ? 'Re-verified on this log with this verifier’s thresholds: the certificate holds.' + found
+      : 'This certificate does not hold on this log: re-verified with this verifier’s thresholds, the verdict is “' +
+        verdictWords(check.verdict) + '”.' + claims + found;
+    const t = check.thresholds || {};
+    const used = 'Thresholds used: violation budget ' + fmt(t.violation_budget) + ', confidence ' + fmt(t.confidence) +
+      ', certifying limit ' + fmt(t.max_violation_bound) + ', max bound ratio ' + fmt(t.max_bound_ratio) +
+      ', max condition ' + fmt(t.max_condition) + ', min signal-to-noise ' + fmt(t.min_signal_to_noise) + '.';
+    const diffs = Array.isArray(check.threshold_differences) ? check.threshold_differences : [];
+    return el('div', { class: 'check', id: 'verdict-check', 'data-holds': String(!!check.holds) }, [
+      el('p', { id: 'verdict-check-sentence', text: text }),
+      el('p', { class: 'headline', text: used + (diffs.length ? ' The certificate was issued with other thresholds (not used):' : ' The certificate was issued with the same thresholds.') }),
+      diffs.length ? el('ul', { class: 'headline', id: 'threshold-differences' }, diffs.map((d) => el('li', { text: d }))) : null,
+    ]);
+  }
+
   function header(cert, data, root) {
     const input = cert.input || {};
     const span = Array.isArray(input.time_span) ? input.time_span : null;
     root.appendChild(el('h1', { text: data.title }));
+    // The log drawn may not be the one the certificate was issued on.
+    const other = input.file && data.source && input.file !== data.source;
     root.appendChild(el('p', { class: 'subtitle' }, [
-      'Log ', el('code', { text: input.file || data.source || '' }),
+      'Log ', el('code', { text: data.source || input.file || '' }),
+      other ? ' (' + data.samples + ' samples) · certificate issued on ' : '',
+      other ? el('code', { text: input.file }) : null,
       ' · ', num(cert.samples, 'samples'), ' samples',
       span ? ' · t ∈ [' + fmt(span[0]) + ', ' + fmt(span[1]) + '] ' + (data.time_unit || '') : '',
       ' · method ', el('code', { text: cert.method || '' }),
       ' · lyapcert ', el('code', { text: cert.version || '' }),
     ]));
     const lambdaUnit = '1/' + (data.time_unit || 's');
-    root.appendChild(el('section', { class: 'verdict ' + cert.verdict, id: 'verdict' }, [
-      el('span', { class: 'badge ' + cert.verdict, id: 'verdict-badge', 'data-verdict': cert.verdict, text: verdictWords(cert.verdict) }),
+    // The verdict shown is the verifier's on this log (lyapcert report
+    // re-verifies with its own thresholds); the file's only when the report
+    // carries none (certify --report, where they are the same).
+    const check = data.verification || null;
+    const verdict = check ? check.verdict : cert.verdict;
+    const reason = check ? check.reason : cert.reason;
+    if (check && !check.holds) document.body.classList.add('does-not-hold');
+    root.appendChild(el('section', { class: 'verdict ' + verdict, id: 'verdict' }, [
+      el('span', {
+        class: 'badge ' + verdict, id: 'verdict-badge', 'data-verdict': verdict,
+        'data-verdict-source': check ? 'verifier' : 'certificate', text: verdictWords(verdict),
+      }),
       el('div', { class: 'reason' }, [
-        el('div', { id: 'verdict-reason', text: cert.reason || '' }),
+        check ? verificationSentence(cert, check) : null,
+        el('div', { id: 'verdict-reason', text: reason || '' }),
         el('div', { class: 'headline' }, [
-          'λ = ', num(cert.lambda, 'lambda', lambdaUnit), ' · best certifiable rate λ_max = ', num(cert.lambda_max, 'lambda_max', lambdaUnit),
+          check ? 'As issued: ' : '', 'λ = ', num(cert.lambda, 'lambda', lambdaUnit), ' · best certifiable rate λ_max = ', num(cert.lambda_max, 'lambda_max', lambdaUnit),
           ' · ε = ', num(cert.epsilon, 'epsilon'), ' · violations ', num(get(cert, 'violations/count'), 'violations/count'),
           ' of ', num(get(cert, 'violations/samples_outside'), 'violations/samples_outside'), ' samples outside the claimed set',
         ]),
@@ -111,6 +149,12 @@
 
     const bounds = Array.isArray(cert.ultimate_bound) ? cert.ultimate_bound : [];
     const bhead = el('tr', {}, ['axis', 'bound |e| ≤', 'max |e| seen', 'ratio', 'noise σ', 'signal/noise', 'axis verdict'].map((h, i) => el('th', { text: h, class: i > 0 && i < 6 ? 'num' : undefined })));
+    // Each axis' verdict is the verifier's on this log when the report has one.
+    const checked = data.verification && Array.isArray(data.verification.axes) ? data.verification.axes : [];
+    const axisVerdict = (b, k) => {
+      const v = checked[k] && checked[k].axis === b.axis ? checked[k].verdict : b.verdict;
+      return el('span', { class: 'badge small ' + v, text: verdictWords(v) });
+    };
     const brows = bounds.map((b, k) => {
       const unit = (data.axes[k] && data.axes[k].unit) || '';
       return el('tr', {}, [
@@ -120,7 +164,7 @@
         el('td', { class: 'num' }, [num(b.ratio, 'ultimate_bound/' + k + '/ratio')]),
         el('td', { class: 'num' }, [num(b.noise_std, 'ultimate_bound/' + k + '/noise_std', unit)]),
         el('td', { class: 'num' }, [num(b.signal_to_noise, 'ultimate_bound/' + k + '/signal_to_noise')]),
-        el('td', {}, [el('span', { class: 'badge small ' + b.verdict, text: verdictWords(b.verdict) })]),
+        el('td', {}, [axisVerdict(b, k)]),
       ]);
     });
     cards.appendChild(el('div', { class: 'card wide' }, [

@@ -4,6 +4,9 @@
 //  - loads from file:// with no console error, no page error and no network
 //    request (only the file's own URL and data: URLs are requested);
 //  - draws every chart (each chart's canvas has drawn content);
+//  - shows the verifier's verdict on the log drawn when the report carries one
+//    (a red page saying so when the certificate does not hold there), else
+//    the certificate's;
 //  - embeds the certificate unchanged and shows its numbers: every element
 //    with data-field matches the value at that path of the JSON file;
 //  - draws the ultimate-bound ellipse with the certificate's bound as its
@@ -76,11 +79,37 @@ for (const { html, json } of pairs) {
       assert.deepEqual(embedded, cert);
     });
 
+    // The verifier's verdict on the log drawn, when the report carries one
+    // (lyapcert report re-verifies): the page shows it, not the file's.
+    const data = await page.evaluate(() => JSON.parse(document.getElementById('lyapcert-data').textContent));
+    const check = data.verification || null;
+    const verdict = check ? check.verdict : cert.verdict;
+
     await t.test('verdict', async () => {
-      const badge = await page.$eval('#verdict-badge', (e) => ({ verdict: e.dataset.verdict, text: e.textContent }));
-      assert.equal(badge.verdict, cert.verdict);
-      assert.equal(badge.text.replace(' ', '_'), cert.verdict);
-      assert.equal(await page.$eval('#verdict-reason', (e) => e.textContent), cert.reason);
+      const badge = await page.$eval('#verdict-badge', (e) => ({
+        verdict: e.dataset.verdict, source: e.dataset.verdictSource, text: e.textContent, colour: getComputedStyle(e).backgroundColor,
+      }));
+      assert.equal(badge.verdict, verdict);
+      assert.equal(badge.text.replace(' ', '_'), verdict);
+      assert.equal(badge.source, check ? 'verifier' : 'certificate');
+      assert.equal(await page.$eval('#verdict-reason', (e) => e.textContent), check ? check.reason : cert.reason);
+      const red = await page.evaluate(() => document.body.classList.contains('does-not-hold'));
+      if (verdict === 'not_certified') assert.equal(badge.colour, 'rgb(207, 34, 46)', 'a red badge');
+      if (check) {
+        // A certificate that does not hold gets a red page that says so.
+        assert.equal(red, !check.holds);
+        const sentence = await page.$eval('#verdict-check-sentence', (e) => e.textContent);
+        if (check.holds) {
+          assert.match(sentence, /the certificate holds/);
+        } else {
+          assert.match(sentence, /^This certificate does not hold on this log/);
+          if (check.issued_verdict !== check.verdict) assert.match(sentence, /The certificate file claims/);
+          const top = await page.evaluate(() => getComputedStyle(document.body).borderTopColor);
+          assert.equal(top, 'rgb(207, 34, 46)', 'a red page');
+        }
+      } else {
+        assert.equal(red, false);
+      }
     });
 
     await t.test('every chart is drawn', async () => {
@@ -164,7 +193,7 @@ for (const { html, json } of pairs) {
     });
 
     await t.test('witness spans are marked on every time axis', async () => {
-      const spans = cert.verdict !== 'certified' && cert.convex && Array.isArray(cert.convex.witness) ? cert.convex.witness : [];
+      const spans = verdict !== 'certified' && cert.convex && Array.isArray(cert.convex.witness) ? cert.convex.witness : [];
       const marked = await page.evaluate(() => window.lyapcertReport.specs
         .filter((s) => /^(signals-|error-|decrease)/.test(s.id))
         .map((s) => {
