@@ -11,7 +11,7 @@ DEBIAN_PACKAGES := cmake g++ make libeigen3-dev nlohmann-json3-dev libcli11-dev 
 NODE_PACKAGES := $(if $(shell command -v node),,nodejs) $(if $(shell command -v npm),,npm)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench clean format
+.PHONY: all deps build test demo bench clean format sanitize
 
 all: build
 
@@ -34,6 +34,23 @@ demo: build
 
 bench: build
 	bench/run_all.sh $(BUILD_DIR)
+
+# ASan + UBSan build of the library, the CLI and the tests (docs/performance.md,
+# "Sanitizers"), then the unit and CLI tests. The install tests are left out:
+# their consumer project is a separate CMake build that links the installed
+# (instrumented) library without the sanitizer runtime.
+SANITIZE_DIR ?= build-sanitize
+SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+# The chart library of an existing build is reused (no second npm ci).
+WEB_MODULES = $(if $(wildcard $(BUILD_DIR)/web/node_modules/echarts),-DLYAPCERT_WEB_MODULES=$(abspath $(BUILD_DIR)/web/node_modules))
+sanitize: deps
+	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DLYAPCERT_BUILD_BENCHMARKS=OFF -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
+	cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) -E '^install\.'
 
 format:
 	clang-format -i $$(git ls-files '*.h' '*.cpp')
