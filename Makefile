@@ -11,7 +11,7 @@ DEBIAN_PACKAGES := cmake g++ make libeigen3-dev nlohmann-json3-dev libcli11-dev 
 NODE_PACKAGES := $(if $(shell command -v node),,nodejs) $(if $(shell command -v npm),,npm)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench clean format sanitize
+.PHONY: all deps build test demo bench clean format sanitize fuzz
 
 all: build
 
@@ -51,6 +51,31 @@ sanitize: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) -E '^install\.'
+
+# libFuzzer targets (docs/fuzzing.md): Debian's clang and libclang-rt-14-dev,
+# the library instrumented (ASan + UBSan + coverage) in build-fuzz, then each
+# target for FUZZ_SECONDS on its corpus (new inputs kept in build-fuzz/fuzz,
+# crashes in build-fuzz/fuzz/artifacts).
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := csv certificate row_parser
+fuzz: deps
+	@missing=$$(for p in clang libclang-rt-14-dev; do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "Installing Debian packages:" $$missing; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+	cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DLYAPCERT_FUZZ=ON -DLYAPCERT_BUILD_BENCHMARKS=OFF -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_DIR)/fuzz/corpus/$$t $(FUZZ_DIR)/fuzz/artifacts/$$t; \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_DIR)/bin/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -timeout=10 \
+	    -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/fuzz/artifacts/$$t/ \
+	    $(FUZZ_DIR)/fuzz/corpus/$$t tests/fuzz/corpus/$$t || exit 1; \
+	done
 
 format:
 	clang-format -i $$(git ls-files '*.h' '*.cpp')

@@ -19,3 +19,6 @@ file(GLOB cli_cmake CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)
 foreach(file ${cli_cmake})
   include(${file})
 endforeach()
+
+# Fuzz targets over their seed corpus (libFuzzer with LYAPCERT_FUZZ, `make fuzz`).
+add_subdirectory(fuzz)
