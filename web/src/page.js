@@ -79,7 +79,7 @@
     const found = ' On this log: level ' + fmt(check.level) + ', ' + check.violations + ' violations of ' +
       check.samples_outside + ' samples outside the claimed set.';
     const text = check.holds
-      ? 'Re-verified on this log with this verifier’s thresholds: the certificate holds.' + found
+      ? 'Re-verified on this log with this verifier’s thresholds: the certificate holds.' + claims + found
       : 'This certificate does not hold on this log: re-verified with this verifier’s thresholds, the verdict is “' +
         verdictWords(check.verdict) + '”.' + claims + found;
     const t = check.thresholds || {};
