@@ -46,7 +46,7 @@ WEB_MODULES = $(if $(wildcard $(BUILD_DIR)/web/node_modules/echarts),-DLYAPCERT_
 sanitize: deps
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
-	  -DLYAPCERT_BUILD_BENCHMARKS=OFF -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
+	  -DLYAPCERT_SANITIZE=ON -DLYAPCERT_BUILD_BENCHMARKS=OFF -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
