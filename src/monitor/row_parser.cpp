@@ -93,6 +93,27 @@ void RowParser::Malformed(std::string message) {
 }
 
 void RowParser::ParseHeader(std::string_view line) {
+  // A header that fails (a missing column) must not leave half of itself
+  // behind: a numeric line after a restart keeps the previous header, and
+  // its time index must still point into the previous layout.
+  const char delimiter = delimiter_;
+  const int time_index = time_index_;
+  std::vector<int> slots = slots_;
+  std::vector<double> constants = constants_;
+  std::vector<std::string> slot_names = slot_names_;
+  try {
+    ParseHeaderFields(line);
+  } catch (...) {
+    delimiter_ = delimiter;
+    time_index_ = time_index;
+    slots_ = std::move(slots);
+    constants_ = std::move(constants);
+    slot_names_ = std::move(slot_names);
+    throw;
+  }
+}
+
+void RowParser::ParseHeaderFields(std::string_view line) {
   delimiter_ = requested_delimiter_ != '\0' ? requested_delimiter_ : SniffDelimiter(line);
   SplitFields(line, delimiter_, &fields_);
   std::vector<std::string> names(fields_.begin(), fields_.end());

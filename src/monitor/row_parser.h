@@ -51,7 +51,9 @@ class RowParser {
   [[nodiscard]] char delimiter() const { return delimiter_; }
 
  private:
+  // All or nothing: a header that throws leaves the previous one in force.
   void ParseHeader(std::string_view line);
+  void ParseHeaderFields(std::string_view line);
   void Malformed(std::string message);
 
   ColumnSpec columns_;
