@@ -36,6 +36,11 @@ struct InputModel {
 /// input columns, an n x 0 gain.
 [[nodiscard]] InputModel IdentifyInputModel(const Dataset& data);
 
+/// B·w at every sample (N x n: the part of ξ̇ the input explains), or an empty
+/// matrix when `gain` has no columns or does not match data.input's columns.
+/// The one place the input term is formed (learners, verifier, fit).
+[[nodiscard]] Eigen::MatrixXd InputRates(const Dataset& data, const Eigen::MatrixXd& gain);
+
 /// The best linear autonomous model of what the input does not explain:
 /// ë − B₂w = A₂ξ + c + residual (least squares), A = [0 I; A₂].
 struct AutonomousFit {

@@ -295,6 +295,10 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
   if (s.axes.empty()) {
     for (Eigen::Index k = 0; k < m; ++k) s.axes.push_back("axis" + std::to_string(k + 1));
   }
+  if (s.input_names.empty()) {
+    for (Eigen::Index j = 0; j < s.input.cols(); ++j)
+      s.input_names.push_back("input" + std::to_string(j + 1));
+  }
 
   Dataset out;
   out.source = s.source;
@@ -356,10 +360,7 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
         const double v = s.input(i, k);
         if (std::isfinite(v)) continue;
         if (!options.skip_bad_rows) {
-          const std::string name = k < static_cast<Eigen::Index>(s.input_names.size())
-                                       ? s.input_names[static_cast<std::size_t>(k)]
-                                       : "input " + std::to_string(k + 1);
-          RowError(s.source, i, name,
+          RowError(s.source, i, s.input_names[static_cast<std::size_t>(k)],
                    std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
         }
         bad = true;
@@ -601,9 +602,7 @@ Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& e
     }
     for (Eigen::Index j = 0; j < given; ++j) {
       out.input.col(col++) = s.input.col(j);
-      out.input_names.push_back(j < static_cast<Eigen::Index>(s.input_names.size())
-                                    ? s.input_names[static_cast<std::size_t>(j)]
-                                    : "input" + std::to_string(j + 1));
+      out.input_names.push_back(s.input_names[static_cast<std::size_t>(j)]);
     }
   }
   out.axes = std::move(s.axes);

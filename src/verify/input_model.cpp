@@ -97,6 +97,11 @@ InputModel IdentifyInputModel(const Dataset& data) {
   return model;
 }
 
+Eigen::MatrixXd InputRates(const Dataset& data, const Eigen::MatrixXd& gain) {
+  if (gain.cols() == 0 || gain.cols() != data.input.cols()) return {};
+  return data.input * gain.transpose();
+}
+
 AutonomousFit IdentifyAutonomous(const Dataset& data, const Eigen::MatrixXd& gain) {
   const int m = data.axis_count();
   const int n = data.dimension();
@@ -104,8 +109,8 @@ AutonomousFit IdentifyAutonomous(const Dataset& data, const Eigen::MatrixXd& gai
   fit.a = Eigen::MatrixXd::Zero(n, n);
   if (data.samples() < n + 2 || m == 0) return fit;
   Eigen::MatrixXd accel = data.xi_dot.rightCols(m);
-  if (gain.cols() > 0 && gain.cols() == data.input.cols())
-    accel -= data.input * gain.bottomRows(m).transpose();
+  const Eigen::MatrixXd bw = InputRates(data, gain);
+  if (bw.size() > 0) accel -= bw.rightCols(m);
   const std::vector<bool> use(static_cast<std::size_t>(n), true);
   const Regression r = Fit(data.xi, accel, use);
   fit.a.topRightCorner(m, m).setIdentity();
@@ -138,7 +143,7 @@ Dataset WithoutInput(const Dataset& data, const Eigen::MatrixXd& gain) {
                          std::to_string(data.dimension()) + " and " +
                          std::to_string(data.input.cols()) + " inputs");
   }
-  out.xi_dot.noalias() -= data.input * gain.transpose();
+  out.xi_dot -= InputRates(data, gain);
   return out;
 }
 

@@ -123,9 +123,7 @@ void CheckQ(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd
       throw InputError(msg.str());
     }
     if (!gain.allFinite()) throw InputError("the input gain has a non-finite entry");
-  } else if (data.input.cols() > 0) {
-    // No gain with inputs present: the input is ignored (B = 0).
-  }
+  }  // no gain with inputs present: the input is ignored (B = 0)
 }
 
 // Q in unit-RMS coordinates of the data: Q̃ = S Q S.
@@ -142,8 +140,9 @@ double ScaledCondition(const Dataset& data, const Eigen::MatrixXd& q) {
 }
 
 // N x 3: V, V̇ − 2ξᵀGw (what the input does not explain), and V̇.
+// bw: InputRates(data, gain) (empty without input).
 Eigen::MatrixXd EvaluateRates(const Dataset& data, const Eigen::MatrixXd& q,
-                              const Eigen::MatrixXd& gain) {
+                              const Eigen::MatrixXd& bw) {
   const Eigen::MatrixXd xq = data.xi * q;  // N x n; Q symmetric
   Eigen::MatrixXd out(data.samples(), 3);
   if (xq.cols() == 0) return out.setZero();
@@ -156,11 +155,8 @@ Eigen::MatrixXd EvaluateRates(const Dataset& data, const Eigen::MatrixXd& q,
   }
   out.col(2) *= 2.0;
   out.col(1) = out.col(2);
-  if (gain.cols() > 0 && data.input.cols() == gain.cols()) {
-    // g = 2 ξᵀ Q B w = 2 (ξQ)·(w Bᵀ), row by row.
-    const Eigen::MatrixXd bw = data.input * gain.transpose();  // N x n
-    out.col(1) -= 2.0 * xq.cwiseProduct(bw).rowwise().sum();
-  }
+  // g = 2 ξᵀ Q B w = 2 (ξQ)·(B w), row by row.
+  if (bw.size() > 0) out.col(1) -= 2.0 * xq.cwiseProduct(bw).rowwise().sum();
   return out;
 }
 
@@ -183,11 +179,19 @@ struct Evaluated {
   bool has_input = false;        // an input column with a non-zero gain
 };
 
-bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions& options) {
-  const double noise = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+double NoiseStd(const Dataset& data, int k) {
+  return data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+}
+
+// Largest |e_k| over the noise floor of axis k (∞ for a noise-free axis that moved).
+double SignalToNoise(const Dataset& data, const Evaluated& ev, int k) {
+  const double noise = NoiseStd(data, k);
   const double max_abs = ev.max_abs_error[k];
-  const double snr = noise > 0 ? max_abs / noise : (max_abs > 0 ? kInf : 0.0);
-  return snr < options.min_signal_to_noise;
+  return noise > 0 ? max_abs / noise : (max_abs > 0 ? kInf : 0.0);
+}
+
+bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions& options) {
+  return SignalToNoise(data, ev, k) < options.min_signal_to_noise;
 }
 
 // Growth into the largest V, and whether the log recovers (docs/verdict.md,
@@ -258,8 +262,8 @@ GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double
 
 // The part of V on one axis: ξ_k = (e_k, ė_k) under the 2 x 2 block of Q, so
 // an unstable axis shows its own growth however little V weighs it (trap 6).
-GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
-                          const Eigen::MatrixXd& gain, int k, const VerifyOptions& options) {
+GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd& bw,
+                          int k, const VerifyOptions& options) {
   const int m = data.axis_count();
   const Eigen::Index n = data.samples();
   const std::array<Eigen::Index, 2> idx = {k, m + k};
@@ -267,7 +271,6 @@ GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b) qk(a, b) = q(idx[a], idx[b]);
   Eigen::MatrixXd vd(n, 3);
-  const bool with_input = gain.cols() > 0 && data.input.cols() == gain.cols();
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector2d x(data.xi(i, idx[0]), data.xi(i, idx[1]));
     const Eigen::Vector2d xd(data.xi_dot(i, idx[0]), data.xi_dot(i, idx[1]));
@@ -275,14 +278,10 @@ GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
     vd(i, 0) = x.dot(qx);
     vd(i, 2) = 2 * qx.dot(xd);
     vd(i, 1) = vd(i, 2);
-    if (with_input) {
-      const Eigen::Vector2d bw(gain.row(idx[0]).dot(data.input.row(i)),
-                               gain.row(idx[1]).dot(data.input.row(i)));
-      vd(i, 1) -= 2 * qx.dot(bw);
-    }
+    if (bw.size() > 0) vd(i, 1) -= 2 * qx.dot(Eigen::Vector2d(bw(i, idx[0]), bw(i, idx[1])));
   }
   const double inv00 = qk(1, 1) / qk.determinant();
-  const double sigma = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+  const double sigma = NoiseStd(data, k);
   return FindGrowth(data, vd, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options);
 }
 
@@ -291,7 +290,8 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen
   CheckQ(data, q_in, gain);
   Evaluated ev;
   ev.q = 0.5 * (q_in + q_in.transpose());
-  ev.vd = EvaluateRates(data, ev.q, gain);
+  const Eigen::MatrixXd bw = InputRates(data, gain);
+  ev.vd = EvaluateRates(data, ev.q, bw);
   ev.v_sorted = SortedDescending(ev.vd.col(0).data(), static_cast<std::size_t>(ev.vd.rows()));
   ev.q_inv = ev.q.llt().solve(Eigen::MatrixXd::Identity(ev.q.rows(), ev.q.cols()));
   const int m = data.axis_count();
@@ -304,7 +304,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen
   // The ellipse {V ≤ v} reaches sqrt(v (Q⁻¹)_kk) on axis k: it holds σ_k on
   // every axis once v ≥ max_k σ_k² / (Q⁻¹)_kk.
   for (int k = 0; k < m; ++k) {
-    const double sigma = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
+    const double sigma = NoiseStd(data, k);
     if (ev.q_inv(k, k) > 0) ev.v_sigma = std::max(ev.v_sigma, sigma * sigma / ev.q_inv(k, k));
   }
   ev.noise_level = options.floor_sigmas * options.floor_sigmas * ev.v_sigma;
@@ -324,7 +324,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen
   ev.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
   ev.growth = FindGrowth(data, ev.vd, ev.v_sigma, options);
   for (int k = 0; k < m; ++k) {
-    GrowthEvidence axis = AxisGrowth(data, ev.q, gain, k, options);
+    GrowthEvidence axis = AxisGrowth(data, ev.q, bw, k, options);
     ev.axis_orbit.push_back(axis.orbit);
     if (axis.decisive && !ev.growth.decisive && !Quiet(data, ev, k, options)) {
       ev.growth = axis;
@@ -459,10 +459,9 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     axis.ultimate_bound = std::sqrt(std::max(0.0, scan.level) * ev.q_inv(k, k));
     axis.max_abs_error = ev.max_abs_error[k];
     axis.bound_ratio = axis.max_abs_error > 0 ? axis.ultimate_bound / axis.max_abs_error : kInf;
-    axis.noise_std = data.noise_std.size() > k ? data.noise_std[k] : 0.0;
-    axis.signal_to_noise = axis.noise_std > 0 ? axis.max_abs_error / axis.noise_std
-                                              : (axis.max_abs_error > 0 ? kInf : 0.0);
-    if (Quiet(data, ev, k, options)) {
+    axis.noise_std = NoiseStd(data, k);
+    axis.signal_to_noise = SignalToNoise(data, ev, k);
+    if (axis.signal_to_noise < options.min_signal_to_noise) {
       axis.verdict = Verdict::kInconclusive;
       quiet.push_back(axis.name);
     } else if (axis.bound_ratio <= options.max_bound_ratio) {
@@ -493,25 +492,26 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
            << ": the error grew " << g.factor << "x from t = " << g.start_time
            << " to its largest value at t = " << g.peak_time << " and the log never recovers";
   } else if (!failing.empty()) {
-    // Under an input the orbit of V mixes the forced response with the free
-    // one; the free motion's own damping decides then: a fitted linear model
-    // of ξ̇ − Bw that explains the accelerations and has an undamped or
-    // growing mode.
-    // Without an input, a stable loop's forced response to an unmeasured
-    // periodic reference also keeps V up; the fitted model must then agree
-    // that the free motion is undamped.
+    // Under an input V's orbit holds the forced response, so only the free
+    // motion's damping (a linear fit of ξ̇ − Bw) is evidence. Without one, a
+    // stable loop's forced response to an unmeasured periodic reference also
+    // keeps V up: V's orbit (whole or on a failing axis) counts only if the
+    // fit does not contradict it.
     const bool fitted = ev.autonomous.r_squared >= kOrbitMinRSquared;
     const bool undamped = fitted && ev.autonomous.damping_ratio >= -kOrbitMaxDamping;
-    // Under an input V's orbit holds the forced response: only the free
-    // motion's damping is evidence then.
-    bool orbit = ev.has_input ? undamped : (g.orbit && (undamped || !fitted));
-    out.undamped_mode = ev.autonomous.damping_ratio;
-    for (int k = 0; k < m; ++k) {
-      if (out.axes[static_cast<std::size_t>(k)].verdict == Verdict::kInconclusive &&
-          !Quiet(data, ev, k, options) && ev.axis_orbit[static_cast<std::size_t>(k)] &&
-          !ev.has_input && (undamped || !fitted))
-        orbit = true;
+    bool orbit = false;
+    if (ev.has_input) {
+      orbit = undamped;
+    } else if (undamped || !fitted) {
+      orbit = g.orbit;
+      for (int k = 0; k < m; ++k) {
+        const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];
+        if (axis.verdict == Verdict::kInconclusive && !Quiet(data, ev, k, options) &&
+            ev.axis_orbit[static_cast<std::size_t>(k)])
+          orbit = true;
+      }
     }
+    out.undamped_mode = ev.autonomous.damping_ratio;
     if (orbit) {
       out.verdict = Verdict::kNotCertified;
       for (AxisEvidence& axis : out.axes) {
@@ -587,8 +587,8 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
 // The pure decay rate −V̇c/V observed on the samples far above the level,
 // averaged over one derivative window (the noise of V̇ estimates is shared
 // within it; the decrease of V is not): the least of it on clean samples
-// (no budget: a noise-free orbit's slowest phase is not an outlier), a budgeted quantile on noisy
-// ones.
+// (no budget: a noise-free orbit's slowest phase is not an outlier), a
+// budgeted quantile on noisy ones.
 double ObservedRate(const Dataset& data, const Evaluated& ev, double level,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
@@ -654,7 +654,7 @@ double DecreaseThreshold(double v, double vdot, double lambda) {
 
 Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
                                     const Eigen::MatrixXd& input_gain) {
-  Eigen::MatrixXd rates = EvaluateRates(data, q, input_gain);
+  const Eigen::MatrixXd rates = EvaluateRates(data, q, InputRates(data, input_gain));
   Eigen::MatrixXd vc(data.samples(), 3);
   vc.col(0) = rates.col(0);
   vc.col(1) = rates.col(1) + lambda * rates.col(0);
