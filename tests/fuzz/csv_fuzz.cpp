@@ -13,25 +13,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   const unsigned mode = data[0] & 0x0f;
-  lyapcert::ColumnSpec columns;
-  switch (mode & 3) {
-    case 0:
-      columns.reference = {"r"};
-      columns.state = {"x"};
-      break;
-    case 1:
-      columns.error = {"e"};
-      break;
-    case 2:
-      columns.error = {"e1", "e2"};
-      columns.error_rate = {"de1", "de2"};
-      break;
-    default:
-      columns.time = "t";
-      columns.reference = {"10"};
-      columns.state = {"x"};
-      break;
-  }
+  const lyapcert::ColumnSpec columns = lyapcert::fuzz::ColumnsForMode(mode);
   lyapcert::LoadOptions options;
   options.skip_bad_rows = (mode & 4) != 0;
   options.allow_extra_fields = (mode & 8) != 0;

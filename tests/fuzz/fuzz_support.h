@@ -11,7 +11,35 @@
 #include <cstdlib>
 #include <string>
 
+#include "lyapcert/dataset.h"
+
 namespace lyapcert::fuzz {
+
+// The columns a target reads, from the mode byte's bits 0-1 (shared by the CSV
+// and the row-parser targets, so their corpora exercise the same layouts):
+// positions r,x / errors e / two axes with rates / a constant reference.
+inline ColumnSpec ColumnsForMode(unsigned mode) {
+  ColumnSpec columns;
+  switch (mode & 3) {
+    case 0:
+      columns.reference = {"r"};
+      columns.state = {"x"};
+      break;
+    case 1:
+      columns.error = {"e"};
+      break;
+    case 2:
+      columns.error = {"e1", "e2"};
+      columns.error_rate = {"de1", "de2"};
+      break;
+    default:
+      columns.time = "t";
+      columns.reference = {"10"};
+      columns.state = {"x"};
+      break;
+  }
+  return columns;
+}
 
 class MemoryFile {
  public:

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fuzz_support.h"
 #include "lyapcert/dataset.h"
 #include "lyapcert/error.h"
 #include "monitor/row_parser.h"
@@ -16,25 +17,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   const unsigned mode = data[0] & 0x0f;
-  lyapcert::ColumnSpec columns;
-  switch (mode & 3) {
-    case 0:
-      columns.reference = {"r"};
-      columns.state = {"x"};
-      break;
-    case 1:
-      columns.error = {"e"};
-      break;
-    case 2:
-      columns.error = {"e1", "e2"};
-      columns.error_rate = {"de1", "de2"};
-      break;
-    default:
-      columns.time = "t";
-      columns.reference = {"10"};
-      columns.state = {"x"};
-      break;
-  }
+  const lyapcert::ColumnSpec columns = lyapcert::fuzz::ColumnsForMode(mode);
   lyapcert::monitor::RowParser parser(columns, (mode & 4) != 0 ? ';' : '\0', "<fuzz>");
   const std::string_view input(reinterpret_cast<const char*>(data + 1), size - 1);
   std::vector<std::string_view> fields;
