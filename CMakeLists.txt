@@ -12,6 +12,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(LYAPCERT_BUILD_TESTS "Build the tests" ON)
 option(LYAPCERT_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(LYAPCERT_BUILD_EXAMPLES "Build the examples" ON)
+# Skipped, with a warning, when pybind11 or the Python headers are missing (python/CMakeLists.txt).
+option(LYAPCERT_BUILD_PYTHON "Build the Python package (pybind11-dev, python3-dev, python3-numpy)" ON)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -37,6 +39,9 @@ add_subdirectory(src)
 
 add_subdirectory(apps/lyapcert)
 add_subdirectory(tools)
+if(LYAPCERT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(LYAPCERT_BUILD_TESTS)
   enable_testing()

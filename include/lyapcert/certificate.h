@@ -48,6 +48,10 @@ struct StoredCertificate {
 /// the field (also for another schema_version).
 [[nodiscard]] StoredCertificate ReadCertificate(const std::string& path);
 
+/// ReadCertificate on a document in memory (the Python package's
+/// Certificate.from_json); `source` stands for the file name in messages.
+[[nodiscard]] StoredCertificate ParseCertificate(std::string document, const std::string& source);
+
 /// Writes `content` to `path` atomically (temporary file + rename); throws
 /// InputError if the directory is not writable.
 void WriteFileAtomically(const std::string& path, const std::string& content);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "certify/digest.h"
 #include "certify/json_read.h"
@@ -298,8 +299,12 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
 }
 
 StoredCertificate ReadCertificate(const std::string& path) {
+  return ParseCertificate(certify::ReadBounded(path), path);
+}
+
+StoredCertificate ParseCertificate(std::string document, const std::string& path) {
   StoredCertificate c;
-  c.json = certify::ReadBounded(path);
+  c.json = std::move(document);
   const json doc = certify::ParseLocated(c.json, path);
   if (!doc.is_object()) Bad(path, "", "not a JSON object");
   c.schema_version = static_cast<int>(certify::CheckedInteger(Field(doc, path, "schema_version"),

@@ -1,0 +1,316 @@
+// The `_lyapcert` extension: the public API for the Python package (docs/python.md).
+// python/lyapcert/__init__.py checks and normalises the arguments (NumPy arrays,
+// option types) and passes plain dicts; this file maps them onto RawSeries,
+// LoadOptions, CertifyOptions and VerifyOptions the way apps/lyapcert/main.cpp
+// maps its flags, so that the same data and options give the CLI's results.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lyapcert/certificate.h"
+#include "lyapcert/certify.h"
+#include "lyapcert/dataset.h"
+#include "lyapcert/error.h"
+#include "lyapcert/report.h"
+#include "lyapcert/reverify.h"
+#include "lyapcert/version.h"
+
+namespace py = pybind11;
+
+namespace {
+
+template <class T>
+std::optional<T> Get(const py::dict& d, const char* key) {
+  if (!d.contains(key)) return std::nullopt;
+  const py::object value = d[key];
+  if (value.is_none()) return std::nullopt;
+  return value.cast<T>();
+}
+
+template <class T>
+void Set(const py::dict& d, const char* key, T* target) {
+  if (auto value = Get<T>(d, key)) *target = std::move(*value);
+}
+
+lyapcert::RawSeries SeriesFrom(const py::dict& d) {
+  lyapcert::RawSeries s;
+  Set(d, "source", &s.source);
+  Set(d, "axes", &s.axes);
+  Set(d, "time", &s.time);
+  Set(d, "reference", &s.reference);
+  Set(d, "state", &s.state);
+  Set(d, "error", &s.error);
+  Set(d, "error_rate", &s.error_rate);
+  Set(d, "error_accel", &s.error_accel);
+  Set(d, "reference_rate", &s.reference_rate);
+  Set(d, "reference_accel", &s.reference_accel);
+  Set(d, "input", &s.input);
+  Set(d, "input_names", &s.input_names);
+  return s;
+}
+
+// InputFlags::Load of the CLI (no delimiter or extra fields: no CSV here).
+lyapcert::LoadOptions LoadFrom(const py::dict& d) {
+  lyapcert::LoadOptions o;
+  o.smooth_seconds = Get<double>(d, "smooth");
+  o.from = Get<double>(d, "from");
+  o.to = Get<double>(d, "to");
+  Set(d, "skip_bad_rows", &o.skip_bad_rows);
+  Set(d, "gap_factor", &o.gap_factor);
+  return o;
+}
+
+// LearnFlags::Options of the CLI, flag for flag.
+lyapcert::CertifyOptions CertifyFrom(const py::dict& d) {
+  lyapcert::CertifyOptions o;
+  const std::string method = Get<std::string>(d, "method").value_or("neural");
+  const std::string optimizer = Get<std::string>(d, "optimizer").value_or("adam");
+  if (optimizer != "adam" && optimizer != "gd") {
+    throw lyapcert::InputError("", 0, "optimizer",
+                               "unknown optimizer '" + optimizer + "' (expected adam or gd)");
+  }
+  const auto gamma = Get<double>(d, "gamma");
+  const auto epochs = Get<int>(d, "epochs");
+  const auto restarts = Get<int>(d, "restarts");
+  const auto learning_rate = Get<double>(d, "learning_rate");
+  const auto hidden = Get<std::vector<int>>(d, "hidden").value_or(std::vector<int>{});
+  o.method = lyapcert::MethodFromString(method);
+  o.lambda = Get<double>(d, "lambda");
+  Set(d, "seed", &o.seed);
+  Set(d, "threads", &o.threads);
+  if (o.method == lyapcert::Method::kPaper) {
+    if (gamma) o.paper.gamma = *gamma;
+    if (epochs) o.paper.epochs = *epochs;
+    if (restarts) o.paper.max_restarts = *restarts;
+    if (learning_rate) o.paper.learning_rate = *learning_rate;
+    if (!hidden.empty()) o.paper.hidden = hidden;
+    if (o.lambda) o.paper.lambda = *o.lambda;
+  } else {
+    if (gamma) o.neural.gamma = *gamma;
+    if (epochs) o.neural.epochs = *epochs;
+    if (restarts) o.neural.restarts = *restarts;
+    if (learning_rate) o.neural.learning_rate = *learning_rate;
+    if (!hidden.empty()) o.neural.hidden = hidden;
+  }
+  o.neural.optimizer =
+      optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
+  Set(d, "violation_budget", &o.verify.violation_budget);
+  Set(d, "confidence", &o.verify.confidence);
+  o.cross_check = !Get<bool>(d, "no_cross_check").value_or(false);
+  return o;
+}
+
+// VerifyFlags of the CLI: this verifier's defaults unless given.
+lyapcert::VerifyOptions ThresholdsFrom(const py::dict& d) {
+  lyapcert::VerifyOptions t;
+  Set(d, "violation_budget", &t.violation_budget);
+  Set(d, "confidence", &t.confidence);
+  Set(d, "max_bound_ratio", &t.max_bound_ratio);
+  Set(d, "max_condition", &t.max_condition);
+  Set(d, "min_signal_to_noise", &t.min_signal_to_noise);
+  Set(d, "max_violation_bound", &t.max_violation_bound);
+  return t;
+}
+
+struct ReportRequest {
+  std::string report;  // HTML file, empty: none
+  std::string plots;   // SVG directory, empty: none
+  lyapcert::ReportOptions options;
+};
+
+ReportRequest ReportFrom(const py::dict& d) {
+  ReportRequest r;
+  Set(d, "report", &r.report);
+  Set(d, "plots", &r.plots);
+  Set(d, "units", &r.options.units);
+  Set(d, "time_unit", &r.options.time_unit);
+  return r;
+}
+
+void WriteReport(const ReportRequest& r, const std::string& json, const lyapcert::Dataset& data) {
+  if (!r.report.empty()) lyapcert::WriteHtmlReport(r.report, json, data, r.options);
+  if (!r.plots.empty()) (void)lyapcert::WritePlots(r.plots, json, data, r.options);
+}
+
+// The CLI's PrintSummary.
+std::string Summary(const lyapcert::CertifyResult& result, const lyapcert::Dataset& data,
+                    bool full) {
+  std::ostringstream s;
+  s << "lyapcert " << lyapcert::kVersion << " — " << data.source << ": " << data.samples()
+    << " samples, " << data.axis_count() << " axis" << (data.axis_count() == 1 ? "" : "es");
+  if (data.rows_skipped > 0) s << ", " << data.rows_skipped << " bad rows skipped";
+  s << "\n" << (full ? result.FullReport() : result.BriefReport());
+  return s.str();
+}
+
+// The CLI's Thresholds.
+std::string Thresholds(const lyapcert::VerifyOptions& t) {
+  std::ostringstream s;
+  s << "violation budget " << t.violation_budget << ", confidence " << t.confidence
+    << ", max bound ratio " << t.max_bound_ratio << ", max condition " << t.max_condition
+    << ", min signal-to-noise " << t.min_signal_to_noise << ", certifying limit "
+    << t.max_violation_bound;
+  return s.str();
+}
+
+// What RunVerify of the CLI prints.
+std::string VerifySummary(const lyapcert::StoredCertificate& cert, const lyapcert::Dataset& data,
+                          const lyapcert::Reverification& r, const std::string& label) {
+  const lyapcert::Verification& v = r.verification;
+  std::ostringstream s;
+  s << "lyapcert " << lyapcert::kVersion << " — verify " << label << " on " << data.source << " ("
+    << data.samples() << " samples)\n";
+  s << "certificate " << (r.holds() ? "holds" : "does not hold") << ": "
+    << lyapcert::to_string(v.verdict) << "\n  why: " << v.reason << "\n";
+  if (r.issued_verdict != v.verdict) {
+    s << "  the certificate file claims: " << lyapcert::to_string(r.issued_verdict)
+      << " (not used: the verdict above is this verifier's)\n";
+  }
+  s << "  lambda = " << cert.lambda << " /s, level on this data " << v.level << " (certificate "
+    << cert.level << "), violations " << v.violations << " of " << v.samples_outside << "\n";
+  for (const auto& a : v.axes) {
+    s << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
+      << a.max_abs_error << ")\n";
+  }
+  s << "  judged with this verifier's thresholds: " << Thresholds(r.thresholds) << "\n";
+  if (r.threshold_differences.empty()) {
+    s << "  the certificate was issued with the same thresholds\n";
+  } else {
+    s << "  the certificate was issued with other thresholds (not used):\n";
+    for (const auto& d : r.threshold_differences) s << "    " << d << "\n";
+  }
+  if (!cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256) {
+    s << "  same input as the certificate (sha256 matches)\n";
+  }
+  return s.str();
+}
+
+py::dict ThresholdsDict(const lyapcert::VerifyOptions& t) {
+  py::dict d;
+  d["violation_budget"] = t.violation_budget;
+  d["confidence"] = t.confidence;
+  d["max_bound_ratio"] = t.max_bound_ratio;
+  d["max_condition"] = t.max_condition;
+  d["min_signal_to_noise"] = t.min_signal_to_noise;
+  d["max_violation_bound"] = t.max_violation_bound;
+  return d;
+}
+
+py::dict VerificationDict(const lyapcert::StoredCertificate& cert, const lyapcert::Dataset& data,
+                          const lyapcert::Reverification& r, const std::string& label) {
+  const lyapcert::Verification& v = r.verification;
+  py::dict d;
+  d["holds"] = r.holds();
+  d["verdict"] = std::string(lyapcert::to_string(v.verdict));
+  d["reason"] = v.reason;
+  d["issued_verdict"] = std::string(lyapcert::to_string(r.issued_verdict));
+  d["lambda"] = cert.lambda;
+  d["lambda_max"] = v.lambda_max;
+  d["level"] = v.level;
+  d["certificate_level"] = cert.level;
+  d["epsilon"] = v.epsilon;
+  d["samples"] = static_cast<std::int64_t>(v.samples);
+  d["samples_outside"] = static_cast<std::int64_t>(v.samples_outside);
+  d["violations"] = static_cast<std::int64_t>(v.violations);
+  d["violation_rate"] = v.violation_rate;
+  d["violation_rate_upper"] = v.violation_rate_upper;
+  d["condition_number"] = v.condition_scaled;
+  py::list axes;
+  for (const auto& a : v.axes) {
+    py::dict x;
+    x["axis"] = a.name;
+    x["bound"] = a.ultimate_bound;
+    x["max_abs_error"] = a.max_abs_error;
+    x["ratio"] = a.bound_ratio;
+    x["noise_std"] = a.noise_std;
+    x["signal_to_noise"] = a.signal_to_noise;
+    x["verdict"] = std::string(lyapcert::to_string(a.verdict));
+    axes.append(std::move(x));
+  }
+  d["bounds"] = std::move(axes);
+  d["thresholds"] = ThresholdsDict(r.thresholds);
+  d["issued_thresholds"] = ThresholdsDict(r.issued);
+  d["threshold_differences"] = r.threshold_differences;
+  d["same_input"] = !cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256;
+  d["summary"] = VerifySummary(cert, data, r, label);
+  return d;
+}
+
+// certify(series, load, options, outputs) -> {json, summary, full_summary}
+py::dict CertifyArrays(const py::dict& series_in, const py::dict& load_in,
+                       const py::dict& options_in, const py::dict& outputs_in) {
+  const lyapcert::RawSeries series = SeriesFrom(series_in);
+  const lyapcert::LoadOptions load = LoadFrom(load_in);
+  const lyapcert::CertifyOptions options = CertifyFrom(options_in);
+  const ReportRequest report = ReportFrom(outputs_in);
+  const std::string json_path = Get<std::string>(outputs_in, "json").value_or("");
+  std::string json, brief, full;
+  {
+    py::gil_scoped_release release;
+    options.Validate();
+    const lyapcert::Dataset data = lyapcert::MakeDataset(series, load);
+    const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
+    // Columns are not recorded: a certificate from arrays names none (a
+    // `lyapcert verify` of it on a CSV file needs its column flags).
+    json = lyapcert::CertificateJson(result, data, options, nullptr, &load);
+    brief = Summary(result, data, false);
+    full = Summary(result, data, true);
+    WriteReport(report, json, data);
+    if (!json_path.empty()) lyapcert::WriteFileAtomically(json_path, json);
+  }
+  py::dict out;
+  out["json"] = json;
+  out["summary"] = brief;
+  out["full_summary"] = full;
+  return out;
+}
+
+// verify(json, label, series, load, thresholds, outputs): Reverify as the CLI's
+// `verify` (and, with outputs, `report`: the page shows this verdict).
+py::dict VerifyArrays(const std::string& json, const std::string& label, const py::dict& series_in,
+                      const py::dict& load_in, const py::dict& thresholds_in,
+                      const py::dict& outputs_in) {
+  const lyapcert::RawSeries series = SeriesFrom(series_in);
+  const lyapcert::LoadOptions load = LoadFrom(load_in);
+  const lyapcert::VerifyOptions thresholds = ThresholdsFrom(thresholds_in);
+  ReportRequest report = ReportFrom(outputs_in);
+  const lyapcert::StoredCertificate cert = lyapcert::ParseCertificate(json, label);
+  std::optional<lyapcert::Dataset> data;
+  std::optional<lyapcert::Reverification> r;
+  {
+    py::gil_scoped_release release;
+    data = lyapcert::MakeDataset(series, load);
+    r = lyapcert::Reverify(cert, *data, thresholds);
+    if (!report.report.empty() || !report.plots.empty()) {
+      report.options.verification = *r;
+      WriteReport(report, cert.json, *data);
+    }
+  }
+  return VerificationDict(cert, *data, *r, label);
+}
+
+// Validates a certificate document (schema, digest, Q, dimensions) as
+// ReadCertificate does; the Python layer reads the fields itself.
+void CheckCertificate(const std::string& json, const std::string& label) {
+  (void)lyapcert::ParseCertificate(json, label);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_lyapcert, m) {
+  m.doc() = "lyapcert's C++ library (use the `lyapcert` package, not this module)";
+  m.attr("__version__") = std::string(lyapcert::kVersion);
+  py::register_exception<lyapcert::InputError>(m, "InputError", PyExc_ValueError);
+  m.def("certify", &CertifyArrays, py::arg("series"), py::arg("load"), py::arg("options"),
+        py::arg("outputs"));
+  m.def("verify", &VerifyArrays, py::arg("json"), py::arg("label"), py::arg("series"),
+        py::arg("load"), py::arg("thresholds"), py::arg("outputs"));
+  m.def("check_certificate", &CheckCertificate, py::arg("json"), py::arg("label"));
+}
