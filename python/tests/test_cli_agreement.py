@@ -112,3 +112,43 @@ def test_constant_reference_and_inputs_match_cli(cli, tmp_path):
                             input={"gust": read["gust"]}, threads=2)
     assert_same(comparable(json.loads(out.read_text())), comparable(cert.document))
     assert cert.input_names == ["gust"]
+
+
+def test_logged_reference_motion_matches_cli(cli, tmp_path):
+    """--reference-rate / --reference-accel columns against reference_rate= / reference_accel=."""
+    run_cli(cli, "demo", "--out", str(tmp_path), "--quiet", "--threads", "2", expect=0)
+    demo = read_csv(str(tmp_path / "drone_altitude.csv"))
+    t, r = demo["time"], demo["altitude_ref"]
+    rate = np.gradient(r, t)
+    accel = np.gradient(rate, t)
+    csv = tmp_path / "logged.csv"
+    np.savetxt(csv, np.column_stack([t, r, demo["altitude"], rate, accel]), delimiter=",",
+               header="time,z_ref,z,z_ref_rate,z_ref_accel", comments="", fmt="%.17g")
+    out = tmp_path / "cli.json"
+    run_cli(cli, "certify", str(csv), "--reference", "z_ref", "--state", "z", "--reference-rate",
+            "z_ref_rate", "--reference-accel", "z_ref_accel", "--threads", "2", "--json", str(out))
+    read = read_csv(str(csv))
+    cert = lyapcert.certify(read["time"], reference=read["z_ref"], state=read["z"],
+                            reference_rate=read["z_ref_rate"], reference_accel=read["z_ref_accel"],
+                            axes="z", threads=2)
+    assert_same(comparable(json.loads(out.read_text())), comparable(cert.document))
+    assert cert.input_names == ["z.rate", "z.accel"]
+
+
+class Frame:
+    """Stands in for a pandas DataFrame: column names and an array."""
+
+    def __init__(self, columns, values):
+        self.columns = columns
+        self._values = values
+
+    def __array__(self, dtype=None):
+        return np.asarray(self._values, dtype=dtype)
+
+
+def test_axis_names_from_frame_columns():
+    c = read_csv(suite_path("stable_2axis.csv"))
+    state = Frame(["x", "y"], np.column_stack([c["x"], c["y"]]))
+    cert = lyapcert.certify(c["time"], reference=np.column_stack([c["x_ref"], c["y_ref"]]),
+                            state=state, threads=2, method="convex")
+    assert cert.axes == ["x", "y"] and cert.Q.shape == (4, 4)
