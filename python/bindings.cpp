@@ -313,4 +313,8 @@ PYBIND11_MODULE(_lyapcert, m) {
   m.def("verify", &VerifyArrays, py::arg("json"), py::arg("label"), py::arg("series"),
         py::arg("load"), py::arg("thresholds"), py::arg("outputs"));
   m.def("check_certificate", &CheckCertificate, py::arg("json"), py::arg("label"));
+  // The CLI validates the options before it reads the data; so does certify().
+  m.def(
+      "check_options", [](const py::dict& options) { CertifyFrom(options).Validate(); },
+      py::arg("options"));
 }

@@ -617,12 +617,6 @@ def certify(t, *, reference=None, state=None, error=None, error_rate=None, error
     `report`, `plots` write the files the CLI's --json, --report, --plots write.
     Returns a Certificate; raises InputError on bad input (before any file is written).
     """
-    series = _series(t, reference=reference, state=state, error=error, error_rate=error_rate,
-                     error_accel=error_accel, reference_rate=reference_rate,
-                     reference_accel=reference_accel, input=input, input_names=input_names,
-                     axes=axes, source=_string("source", source), from_=_number("from_", from_),
-                     to=_number("to", to), skip_bad_rows=_flag("skip_bad_rows", skip_bad_rows))
-    load = _load(smooth, gap_factor, from_, to, skip_bad_rows)
     if isinstance(hidden, _numbers.Integral) and not isinstance(hidden, bool):
         hidden = [hidden]
     if hidden is not None:
@@ -644,6 +638,13 @@ def certify(t, *, reference=None, state=None, error=None, error_rate=None, error
     for name in ("epochs", "restarts", "threads"):
         if options[name] is not None and not -2**31 <= options[name] < 2**31:
             raise InputError(f"{name}: out of range, got {options[name]}")
+    _lyapcert.check_options(options)  # first, as the CLI
+    series = _series(t, reference=reference, state=state, error=error, error_rate=error_rate,
+                     error_accel=error_accel, reference_rate=reference_rate,
+                     reference_accel=reference_accel, input=input, input_names=input_names,
+                     axes=axes, source=_string("source", source), from_=_number("from_", from_),
+                     to=_number("to", to), skip_bad_rows=_flag("skip_bad_rows", skip_bad_rows))
+    load = _load(smooth, gap_factor, from_, to, skip_bad_rows)
     outputs = {"json": _check_output("json", json), "report": _check_output("report", report),
                "plots": _string("plots", plots), "units": _strings("units", units),
                "time_unit": _string("time_unit", time_unit)}

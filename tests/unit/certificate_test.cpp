@@ -65,6 +65,29 @@ TEST(Certificate, RelaxedThresholdsWithAValidDigestStillFail) {
   EXPECT_TRUE(Reverify(cert, data, cert.verify).holds());
 }
 
+// ParseCertificate (the Python package's from_json) reads what ReadCertificate
+// reads, and names its source in messages.
+TEST(Certificate, ParsedFromTextAsFromTheFile) {
+  const std::string path = kGolden + "stable_1axis.json";
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const StoredCertificate file = ReadCertificate(path);
+  const StoredCertificate parsed = ParseCertificate(text.str(), "<text>");
+  EXPECT_EQ(parsed.json, file.json);
+  EXPECT_EQ(parsed.q, file.q);
+  EXPECT_EQ(parsed.lambda, file.lambda);
+  EXPECT_EQ(parsed.columns.state, file.columns.state);
+  json doc = json::parse(text.str());
+  doc["lambda"] = 2 * doc["lambda"].get<double>();
+  try {
+    (void)ParseCertificate(doc.dump(), "<text>");
+    FAIL() << "an altered certificate was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("<text>", 0), 0u) << e.what();
+  }
+}
+
 TEST(Certificate, DigestNamesEveryAlteredField) {
   testing::TempDir dir("certificate_test");
   json doc = ReadJson(kGolden + "stable_2axis.json");
