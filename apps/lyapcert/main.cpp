@@ -519,6 +519,9 @@ int main(int argc, char** argv) {
                       "HOST:PORT: take rows over TCP (one client at a time)");
   monitor->add_option("--window", monitor_options.window, "window length in seconds of log time");
   monitor->add_option("--every", monitor_options.every, "log time between evaluations, seconds");
+  monitor->add_option("--confirm", monitor_options.confirm,
+                      "log time a not_certified verdict must last before it alerts, seconds "
+                      "(default 4; 0: at once)");
   monitor->add_option("--replay", monitor_replay,
                       "replay a finished log at SPEED x real time, or 'max'");
   monitor->add_option("--on-alert", monitor_options.on_alert,

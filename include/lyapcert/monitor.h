@@ -79,6 +79,12 @@ struct MonitorOptions {
   double window = 30;
   /// Log time between two evaluations.
   double every = 2;
+  /// Log time a not_certified verdict must last before it stands (and
+  /// alerts); until then the status is inconclusive and says so. A stable
+  /// loop pushed by an input the log does not hold (a setpoint move beside
+  /// precomputed errors) shows growth while the push lasts; a loss of
+  /// stability keeps showing it. 0: every not_certified verdict stands.
+  double confirm = 4;
   /// Unset: live — rows are handled as they arrive; when the reader is
   /// behind (a backlog is buffered), due evaluations are merged into one on
   /// the newest data. Set: replay a finished log (a file is read to its end,

@@ -179,6 +179,8 @@ void MonitorOptions::Validate() const {
     bad("--window", window, "must be a positive number of seconds");
   if (!(every > 0) || !std::isfinite(every))
     bad("--every", every, "must be a positive number of seconds");
+  if (!(confirm >= 0) || !std::isfinite(confirm))
+    bad("--confirm", confirm, "must be a number of seconds >= 0");
   if (replay && !(*replay > 0)) bad("--replay", *replay, "must be a positive speed or 'max'");
   if (replay && !listen.empty()) {
     throw InputError("", 0, "--replay",
@@ -243,7 +245,8 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
 
   RowParser parser(options.columns, options.load.delimiter, label);
   std::unique_ptr<monitor::RingWindow> window;
-  monitor::Recertifier recertifier(options.certify, options.relearn_every, options.every);
+  monitor::Recertifier recertifier(options.certify, options.relearn_every, options.every,
+                                   options.confirm);
   monitor::AlertRunner alerts(options.on_alert);
 
   Verdict previous = Verdict::kNotRun;

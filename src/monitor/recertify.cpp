@@ -36,8 +36,12 @@ std::string FormatTime(double seconds) {
 
 }  // namespace
 
-Recertifier::Recertifier(CertifyOptions options, int relearn_every, double guard_seconds)
-    : options_(std::move(options)), relearn_every_(relearn_every), guard_seconds_(guard_seconds) {
+Recertifier::Recertifier(CertifyOptions options, int relearn_every, double guard_seconds,
+                         double confirm_seconds)
+    : options_(std::move(options)),
+      relearn_every_(relearn_every),
+      guard_seconds_(guard_seconds),
+      confirm_seconds_(confirm_seconds) {
   options_.progress = {};
 }
 
@@ -53,6 +57,7 @@ void Recertifier::Reset() {
   gain_rows_ = 0;
   backoff_ = cold_wait_ = 0;
   since_learning_ = 0;
+  not_certified_since_.reset();
   last_.reset();
 }
 
@@ -346,10 +351,21 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     return evaluation;
   }
   FillEvaluation(*result, &evaluation);
+  if (evaluation.status == Verdict::kNotCertified) {
+    if (!not_certified_since_) not_certified_since_ = t_end;
+  } else {
+    not_certified_since_.reset();
+  }
   if (provisional) {
     evaluation.status = Verdict::kInconclusive;
     evaluation.reason = "the previous certificate fails here (" + evaluation.reason +
                         "); a Q is being learned on this window to confirm";
+  } else if (evaluation.status == Verdict::kNotCertified &&
+             t_end - *not_certified_since_ < confirm_seconds_) {
+    evaluation.status = Verdict::kInconclusive;
+    evaluation.reason = "not certified since t = " + FormatTime(*not_certified_since_) + " (" +
+                        evaluation.reason + "); an alert needs it to last " +
+                        FormatTime(confirm_seconds_) + " s";
   }
   last_status_ = evaluation.status;
   if (evaluation.judged_until < t_end && evaluation.status == Verdict::kCertified) {
@@ -385,6 +401,10 @@ RawSeries HeadSeries(const RawSeries& series, double until) {
   out.error = head(series.error);
   out.error_rate = head(series.error_rate);
   out.error_accel = head(series.error_accel);
+  out.reference_rate = head(series.reference_rate);
+  out.reference_accel = head(series.reference_accel);
+  out.input = head(series.input);
+  out.input_names = series.input_names;
   return out;
 }
 

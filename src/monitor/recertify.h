@@ -38,9 +38,15 @@ namespace lyapcert::monitor {
 /// that has not decayed yet) is judged without them: at least
 /// `guard_seconds`, at least 1/λ of the certificate tried, and only as long
 /// as the window itself shows no decisive growth.
+///
+/// A not_certified verdict stands only once it has lasted `confirm_seconds`
+/// of log time (until then the status is inconclusive and says so): a stable
+/// loop pushed by an input the log does not hold shows growth for as long as
+/// the push lasts, a loss of stability keeps showing it.
 class Recertifier {
  public:
-  Recertifier(CertifyOptions options, int relearn_every, double guard_seconds);
+  Recertifier(CertifyOptions options, int relearn_every, double guard_seconds,
+              double confirm_seconds = 0);
   ~Recertifier();
   Recertifier(const Recertifier&) = delete;
   Recertifier& operator=(const Recertifier&) = delete;
@@ -96,10 +102,12 @@ class Recertifier {
   CertifyOptions options_;
   int relearn_every_;
   double guard_seconds_;
-  double smooth_seconds_ = 0;           // differentiator window chosen when last learning
-  std::optional<Candidate> fresh_;      // learned, not yet tried on a window
-  std::optional<Candidate> failed_;     // last learned Q that did not certify
-  std::optional<Candidate> certified_;  // last certified Q
+  double confirm_seconds_;
+  std::optional<double> not_certified_since_;  // log time of the first not_certified in a row
+  double smooth_seconds_ = 0;                  // differentiator window chosen when last learning
+  std::optional<Candidate> fresh_;             // learned, not yet tried on a window
+  std::optional<Candidate> failed_;            // last learned Q that did not certify
+  std::optional<Candidate> certified_;         // last certified Q
   // Column of B per input name, from every learning (the reference may rest
   // during one window and move in the next: its gain stays known).
   std::map<std::string, Eigen::VectorXd> gain_columns_;

@@ -39,10 +39,16 @@ constexpr double kScanFloorEffectiveSamples = 10;
 // the level's share of V − v is at most a quarter there).
 constexpr double kRateLevelMultiple = 4;
 constexpr Eigen::Index kRateMinSamples = 10;
-// The orbit evidence of a fitted linear model: it explains at least half of
-// the accelerations' variance and its slowest mode has a damping ratio of at
-// most 2 % (docs/verdict.md). Only ever used where no contraction is shown.
-constexpr double kOrbitMinRSquared = 0.5;
+// The orbit evidence of a fitted linear model (docs/verdict.md): its slowest
+// mode has a damping ratio of at most 2 % and it explains at least 85 % of
+// the accelerations' variance. An unmeasured coloured disturbance (gusts)
+// biases the least-squares fit towards an undamped mode, but then leaves a
+// large share unexplained: stable loops under gusts fit with R² 0.5–0.8, a
+// loop that lost its damping with R² above 0.9 once its oscillation shows.
+// A fit that explains half the variance is enough to contradict V's orbit
+// (a damped free motion). Only ever used where no contraction is shown.
+constexpr double kOrbitMinRSquared = 0.85;
+constexpr double kContradictMinRSquared = 0.5;
 constexpr double kOrbitMaxDamping = 0.02;
 // Growth is decisive only where the input explains less than this share of it.
 constexpr double kDecisiveMaxExplained = 0.1;
@@ -228,13 +234,20 @@ GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double
   const double floor_v = std::max(v_sigma, 1e-300 + 1e-12 * top);
   const double base = std::max(earlier, floor_v);
   const double total = std::log(std::max(top, base) / base);
-  // Of ln V's growth from mid to the peak, the input explains ∫ g/V dt.
+  // The final rise: from the last sample at or below the base to the peak,
+  // every sample lies above the base (so above the noise floor). Of ln V's
+  // growth along it the input explains ∫ g/V dt, g = 2ξᵀGw = V̇ − V̇c.
+  // Integrating from the first half's end instead would let an earlier
+  // move's deceleration, or the noise of g/V near the floor, cancel this
+  // rise's share.
+  Eigen::Index rise = peak;
+  while (rise > mid && v[rise - 1] > base) --rise;
   double explained = 0;
-  for (Eigen::Index i = mid + 1; i <= peak; ++i) {
+  for (Eigen::Index i = std::max(rise, seg.begin + 1); i <= peak; ++i) {
     const double dt = data.time[i] - data.time[i - 1];
-    const double gi = 0.5 * ((vd(i, 2) - vd(i, 1)) / std::max(v[i], floor_v) +
-                             (vd(i - 1, 2) - vd(i - 1, 1)) / std::max(v[i - 1], floor_v));
-    explained += gi * dt;
+    explained += 0.5 * dt *
+                 ((vd(i, 2) - vd(i, 1)) / std::max(v[i], floor_v) +
+                  (vd(i - 1, 2) - vd(i - 1, 1)) / std::max(v[i - 1], floor_v));
   }
   const double unexplained = std::max(0.0, total - std::max(0.0, explained));
   g.factor = std::exp(0.5 * unexplained);
@@ -497,12 +510,14 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
     // stable loop's forced response to an unmeasured periodic reference also
     // keeps V up: V's orbit (whole or on a failing axis) counts only if the
     // fit does not contradict it.
-    const bool fitted = ev.autonomous.r_squared >= kOrbitMinRSquared;
-    const bool undamped = fitted && ev.autonomous.damping_ratio >= -kOrbitMaxDamping;
+    const AutonomousFit& fit = ev.autonomous;
+    const bool damped_mode = fit.damping_ratio < -kOrbitMaxDamping;
+    const bool undamped = fit.r_squared >= kOrbitMinRSquared && !damped_mode;
+    const bool contradicted = fit.r_squared >= kContradictMinRSquared && damped_mode;
     bool orbit = false;
     if (ev.has_input) {
       orbit = undamped;
-    } else if (undamped || !fitted) {
+    } else if (!contradicted) {
       orbit = g.orbit;
       for (int k = 0; k < m; ++k) {
         const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];

@@ -93,6 +93,9 @@ TEST(MonitorRun, BadOptionsNameTheFlagAndTheValue) {
   MonitorOptions every = Replay("log.csv");
   every.every = std::nan("");
   EXPECT_EQ(OptionError(every), "column '--every': value nan must be a positive number of seconds");
+  MonitorOptions confirm = Replay("log.csv");
+  confirm.confirm = -1;
+  EXPECT_EQ(OptionError(confirm), "column '--confirm': value -1 must be a number of seconds >= 0");
   MonitorOptions replay = Replay("log.csv");
   replay.replay = -1;
   EXPECT_EQ(OptionError(replay), "column '--replay': value -1 must be a positive speed or 'max'");
@@ -378,6 +381,7 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
   spec.seed = 9;
   WriteCsv(Simulate(spec), path);
   MonitorOptions options = Replay(path, 6);
+  options.confirm = 0;  // the alert at the first not_certified window (see below for 4 s)
   const std::string out = dir.File("alerts.txt");
   options.on_alert =
       "echo \"$LYAPCERT_STATUS $LYAPCERT_PREVIOUS_STATUS $LYAPCERT_T\" >> '" + out + "'";
@@ -396,6 +400,44 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
   // certificate yet, learning in the background: inconclusive) is not an
   // alert, the t = 12 one is.
   EXPECT_EQ(text, "not_certified inconclusive 12");
+}
+
+// A not_certified verdict stands (and alerts) only once it has lasted
+// `confirm` seconds of log time; until then the status is inconclusive and
+// says why.
+TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
+  TempDir dir;
+  const std::string path = dir.File("diverging.csv");
+  SimulationSpec spec;
+  spec.axes = {"x"};
+  spec.stiffness = Eigen::MatrixXd::Constant(1, 1, 4.0);
+  spec.damping = Eigen::MatrixXd::Constant(1, 1, -0.6);
+  spec.duration = 20;
+  spec.sample_period = 0.01;
+  spec.initial_error = Eigen::VectorXd::Constant(1, 0.5);
+  spec.sensor_noise = 0.002;
+  spec.seed = 9;
+  WriteCsv(Simulate(spec), path);
+  MonitorOptions options = Replay(path, 2);
+  options.confirm = 4;
+  std::vector<MonitorEvaluation> seen;
+  options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  EXPECT_EQ(summary.alerts, 1u);
+  double pending_since = -1, alerted = -1;
+  for (const MonitorEvaluation& e : seen) {
+    if (e.status == Verdict::kInconclusive &&
+        e.reason.find("an alert needs it to last 4 s") != std::string::npos && pending_since < 0) {
+      pending_since = e.t;
+    }
+    if (e.alert) alerted = e.t;
+  }
+  ASSERT_GE(pending_since, 0) << "no pending not_certified verdict";
+  ASSERT_GE(alerted, 0) << "no alert";
+  EXPECT_GE(alerted - pending_since, 4.0);
+  EXPECT_LE(alerted - pending_since, 6.0);
+  EXPECT_EQ(summary.last->status, Verdict::kNotCertified) << summary.last->reason;
 }
 
 // A minimal HTTP/1.0 client: the response (headers and body) as text.

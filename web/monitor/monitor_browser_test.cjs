@@ -99,7 +99,10 @@ test('the status turns from certified to alert while the replayed loop goes unst
     const m = document.getElementById('summary').textContent.match(/t = ([0-9.e+-]+) s/);
     return m ? Number(m[1]) : NaN;
   });
-  assert.ok(tAlert > CHANGE_TIME && tAlert <= CHANGE_TIME + 20, `alert at t = ${tAlert}`);
+  // The latency target itself is asserted by the replay tests (as fast as
+  // possible, deterministic); here the replay runs at 10x real time beside
+  // background learning, and the alert follows the 4 s confirmation.
+  assert.ok(tAlert > CHANGE_TIME && tAlert <= CHANGE_TIME + 30, `alert at t = ${tAlert}`);
 
   // The alert on the timeline: listed, and marked in red at its time.
   const alerts = await page.evaluate(() => {
