@@ -23,6 +23,7 @@
 #include "lyapcert/report.h"
 #include "lyapcert/reverify.h"
 #include "lyapcert/simulate.h"
+#include "lyapcert/ulog.h"
 #include "lyapcert/version.h"
 
 namespace {
@@ -58,10 +59,14 @@ struct InputFlags {
       app.add_option("SOURCE", file,
                      "CSV file being written (followed like tail -F), or - for stdin");
     } else {
-      app.add_option("FILE", file, "CSV log with a header row")->required();
+      app.add_option("FILE", file,
+                     "CSV log with a header row, or a PX4 ULog file (.ulg; series named "
+                     "topic.field, see `lyapcert topics`)")
+          ->required();
     }
     app.add_option("--time", columns.time,
-                   "time column (default: auto-detect time, t, timestamp, ...)");
+                   "time column (default: auto-detect time, t, timestamp, ...; CSV only: a ULog "
+                   "is timed by each topic's timestamp)");
     app.add_option(
            "--reference", columns.reference,
            "reference columns, one per axis (comma-separated); a number means a constant setpoint")
@@ -246,6 +251,10 @@ void PrintSummary(const lyapcert::CertifyResult& result, const lyapcert::Dataset
   std::cout << "lyapcert " << lyapcert::kVersion << " — " << data.source << ": " << data.samples()
             << " samples, " << data.axis_count() << " axis" << (data.axis_count() == 1 ? "" : "es");
   if (data.rows_skipped > 0) std::cout << ", " << data.rows_skipped << " bad rows skipped";
+  if (data.samples_before_reference > 0) {
+    std::cout << ", " << data.samples_before_reference
+              << " state samples before the first reference/input sample dropped";
+  }
   std::cout << "\n" << (full ? result.FullReport() : result.BriefReport());
 }
 
@@ -297,7 +306,7 @@ int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string&
   options.Validate();
   options.progress = TerminalProgress(quiet);
   const lyapcert::LoadOptions load = in.Load();
-  const lyapcert::Dataset data = lyapcert::LoadCsv(in.file, in.columns, load);
+  const lyapcert::Dataset data = lyapcert::LoadLog(in.file, in.columns, load);
   const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
   const std::string json = lyapcert::CertificateJson(result, data, options, &in.columns, &load);
   if (!json_path.empty()) lyapcert::WriteFileAtomically(json_path, json);
@@ -324,7 +333,7 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
     if (in.gap_factor == lyapcert::LoadOptions{}.gap_factor) load.gap_factor = cert.load.gap_factor;
     if (!in.allow_extra_fields) load.allow_extra_fields = cert.load.allow_extra_fields;
   }
-  return lyapcert::LoadCsv(in.file, in.columns, load);
+  return lyapcert::LoadLog(in.file, in.columns, load);
 }
 
 int RunVerify(const std::string& cert_path, InputFlags in, const VerifyFlags& flags, bool quiet) {
@@ -421,6 +430,18 @@ int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
   report.units = {"m"};
   return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), report, quiet,
                     false);
+}
+
+// `lyapcert topics FILE.ulg`: what a PX4 ULog holds, or (--dump) every
+// message as JSON (the reader's cross-check, tests/ulog).
+int RunTopics(const std::string& file, bool json, bool dump) {
+  if (dump) {
+    std::cout << lyapcert::UlogDumpJson(file);
+    return kExitOk;
+  }
+  const lyapcert::UlogSummary summary = lyapcert::ReadUlogSummary(file);
+  std::cout << (json ? summary.Json() : summary.Text());
+  return kExitOk;
 }
 
 int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::MonitorOptions o,
@@ -530,6 +551,17 @@ int main(int argc, char** argv) {
   monitor->add_option("--idle-timeout", monitor_options.idle_timeout,
                       "stop after this many seconds without a row");
 
+  std::string topics_file;
+  bool topics_json = false;
+  bool topics_dump = false;
+  CLI::App* topics = app.add_subcommand(
+      "topics",
+      "list the topics of a PX4 ULog file: fields, types, message counts, rates, dropouts");
+  topics->add_option("FILE", topics_file, "PX4 ULog file (.ulg)")->required();
+  topics->add_flag("--json", topics_json, "the listing as JSON");
+  topics->add_flag("--dump", topics_dump,
+                   "diagnostic: every message with every field as JSON (the reader's cross-check)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -549,6 +581,7 @@ int main(int argc, char** argv) {
     if (*report) return RunReport(report_cert, report_in, report_flags, report_verify_flags, quiet);
     if (*verify) return RunVerify(cert_path, verify_in, verify_flags, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);
+    if (*topics) return RunTopics(topics_file, topics_json, topics_dump);
     if (*monitor)
       return RunMonitorCommand(monitor_in, monitor_learn, monitor_options, monitor_replay);
   } catch (const lyapcert::InputError& e) {

@@ -50,6 +50,9 @@ struct Dataset {
   /// Samples dropped because they lie in a segment (between time gaps) too
   /// short for a local fit: fewer than 2·degree + 2 = 8 samples.
   std::size_t samples_dropped_short_segments = 0;
+  /// ULog input: state samples before the first sample of a series held
+  /// onto them (reference, input), dropped (docs/data.md).
+  std::size_t samples_before_reference = 0;
 
   Eigen::Index samples() const { return time.size(); }
   int axis_count() const { return static_cast<int>(axes.size()); }
@@ -101,6 +104,14 @@ struct LoadOptions {
 /// Reads a CSV log, streaming (memory follows the columns used), and
 /// estimates missing derivatives. Throws InputError on bad input.
 [[nodiscard]] Dataset LoadCsv(const std::string& path, const ColumnSpec& columns,
+                              const LoadOptions& options = {});
+
+/// Reads a log of either kind: a PX4 ULog file (IsUlogFile in ulog.h;
+/// series named topic.field, each state sample paired with the latest
+/// sample at or before it of every other series, docs/data.md) or else a
+/// CSV file (LoadCsv). The same validation, segmentation and differentiation
+/// follow. Throws InputError on bad input.
+[[nodiscard]] Dataset LoadLog(const std::string& path, const ColumnSpec& columns,
                               const LoadOptions& options = {});
 
 /// Raw (undifferentiated) series in memory: time and either positions
