@@ -57,7 +57,8 @@ struct InputFlags {
   void Add(CLI::App& app, bool monitor = false) {
     if (monitor) {
       app.add_option("SOURCE", file,
-                     "CSV file being written (followed like tail -F), or - for stdin");
+                     "CSV file being written (followed like tail -F), - for stdin, or a PX4 "
+                     "ULog file (.ulg: replayed, not followed)");
     } else {
       app.add_option("FILE", file,
                      "CSV log with a header row, or a PX4 ULog file (.ulg; series named "

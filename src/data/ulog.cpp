@@ -84,12 +84,6 @@ std::string Prefix(const std::string& topic, int instance) {
   return instance == 0 ? topic : topic + "[" + std::to_string(instance) + "]";
 }
 
-std::string LeafType(const Leaf& leaf) {
-  return leaf.type == Basic::kChar && leaf.count > 1
-             ? std::string("char[") + std::to_string(leaf.count) + "]"
-             : std::string(ulog::NameOf(leaf.type));
-}
-
 bool IsString(const Leaf& leaf) { return leaf.type == Basic::kChar && leaf.count > 1; }
 
 // One series being read: its samples (time stamp in µs, value).

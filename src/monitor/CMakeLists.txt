@@ -7,6 +7,7 @@ target_sources(lyapcert PRIVATE
   recertify.cpp
   row_parser.cpp
   source.cpp
+  ulog_source.cpp
   window.cpp)
 
 # The dashboard page is embedded in the binary: its files become a generated

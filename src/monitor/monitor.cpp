@@ -16,6 +16,7 @@
 
 #include "lyapcert/certificate.h"
 #include "lyapcert/error.h"
+#include "lyapcert/ulog.h"
 #include "monitor/alert.h"
 #include "monitor/dashboard.h"
 #include "monitor/recertify.h"
@@ -221,6 +222,8 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     human_err << "lyapcert monitor: listening for rows on " << host << ":" << port << "\n";
   } else if (options.source == "-") {
     source = monitor::OpenDescriptorSource(STDIN_FILENO);
+  } else if (IsUlogFile(options.source)) {
+    source = monitor::OpenUlogSource(options.source, options.columns);
   } else {
     source = monitor::OpenFileSource(options.source, live);
   }

@@ -9,6 +9,10 @@
 #include <memory>
 #include <string>
 
+namespace lyapcert {
+struct ColumnSpec;  // lyapcert/dataset.h (not included: Eigen after <resolv.h> breaks)
+}  // namespace lyapcert
+
 namespace lyapcert::monitor {
 
 class LineSource {
@@ -51,6 +55,11 @@ class LineSource {
 /// `tail -F`), restarting from the start when it is truncated or replaced
 /// (rotation); otherwise the end of the file ends the source.
 std::unique_ptr<LineSource> OpenFileSource(const std::string& path, bool follow);
+
+/// A PX4 ULog file, read whole: the series `columns` names, aligned as
+/// LoadLog aligns them, as CSV lines (a header with a time column, then one
+/// row per state sample). Throws InputError as LoadLog does.
+std::unique_ptr<LineSource> OpenUlogSource(const std::string& path, const ColumnSpec& columns);
 
 /// Standard input (or any readable descriptor); its end ends the source.
 std::unique_ptr<LineSource> OpenDescriptorSource(int fd);
