@@ -58,7 +58,7 @@ sanitize: deps
 # crashes in build-fuzz/fuzz/artifacts).
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS := csv certificate row_parser
+FUZZ_TARGETS := csv certificate row_parser ulog
 fuzz: deps
 	@missing=$$(for p in clang libclang-rt-14-dev; do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \

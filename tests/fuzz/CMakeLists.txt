@@ -1,5 +1,6 @@
 # Fuzz targets (docs/fuzzing.md):
-# the CSV reader, the certificate reader and the monitor's row parser, each
+# the CSV reader, the certificate reader, the monitor's row parser and the
+# ULog reader (corpus/ulog: `make_ulog_files --corpus`), each
 # seeded with a small corpus under tests/fuzz/corpus/<name>.
 #
 # Every build checks the corpus: without libFuzzer each target is linked with
@@ -17,7 +18,7 @@ if(LYAPCERT_FUZZ)
   target_compile_options(lyapcert PRIVATE -fsanitize=fuzzer-no-link)
 endif()
 
-foreach(name csv certificate row_parser)
+foreach(name csv certificate row_parser ulog)
   set(target fuzz_${name})
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   add_executable(${target} ${name}_fuzz.cpp)

@@ -1,6 +1,7 @@
 // Writes the ULog test files into a directory (a CTest fixture):
 //   make_ulog_files DIR   -> features.ulg, altitude.ulg, altitude.csv and
 //                            malformed files (truncated, wrong magic, ...)
+//   make_ulog_files --corpus DIR -> the fuzz target's seeds (tests/fuzz/corpus/ulog)
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -18,14 +19,23 @@ void Write(const std::filesystem::path& path, const std::string& bytes) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: make_ulog_files DIR\n";
+  const bool corpus = argc == 3 && std::string(argv[1]) == "--corpus";
+  if (argc != 2 && !corpus) {
+    std::cerr << "usage: make_ulog_files [--corpus] DIR\n";
     return 2;
   }
   try {
-    const std::filesystem::path dir = argv[1];
+    const std::filesystem::path dir = argv[argc - 1];
     std::filesystem::create_directories(dir);
     const std::string features = lyapcert::test::FeaturesLog();
+    if (corpus) {
+      const std::string small = lyapcert::test::SmallLog();
+      Write(dir / "features.ulg", features);
+      Write(dir / "small.ulg", small);
+      Write(dir / "small_cut.ulg", small.substr(0, small.size() - 20));
+      Write(dir / "header_only.ulg", features.substr(0, 16));
+      return 0;
+    }
     Write(dir / "features.ulg", features);
     std::string csv;
     Write(dir / "altitude.ulg", lyapcert::test::AltitudeLog(&csv));

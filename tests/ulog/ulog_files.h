@@ -128,6 +128,23 @@ inline std::string FeaturesLog() {
   return w.bytes();
 }
 
+// A small log for the fuzz corpus: the definitions and 12 steps of the
+// series the fuzz target reads.
+inline std::string SmallLog() {
+  UlogWriter w(0);
+  FeatureDefinitions(w);
+  w.AddLogged(0, 0, "vehicle_local_position");
+  w.AddLogged(0, 1, "vehicle_local_position_setpoint");
+  w.AddLogged(1, 2, "sensor_accel");
+  for (int i = 0; i < 12; ++i) {
+    w.Data(1, Setpoint(i));
+    w.Data(0, VehiclePosition(i, true));
+    w.Data(2, Accel(i, 1));
+    if (i == 6) w.Dropout(20);
+  }
+  return w.bytes();
+}
+
 // A simulated drone altitude loop (DemoSpec: 100 Hz, moves, gusts, sensor
 // noise) logged at two rates: the setpoint (z, vz, acceleration[2]) every
 // sample (100 Hz) from sample 3 on, vehicle_local_position every other
