@@ -41,7 +41,8 @@ lyapcert_ulog_test(monitor_replay
   -- ${_cli} monitor ${_ulog}/altitude.ulg --replay max --window 20 --every 10
      --reference vehicle_local_position_setpoint.z --state vehicle_local_position.z --threads 2)
 
-# Listing and errors.
+# Listing and errors. (A ";" in a pattern would split the CMake argument:
+# "." stands for it.)
 lyapcert_ulog_test(topics
   ${_case} --exit 0
            --stdout "acceleration\\[0..2\\] float.*esc\\[1\\].rpm int32_t.*sensor_accel\\[1\\]: 40 messages.*dropouts: 1 \\(0.100 s lost.*appended data: 1 part \\(1 cut-off message skipped\\)"
@@ -50,12 +51,12 @@ lyapcert_ulog_test(topics_json
   ${_case} --exit 0 --stdout "\"prefix\": \"sensor_accel\\[1\\]\""
   -- ${_cli} topics ${_ulog}/features.ulg --json)
 lyapcert_ulog_test(unknown_topic
-  ${_case} --exit 2 --stderr "features.ulg, column 'nope.z': no topic 'nope' in the log; topics: 'vehicle_local_position', "
+  ${_case} --exit 2 --stderr "features.ulg, column 'nope.z': no topic 'nope' in the log. topics: 'vehicle_local_position', "
            --absent ${_ulog}/unknown_topic.json
   -- ${_cli} certify ${_ulog}/features.ulg --reference vehicle_local_position_setpoint.z --state nope.z
      --json ${_ulog}/unknown_topic.json)
 lyapcert_ulog_test(unknown_field
-  ${_case} --exit 2 --stderr "topic 'vehicle_local_position' has no field 'zz' \\(for 'vehicle_local_position.zz'\\); its fields: 'timestamp', 'x'"
+  ${_case} --exit 2 --stderr "topic 'vehicle_local_position' has no field 'zz' \\(for 'vehicle_local_position.zz'\\). its fields: 'timestamp', 'x'"
            --absent ${_ulog}/unknown_field.json
   -- ${_cli} certify ${_ulog}/features.ulg --reference vehicle_local_position_setpoint.z
      --state vehicle_local_position.zz --json ${_ulog}/unknown_field.json)
