@@ -10,7 +10,9 @@
 // the appended ones are counted; it yields the data section sorted by
 // timestamp, so messages are compared per kind (per msg_id for data) in
 // order; it keeps the parameters of the definitions section only, a
-// default ('Q') overriding the value; it keys multi-info by the full key.
+// default ('Q') overriding the value; it keys multi-info by the full key; it
+// reads the msg_id of a remove-logged ('R') message as one byte, not the
+// specification's uint16 (the test files use msg_ids below 256).
 "use strict";
 const fs = require("fs");
 
