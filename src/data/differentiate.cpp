@@ -134,8 +134,15 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::MatrixXd>& v
   }
   // Positive definite: at least D + 1 distinct time stamps.
   const Eigen::LLT<Eigen::Matrix<double, D + 1, D + 1>> llt(hankel);
-  const Eigen::Matrix<double, D + 1, 3> c =
-      llt.solve(Eigen::Matrix<double, D + 1, D + 1>::Identity().template leftCols<3>());
+  // Column by column: a fixed-size vector solve is inlined, where a matrix
+  // right-hand side takes Eigen's blocked (allocating) path — that was half
+  // of a fit's cost.
+  Eigen::Matrix<double, D + 1, 3> c;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Matrix<double, D + 1, 1> unit = Eigen::Matrix<double, D + 1, 1>::Unit(k);
+    llt.solveInPlace(unit);
+    c.col(k) = unit;
+  }
   // Weights of each sample in the value, slope and curvature at s = 0.
   double* w0 = scratch->w0.data();
   double* w1 = scratch->w1.data();

@@ -53,7 +53,9 @@ TEST(Verify, BestRateOfTheLyapunovSolutionIsAtLeastItsWorstSampleRate) {
       ClosedLoop(Eigen::MatrixXd::Constant(1, 1, 4.0), Eigen::MatrixXd::Constant(1, 1, 2.0));
   const Eigen::MatrixXd q = SolveLyapunov(a, Eigen::MatrixXd::Identity(2, 2));
   const Dataset data = DampedOscillator(2.0, 0.5, 0.01, 800);
-  const Eigen::MatrixXd vd = EvaluateCertificate(data, q, 0.0);
+  // The library's bracket starts from the symmetric part of Q (a Q built by
+  // ToPhysical may be asymmetric in its last bit).
+  const Eigen::MatrixXd vd = EvaluateCertificate(data, 0.5 * (q + q.transpose()), 0.0);
   double strict = 1e300;
   for (Eigen::Index i = 0; i < vd.rows(); ++i) strict = std::min(strict, -vd(i, 1) / vd(i, 0));
   const Verification v = Verify(data, q, 0.0);
@@ -80,7 +82,9 @@ double ReferenceRate(const Dataset& data, const Eigen::MatrixXd& q) {
     return Verify(data, q, lambda, options).verdict == Verdict::kCertified;
   };
   if (!certified(0.0)) return 0.0;
-  const Eigen::MatrixXd vd = EvaluateCertificate(data, q, 0.0);
+  // The library's bracket starts from the symmetric part of Q (a Q built by
+  // ToPhysical may be asymmetric in its last bit).
+  const Eigen::MatrixXd vd = EvaluateCertificate(data, 0.5 * (q + q.transpose()), 0.0);
   double hi = 0;
   for (Eigen::Index i = 0; i < vd.rows(); ++i) {
     if (vd(i, 0) > 0) hi = std::max(hi, -vd(i, 1) / vd(i, 0));
