@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Runs one CLI case: checks the exit code, a pattern on stdout/stderr, that a
 file is absent (no partial output), and optionally compares a JSON output with
-a golden file structurally (per-field float tolerance; run_info and paths are
-skipped)."""
+a golden file (its verdict, reasons and claim to stated tolerances, and its
+schema's field names; see compare_golden)."""
 import argparse
+import difflib
 import json
 import math
 import os
@@ -11,52 +12,123 @@ import re
 import subprocess
 import sys
 
-# The digest hashes exact bits; the fields it covers are compared with tolerance.
-SKIP = {"run_info", "digest"}
-SKIP_PATHS = {("input", "file")}
-# The dual weights of the witness are not unique (any optimal dual will do,
-# and the solver's path decides which one it returns): compare them loosely.
-LOOSE_RTOL = {("convex", "witness"): 1e-3}
+# A golden file holds what a change must not move silently (docs: the
+# certificate's verdict and its claim) and the certificate's field names:
+#   "expect": the verdict, the reason and notes, the method, and the claim
+#             (Q, lambda, level), compared with the tolerances below;
+#   "fields": every field path of the schema ("a/b", lists of objects as
+#             "a/[]/b"), which must be present, and no other.
+# Loss curves, timings, paths, digests and the version are left out: they
+# change with the machine or the release, not with the answer.
+EXPECT = ("verdict", "certified", "reason", "notes", "method", "dimension", "axes", "state",
+          "Q", "lambda", "level")
+# Relative tolerances. The runs are deterministic for one build (fixed seed,
+# fixed threads); what moves between compilers and BLAS builds is rounding,
+# amplified by the solvers: 1e-6 for the neural/paper claim (Adam's path from a
+# fixed seed), 1e-4 for the convex Q (the max-objective optimum is a face of
+# optimal points and the solver path picks one, docs/convex.md). Numbers inside
+# the reason are printed to 6 digits, so they are compared to 1e-5.
+RTOL = {"Q": 1e-6, "lambda": 1e-6, "level": 1e-6, "reason": 1e-5, "notes": 1e-5}
+RTOL_CONVEX = {"Q": 1e-4, "lambda": 1e-4, "level": 1e-4, "reason": 1e-3, "notes": 1e-3}
+ATOL = 1e-12
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
-def tolerance(path, rtol):
-    for prefix, loose in LOOSE_RTOL.items():
-        if path[: len(prefix)] == prefix:
-            return max(rtol, loose)
-    return rtol
+def field_paths(doc, prefix=""):
+    """The schema of a document: its field paths, list elements merged."""
+    paths = set()
+    if isinstance(doc, dict):
+        for key, value in doc.items():
+            path = f"{prefix}/{key}" if prefix else key
+            paths.add(path)
+            paths |= field_paths(value, path)
+    elif isinstance(doc, list):
+        for value in doc:
+            paths |= field_paths(value, f"{prefix}/[]")
+    return paths
 
 
-def compare(got, want, path, rtol, atol, errors):
-    if isinstance(path, tuple) and path in SKIP_PATHS:
-        return
+def schema_paths(doc):
+    # The digest lists the covered fields by name: its keys are data, not schema.
+    return sorted(p for p in field_paths(doc) if not p.startswith("digest/fields/"))
+
+
+def golden_of(doc):
+    return {"expect": {k: doc[k] for k in EXPECT if k in doc}, "fields": schema_paths(doc)}
+
+
+def close(got, want, rtol):
+    return math.isclose(got, want, rel_tol=rtol, abs_tol=ATOL)
+
+
+def compare_text(got, want, rtol):
+    """Text equal but for its numbers, which agree to rtol."""
+    if NUMBER.sub("#", got) != NUMBER.sub("#", want):
+        return False
+    return all(close(float(g), float(w), rtol)
+               for g, w in zip(NUMBER.findall(got), NUMBER.findall(want)))
+
+
+def compare(got, want, path, rtol, errors):
+    where = path or "(document)"
     if isinstance(want, dict):
-        if not isinstance(got, dict):
-            errors.append(f"{'/'.join(map(str, path))}: expected an object")
+        if not isinstance(got, dict) or set(got) != set(want):
+            errors.append(f"{where}: {got!r} != {want!r}")
             return
         for key in want:
-            if key in SKIP and len(path) == 0:
-                continue
-            if key not in got:
-                errors.append(f"{'/'.join(map(str, path + (key,)))}: missing")
-                continue
-            compare(got[key], want[key], path + (key,), rtol, atol, errors)
-        for key in got:
-            if key not in want and not (key in SKIP and len(path) == 0):
-                errors.append(f"{'/'.join(map(str, path + (key,)))}: unexpected field")
+            compare(got[key], want[key], f"{path}/{key}", rtol, errors)
     elif isinstance(want, list):
         if not isinstance(got, list) or len(got) != len(want):
-            errors.append(f"{'/'.join(map(str, path))}: expected a list of {len(want)}")
+            errors.append(f"{where}: expected a list of {len(want)}, got {got!r}")
             return
         for i, (g, w) in enumerate(zip(got, want)):
-            compare(g, w, path + (i,), rtol, atol, errors)
-    elif isinstance(want, bool) or want is None or isinstance(want, str):
+            compare(g, w, f"{path}/{i}", rtol, errors)
+    elif isinstance(want, str):
+        if not isinstance(got, str) or not compare_text(got, want, rtol):
+            errors.append(f"{where}: {got!r} != {want!r}")
+    elif isinstance(want, bool) or want is None:
         if got != want:
-            errors.append(f"{'/'.join(map(str, path))}: {got!r} != {want!r}")
+            errors.append(f"{where}: {got!r} != {want!r}")
     elif isinstance(want, (int, float)):
-        if not isinstance(got, (int, float)) or isinstance(got, bool):
-            errors.append(f"{'/'.join(map(str, path))}: {got!r} is not a number")
-        elif not math.isclose(got, want, rel_tol=tolerance(path, rtol), abs_tol=atol):
-            errors.append(f"{'/'.join(map(str, path))}: {got!r} != {want!r}")
+        if not isinstance(got, (int, float)) or isinstance(got, bool) or not close(got, want, rtol):
+            errors.append(f"{where}: {got!r} != {want!r}")
+
+
+def compare_golden(got_doc, golden):
+    errors = []
+    got = golden_of(got_doc)
+    tolerances = RTOL_CONVEX if got_doc.get("method") == "convex" else RTOL
+    for key, want in golden["expect"].items():
+        if key not in got["expect"]:
+            errors.append(f"{key}: missing")
+        else:
+            compare(got["expect"][key], want, key, tolerances.get(key, 0.0), errors)
+    for key in got["expect"]:
+        if key not in golden["expect"]:
+            errors.append(f"{key}: not in the golden file")
+    missing = sorted(set(golden["fields"]) - set(got["fields"]))
+    added = sorted(set(got["fields"]) - set(golden["fields"]))
+    errors += [f"{p}: missing field" for p in missing]
+    errors += [f"{p}: field not in the golden schema" for p in added]
+    return errors
+
+
+def dumps(doc):
+    return json.dumps(doc, indent=2, sort_keys=True) + "\n"
+
+
+def update_golden(path, got_doc):
+    """Writes the new golden, prints what changed and returns False: an update
+    must be looked at and re-run without LYAPCERT_UPDATE_GOLDEN to pass."""
+    new = dumps(golden_of(got_doc))
+    old = open(path).read() if os.path.exists(path) else ""
+    with open(path, "w") as fh:
+        fh.write(new)
+    diff = "".join(difflib.unified_diff(old.splitlines(True), new.splitlines(True),
+                                        path + " (old)", path + " (new)"))
+    print(f"golden {path} rewritten (update mode); re-run without LYAPCERT_UPDATE_GOLDEN to pass")
+    print(diff if diff else "(no change)")
+    return False
 
 
 def main():
@@ -69,8 +141,6 @@ def main():
                    help="a file written by the run whose text must match REGEX")
     p.add_argument("--json", default=None, help="JSON file written by the run")
     p.add_argument("--golden", default=None, help="golden JSON to compare --json with")
-    p.add_argument("--rtol", type=float, default=1e-6)
-    p.add_argument("--atol", type=float, default=1e-9)
     p.add_argument("--update", action="store_true", help="rewrite the golden file")
     p.add_argument("cmd", nargs=argparse.REMAINDER)
     a = p.parse_args()
@@ -108,16 +178,13 @@ def main():
         with open(a.json) as fh:
             got = json.load(fh)
         if a.update or os.environ.get("LYAPCERT_UPDATE_GOLDEN"):
-            with open(a.golden, "w") as fh:
-                json.dump(got, fh, indent=2, sort_keys=True)
-                fh.write("\n")
-        with open(a.golden) as fh:
-            want = json.load(fh)
-        errors = []
-        compare(got, want, (), a.rtol, a.atol, errors)
-        if errors:
-            print("golden mismatch:\n  " + "\n  ".join(errors[:30]))
-            ok = False
+            ok = update_golden(a.golden, got) and ok
+        else:
+            with open(a.golden) as fh:
+                errors = compare_golden(got, json.load(fh))
+            if errors:
+                print("golden mismatch:\n  " + "\n  ".join(errors[:30]))
+                ok = False
     if not ok:
         print("command:", " ".join(cmd))
         print("--- stdout\n" + r.stdout + "--- stderr\n" + r.stderr)

@@ -1,5 +1,10 @@
 # Golden CLI outputs and bad inputs through the real binary.
-# Regenerate goldens: LYAPCERT_UPDATE_GOLDEN=1 ctest -R golden
+# A golden file holds the verdict, reasons, claim (Q, lambda, level) and the
+# schema's field names (tests/cli/cli_case.py says which, to what tolerance).
+# Regenerate: LYAPCERT_UPDATE_GOLDEN=1 ctest -R cli.golden (prints the diff and
+# fails), then run again without it to pass.
+# Each golden run's certificate (${_out}/<name>.json) is a fixture
+# (cert_<name>) for the tests that verify, report or tamper with a certificate.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(_case ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/cli_case.py)
 set(_cli $<TARGET_FILE:lyapcert_cli>)
@@ -12,8 +17,8 @@ file(MAKE_DIRECTORY ${_out})
 function(lyapcert_golden name exit_code file)
   add_test(NAME cli.golden.${name}
     COMMAND ${_case} --exit ${exit_code} --json ${_out}/${name}.json --golden ${_golden}/${name}.json
-            --rtol 1e-6 --atol 1e-9
             -- ${_cli} certify ${_suite}/${file} --json ${_out}/${name}.json --threads 2 ${ARGN})
+  set_tests_properties(cli.golden.${name} PROPERTIES FIXTURES_SETUP cert_${name})
 endfunction()
 
 lyapcert_golden(stable_1axis 0 stable_1axis.csv --time time --reference x_ref --state x)
@@ -23,17 +28,26 @@ lyapcert_golden(unstable_1axis 1 unstable_1axis.csv --reference x_ref --state x)
 lyapcert_golden(limit_cycle_1axis 1 limit_cycle_1axis.csv --reference x_ref --state x)
 lyapcert_golden(noise_floor 1 noise_floor.csv --reference x_ref --state x)
 lyapcert_golden(stable_1axis_lambda 0 stable_1axis.csv --reference x_ref --state x --lambda 0.5)
+lyapcert_golden(stable_1axis_convex 0 stable_1axis.csv --reference x_ref --state x --method convex)
+lyapcert_golden(unstable_1axis_convex 1 unstable_1axis.csv --reference x_ref --state x --method convex)
+lyapcert_golden(stable_1axis_paper 1 stable_1axis.csv --reference x_ref --state x --method paper)
 
 # verify: the certificate re-checks on its own data and refuses a wrong dimension.
 add_test(NAME cli.verify.holds
   COMMAND ${_case} --exit 0 --stdout "certificate holds"
-          -- ${_cli} verify ${_golden}/stable_1axis.json ${_suite}/stable_1axis.csv)
+          -- ${_cli} verify ${_out}/stable_1axis.json ${_suite}/stable_1axis.csv)
 add_test(NAME cli.verify.does_not_hold_on_unstable
   COMMAND ${_case} --exit 1 --stdout "does not hold"
-          -- ${_cli} verify ${_golden}/stable_1axis.json ${_suite}/unstable_1axis.csv)
+          -- ${_cli} verify ${_out}/stable_1axis.json ${_suite}/unstable_1axis.csv)
 add_test(NAME cli.verify.wrong_dimension
   COMMAND ${_case} --exit 2 --stderr "dimension 2 but the data has dimension 4"
-          -- ${_cli} verify ${_golden}/stable_1axis.json ${_suite}/stable_2axis.csv --reference x_ref,y_ref --state x,y)
+          -- ${_cli} verify ${_out}/stable_1axis.json ${_suite}/stable_2axis.csv --reference x_ref,y_ref --state x,y)
+add_test(NAME cli.verify.convex_holds
+  COMMAND ${_case} --exit 0 --stdout "certificate holds"
+          -- ${_cli} verify ${_out}/stable_1axis_convex.json ${_suite}/stable_1axis.csv)
+set_tests_properties(cli.verify.holds cli.verify.does_not_hold_on_unstable cli.verify.wrong_dimension
+  PROPERTIES FIXTURES_REQUIRED cert_stable_1axis)
+set_tests_properties(cli.verify.convex_holds PROPERTIES FIXTURES_REQUIRED cert_stable_1axis_convex)
 
 # Bad inputs: exit 2, a message naming file/line/column, no output file.
 set(_bad ${_out}/bad)

@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "certify/digest.h"
+#include "lyapcert/certify.h"
+#include "lyapcert/dataset.h"
 #include "lyapcert/error.h"
 #include "lyapcert/reverify.h"
 #include "support/temp_dir.h"
@@ -18,12 +20,22 @@ namespace {
 
 using nlohmann::json;
 
-const std::string kGolden = std::string(LYAPCERT_TEST_DATA_DIR) + "/../golden/";
 const std::string kSuite = std::string(LYAPCERT_TEST_DATA_DIR) + "/suite/";
 
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
+// The certificate `lyapcert certify LOG --reference x_ref[,y_ref] --state
+// x[,y]` issues for a suite log, as the CLI writes it.
+json Issued(const std::string& log) {
+  ColumnSpec columns;
+  columns.reference = {"x_ref"};
+  columns.state = {"x"};
+  if (log == "stable_2axis") {
+    columns.reference.push_back("y_ref");
+    columns.state.push_back("y");
+  }
+  const LoadOptions load;
+  const Dataset data = LoadCsv(kSuite + log + ".csv", columns, load);
+  const CertifyOptions options;
+  return json::parse(CertificateJson(Certify(data, options), data, options, &columns, &load));
 }
 
 void WriteJson(const std::string& path, const json& doc) { std::ofstream(path) << doc.dump(2); }
@@ -41,7 +53,7 @@ std::string ErrorOf(const std::string& path) {
 // verifier's thresholds must still decide.
 TEST(Certificate, RelaxedThresholdsWithAValidDigestStillFail) {
   testing::TempDir dir("certificate_test");
-  json doc = ReadJson(kGolden + "unstable_1axis.json");
+  json doc = Issued("unstable_1axis");
   doc["options"]["verify"]["max_bound_ratio"] = 1e9;
   doc["options"]["verify"]["violation_budget"] = 0.99;
   doc["options"]["verify"]["min_signal_to_noise"] = 0.0;
@@ -67,8 +79,9 @@ TEST(Certificate, RelaxedThresholdsWithAValidDigestStillFail) {
 
 TEST(Certificate, DigestNamesEveryAlteredField) {
   testing::TempDir dir("certificate_test");
-  json doc = ReadJson(kGolden + "stable_2axis.json");
-  ASSERT_EQ(ErrorOf(kGolden + "stable_2axis.json"), "");
+  json doc = Issued("stable_2axis");
+  WriteJson(dir.File("issued.json"), doc);
+  ASSERT_EQ(ErrorOf(dir.File("issued.json")), "");
   doc["Q"][0][1] = doc["Q"][0][1].get<double>() * (1 + 1e-12);
   doc["lambda"] = 0.0;
   WriteJson(dir.File("altered.json"), doc);
@@ -80,7 +93,7 @@ TEST(Certificate, DigestNamesEveryAlteredField) {
 
 TEST(Certificate, FieldsNotCoveredMayChange) {
   testing::TempDir dir("certificate_test");
-  json doc = ReadJson(kGolden + "stable_1axis.json");
+  json doc = Issued("stable_1axis");
   doc["reason"] = "edited";
   doc["run_info"] = json::object();
   WriteJson(dir.File("notes.json"), doc);
@@ -100,8 +113,9 @@ TEST(Certificate, CanonicalContentCoversFutureFieldsWhenPresent) {
 // Integers out of range are refused, not wrapped (4294967298 was read as 2).
 TEST(Certificate, IntegersAreRangeChecked) {
   testing::TempDir dir("certificate_test");
+  const json issued = Issued("stable_1axis");
   for (const json& dimension : {json(4294967298ULL), json(-2), json(2.0), json(1e30), json(514)}) {
-    json doc = ReadJson(kGolden + "stable_1axis.json");
+    json doc = issued;
     doc["dimension"] = dimension;
     certify::StampDigest(doc);  // past the digest: the range check must stand on its own
     WriteJson(dir.File("dimension.json"), doc);
