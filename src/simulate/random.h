@@ -1,18 +1,11 @@
-// lyapcert — seeded random streams for the simulator.
-//
-// One std::mt19937_64 per stream, each seeded from (seed, stream id) through
-// the SplitMix64 finaliser, so switching one stream on or off (say sensor
-// noise) leaves the draws of the others unchanged. Uniform and normal
-// variates are computed here rather than with <random>'s distributions,
-// whose algorithms are implementation-defined: the checked-in fixtures then
-// come out the same with any standard library (mt19937_64's output is fixed
-// by the standard).
+// lyapcert — seeded random streams for the simulator: one std::mt19937_64
+// per stream, seeded from (seed, stream id) (support/random.h).
 #pragma once
 
-#include <cmath>
 #include <cstdint>
-#include <numbers>
 #include <random>
+
+#include "support/random.h"
 
 namespace lyapcert::internal {
 
@@ -23,20 +16,13 @@ enum class Stream : std::uint64_t {
   kSampleInterval = 4,  ///< the intervals of sparse sampling
 };
 
-/// SplitMix64 finaliser of seed and stream id (Steele, Lea, Flood 2014).
-inline std::uint64_t SubSeed(std::uint64_t seed, Stream stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(stream) + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 class RandomStream {
  public:
-  RandomStream(std::uint64_t seed, Stream stream) : engine_(SubSeed(seed, stream)) {}
+  RandomStream(std::uint64_t seed, Stream stream)
+      : engine_(SubSeed(seed, static_cast<std::uint64_t>(stream))) {}
 
   /// Uniform on [0, 1), 53 random bits.
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double Uniform() { return static_cast<double>(Bits53(engine_)) * kUnit53; }
 
   /// Standard normal by Box–Muller; the second variate of a pair is kept.
   double Normal() {
@@ -46,11 +32,10 @@ class RandomStream {
     }
     const double u1 = 1.0 - Uniform();  // (0, 1]: log stays finite
     const double u2 = Uniform();
-    const double radius = std::sqrt(-2.0 * std::log(u1));
-    const double angle = 2.0 * std::numbers::pi * u2;
-    spare_ = radius * std::sin(angle);
+    const auto [first, second] = BoxMuller(u1, u2);
+    spare_ = second;
     has_spare_ = true;
-    return radius * std::cos(angle);
+    return first;
   }
 
  private:

@@ -4,23 +4,15 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdlib>
-#include <numbers>
 
 namespace lyapcert::internal {
 
 double StandardNormal(std::mt19937_64& rng) {
-  // u1 in (0, 1], u2 in [0, 1): 53 random bits each.
-  constexpr double kUnit = 0x1.0p-53;
-  const double u1 = (static_cast<double>(rng() >> 11) + 1.0) * kUnit;
-  const double u2 = static_cast<double>(rng() >> 11) * kUnit;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
-std::uint64_t SubSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  // u1 in (0, 1], u2 in [0, 1): 53 random bits each; the sine variate is
+  // not used (the initialisations of a seed stay as they were).
+  const double u1 = (static_cast<double>(Bits53(rng)) + 1.0) * kUnit53;
+  const double u2 = static_cast<double>(Bits53(rng)) * kUnit53;
+  return BoxMuller(u1, u2).first;
 }
 
 Mlp::Mlp(int inputs, const std::vector<int>& hidden, int outputs) {

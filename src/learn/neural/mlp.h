@@ -7,15 +7,14 @@
 #include <random>
 #include <vector>
 
+#include "support/random.h"  // SubSeed
+
 namespace lyapcert::internal {
 
 /// Standard normal draw from a 64-bit generator by Box–Muller, so the
 /// sequence is the same with every standard library (std::normal_distribution
 /// is implementation-defined).
 double StandardNormal(std::mt19937_64& rng);
-
-/// SplitMix64 finaliser: decorrelated sub-seeds from (seed, stream).
-std::uint64_t SubSeed(std::uint64_t seed, std::uint64_t stream);
 
 enum class InitScheme {
   kHeGlorot,        ///< hidden layers N(0, 2/fan_in), output N(0, 2/(fan_in+fan_out))
