@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include "lyapcert/reverify.h"
 #include "lyapcert/simulate.h"
 #include "lyapcert/version.h"
+#include "stop_signal.h"
 
 namespace {
 
@@ -32,11 +34,28 @@ namespace {
 // the solver's rounds allocate over and over page-fault anew every time —
 // a third of a 10⁵-sample certify on a VM, where a fault is expensive. Blocks
 // up to 4 MB are kept in the heap and up to 64 MB of freed heap is kept for
-// reuse. Measured (docs/performance.md): 10⁵-sample convex certify 240 →
-// 165 ms; peak memory of a 10⁶-sample 2-axis certify 429 → 382 MB.
+// reuse (the measured effect: docs/performance.md, "Page faults"). A process
+// setting, so the CLI's, not the library's.
 void TuneAllocator() {
   mallopt(M_MMAP_THRESHOLD, 4 << 20);
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
+}
+
+// The library names an option by its field ("column 'idle_timeout': ..."); the
+// CLI names the flag that sets it ("--idle-timeout: ..."), where the
+// subcommand run has one.
+std::string WithFlagName(const lyapcert::InputError& e, const CLI::App& app) {
+  const std::string message = e.what();
+  if (!e.file().empty() || e.line() != 0 || e.column().empty()) return message;
+  std::string flag = "--" + e.column();
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  const std::string prefix = "column '" + e.column() + "': ";
+  for (const CLI::App* command : app.get_subcommands()) {
+    if (command->get_option_no_throw(flag) != nullptr && message.rfind(prefix, 0) == 0) {
+      return flag + ": " + message.substr(prefix.size());
+    }
+  }
+  return message;
 }
 
 constexpr int kExitOk = 0;
@@ -447,8 +466,12 @@ int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::M
     throw lyapcert::InputError("", 0, "SOURCE",
                                "give a CSV file, - for standard input, or --listen HOST:PORT");
   }
-  o.stop = lyapcert::InstallMonitorSignalHandlers();
-  return lyapcert::RunMonitor(o, std::cout, std::cerr).exit_code;
+  o.stop = lyapcert::cli::InstallStopSignalHandlers();
+  const lyapcert::MonitorSummary summary = lyapcert::RunMonitor(o, std::cout, std::cerr);
+  if (summary.end == lyapcert::MonitorEnd::kStopRequested) {
+    std::cerr << "lyapcert monitor: stopped by signal " << lyapcert::cli::StopSignal() << '\n';
+  }
+  return lyapcert::cli::MonitorExitCode(summary);
 }
 
 }  // namespace
@@ -552,7 +575,7 @@ int main(int argc, char** argv) {
     if (*monitor)
       return RunMonitorCommand(monitor_in, monitor_learn, monitor_options, monitor_replay);
   } catch (const lyapcert::InputError& e) {
-    std::cerr << "lyapcert: error: " << e.what() << "\n";
+    std::cerr << "lyapcert: error: " << WithFlagName(e, app) << "\n";
     return kExitError;
   }
   return kExitError;

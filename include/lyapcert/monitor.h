@@ -17,12 +17,6 @@
 
 namespace lyapcert {
 
-/// Exit codes of `lyapcert monitor` (returned in MonitorSummary::exit_code;
-/// bad options or a bad header are InputErrors, which the CLI maps to 2).
-inline constexpr int kMonitorExitClean = 0;         ///< the source ended (EOF, idle timeout)
-inline constexpr int kMonitorExitBadInput = 2;      ///< bad usage or input
-inline constexpr int kMonitorExitSignalBase = 128;  ///< + signal number: 130 SIGINT, 143 SIGTERM
-
 /// One re-certification of the window, as printed on stdout (one JSON line).
 struct MonitorEvaluation {
   double t = 0;  ///< log time of the newest sample in the window
@@ -100,19 +94,20 @@ struct MonitorOptions {
   /// live dashboard there. The bound address is announced on `human_err`.
   std::string serve;
   /// Write the last evaluated certificate here (atomically) when the monitor
-  /// stops, also on SIGINT/SIGTERM.
+  /// stops, also on a stop request.
   std::string json_path;
   /// Learning options for windows the previous certificate no longer covers.
   CertifyOptions certify;
   /// Re-learn on a warm-verified window at least every this many
   /// evaluations (0: never), so λ_max can rise again after a poor stretch.
   int relearn_every = 0;
-  /// > 0: stop cleanly (exit 0) when no row has arrived for this many wall
-  /// seconds. 0: wait for the source's end or a signal.
+  /// > 0: stop (MonitorEnd::kIdleTimeout) when no row has arrived for this
+  /// many wall seconds. 0: wait for the source's end or `stop`.
   double idle_timeout = 0;
-  /// Polled between reads: non-zero means stop now; its value (a signal
-  /// number) gives the exit code 128 + value. See InstallMonitorSignalHandlers.
-  const std::atomic<int>* stop = nullptr;
+  /// Polled between reads (at least every 0.1 s): true means stop now
+  /// (MonitorEnd::kStopRequested). The caller sets it, from a signal handler
+  /// or another thread; the monitor never installs handlers itself.
+  const std::atomic<bool>* stop = nullptr;
   /// Called after each evaluation (tests and embedding), from the calling thread.
   std::function<void(const MonitorEvaluation&)> on_evaluation;
 
@@ -120,9 +115,19 @@ struct MonitorOptions {
   void Validate() const;
 };
 
+/// Why a monitoring run ended.
+enum class MonitorEnd {
+  kSourceEnded,    ///< end of file (replay), of standard input
+  kIdleTimeout,    ///< no row for `idle_timeout` seconds
+  kStopRequested,  ///< `stop` was set
+};
+
 /// What a monitoring run did.
 struct MonitorSummary {
-  int exit_code = kMonitorExitClean;
+  MonitorEnd end = MonitorEnd::kSourceEnded;
+  /// Why the last certificate could not be written to `json_path` (empty:
+  /// written, or nothing to write).
+  std::string output_error;
   std::size_t rows = 0;            ///< data rows accepted
   std::size_t malformed_rows = 0;  ///< lines skipped
   std::size_t restarts = 0;        ///< truncations, rotations, new connections
@@ -134,15 +139,11 @@ struct MonitorSummary {
 };
 
 /// Runs the monitor until the source ends, `idle_timeout` passes or `stop`
-/// is set. Prints one JSON line per evaluation on `json_out` and short
-/// human lines (evaluations, malformed lines, restarts) on `human_err`.
-/// Throws InputError on bad options, an unreadable source, a header that
-/// does not hold the columns, or an address that cannot be bound.
+/// is set (MonitorSummary::end says which). Prints one JSON line per evaluation on `json_out` and
+/// short human lines (evaluations, malformed lines, restarts) on `human_err`. Throws InputError on
+/// bad options, an unreadable source, a header that does not hold the columns, or an address that
+/// cannot be bound.
 MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
                           std::ostream& human_err);
-
-/// Installs SIGINT and SIGTERM handlers that store the signal number in the
-/// returned flag (for MonitorOptions::stop), and ignores SIGPIPE. For `main`.
-const std::atomic<int>* InstallMonitorSignalHandlers();
 
 }  // namespace lyapcert

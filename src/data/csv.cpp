@@ -636,7 +636,7 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
                            (delimiter == ',' ? " (a decimal comma, like 99,9856, in a "
                                                "comma-delimited file?)"
                                              : "") +
-                           "; allow_extra_fields (--allow-extra-fields) ignores extra fields");
+                           "; allow_extra_fields ignores extra fields");
     }
     if (ragged) {
       if (options.skip_bad_rows) {

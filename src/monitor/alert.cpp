@@ -36,7 +36,7 @@ std::string AlertRunner::Run(const std::map<std::string, std::string>& variables
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, "/bin/sh", &actions, nullptr, argv, envp.data());
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return std::string("cannot run --on-alert command: ") + std::strerror(rc);
+  if (rc != 0) return std::string("cannot run the on_alert command: ") + std::strerror(rc);
   children_.push_back(pid);
   return {};
 }
@@ -51,10 +51,9 @@ std::vector<std::string> AlertRunner::Reap() {
       continue;
     }
     if (done > 0 && WIFEXITED(status) && WEXITSTATUS(status) != 0) {
-      notes.push_back("--on-alert command exited with status " +
-                      std::to_string(WEXITSTATUS(status)));
+      notes.push_back("on_alert command exited with status " + std::to_string(WEXITSTATUS(status)));
     } else if (done > 0 && WIFSIGNALED(status)) {
-      notes.push_back("--on-alert command killed by signal " + std::to_string(WTERMSIG(status)));
+      notes.push_back("on_alert command killed by signal " + std::to_string(WTERMSIG(status)));
     }
     children_.erase(children_.begin() + static_cast<std::ptrdiff_t>(i));
   }

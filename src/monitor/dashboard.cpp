@@ -70,7 +70,7 @@ struct Dashboard::Impl {
 
 Dashboard::Dashboard(const std::string& address) : impl_(std::make_unique<Impl>()) {
   int port = 0;
-  ParseAddress(address, "--serve", &impl_->host, &port);
+  ParseAddress(address, "serve", &impl_->host, &port);
   Impl* impl = impl_.get();
   // The page may talk to this server only (no other network requests).
   impl->server.set_default_headers(
@@ -113,7 +113,7 @@ Dashboard::Dashboard(const std::string& address) : impl_(std::make_unique<Impl>(
     bound = impl->server.bind_to_port(impl->host, port);
   }
   if (!bound) {
-    throw InputError("", 0, "--serve", "cannot serve the dashboard on '" + address + "'");
+    throw InputError("", 0, "serve", "cannot serve the dashboard on '" + address + "'");
   }
   impl->port = port;
   impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });

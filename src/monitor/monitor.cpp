@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -40,10 +39,6 @@ constexpr Eigen::Index kDashboardPoints = 400;
 // Relative slack on "the stream has lasted a full window" (time stamps are
 // decimal fractions in the log).
 constexpr double kWindowSlack = 1e-9;
-
-std::atomic<int> g_stop_signal{0};
-
-extern "C" void StopHandler(int signal_number) { g_stop_signal.store(signal_number); }
 
 nlohmann::ordered_json Number(double value) {
   return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
@@ -146,10 +141,8 @@ std::string DashboardJson(const MonitorEvaluation& e, const std::vector<std::str
   return j.dump();
 }
 
-bool StopRequested(const MonitorOptions& options, int* signal_number) {
-  if (options.stop == nullptr) return false;
-  *signal_number = options.stop->load();
-  return *signal_number != 0;
+bool StopRequested(const MonitorOptions& options) {
+  return options.stop != nullptr && options.stop->load();
 }
 
 std::string SourceLabel(const MonitorOptions& options) {
@@ -165,42 +158,32 @@ std::string MonitorEvaluationJson(const MonitorEvaluation& evaluation,
 }
 
 void MonitorOptions::Validate() const {
-  auto bad = [](const std::string& field, double value, const std::string& rule) {
-    throw InputError("", 0, field, "value " + FormatNumber(value, 6) + " " + rule);
+  // The option field by name, its rule and value (the CLI names the flag).
+  auto bad = [](const std::string& field, const std::string& rule, double value) {
+    throw InputError("", 0, field, "must be " + rule + ", got " + FormatNumber(value, 6));
   };
   if (source.empty() && listen.empty()) {
-    throw InputError("", 0, "SOURCE",
-                     "give a file to follow, '-' for stdin, or --listen HOST:PORT");
+    throw InputError("", 0, "source",
+                     "give a file to follow, '-' for stdin, or a listen address HOST:PORT");
   }
   if (!source.empty() && !listen.empty()) {
-    throw InputError("", 0, "--listen", "give either a SOURCE file or --listen, not both");
+    throw InputError("", 0, "listen", "give either a source file or a listen address, not both");
   }
   if (!(window > 0) || !std::isfinite(window))
-    bad("--window", window, "must be a positive number of seconds");
-  if (!(every > 0) || !std::isfinite(every))
-    bad("--every", every, "must be a positive number of seconds");
-  if (replay && !(*replay > 0)) bad("--replay", *replay, "must be a positive speed or 'max'");
+    bad("window", "a positive number of seconds", window);
+  if (!(every > 0) || !std::isfinite(every)) bad("every", "a positive number of seconds", every);
+  if (replay && !(*replay > 0)) bad("replay", "a positive speed or infinity", *replay);
   if (replay && !listen.empty()) {
-    throw InputError("", 0, "--replay",
-                     "a TCP stream cannot be replayed; --replay needs a file or '-'");
+    throw InputError("", 0, "replay", "a TCP stream cannot be replayed; it needs a file or '-'");
   }
-  if (max_window_samples < 16)
-    bad("max_window_samples", static_cast<double>(max_window_samples), "must be at least 16");
-  if (!(idle_timeout >= 0) || !std::isfinite(idle_timeout))
-    bad("--idle-timeout", idle_timeout, "must be ≥ 0 seconds");
-  if (relearn_every < 0) bad("--relearn-every", relearn_every, "must be ≥ 0");
+  if (max_window_samples < 16) {
+    bad("max_window_samples", ">= 16", static_cast<double>(max_window_samples));
+  }
+  if (!(idle_timeout >= 0) || !std::isfinite(idle_timeout)) {
+    bad("idle_timeout", ">= 0 seconds", idle_timeout);
+  }
+  if (relearn_every < 0) bad("relearn_every", ">= 0", relearn_every);
   certify.Validate();
-}
-
-const std::atomic<int>* InstallMonitorSignalHandlers() {
-  struct sigaction action {};
-  action.sa_handler = StopHandler;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;  // no SA_RESTART: a blocking read returns at once
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-  std::signal(SIGPIPE, SIG_IGN);
-  return &g_stop_signal;
 }
 
 MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
@@ -217,7 +200,7 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     source = monitor::OpenTcpSource(options.listen, &port);
     std::string host;
     int ignored = 0;
-    monitor::ParseAddress(options.listen, "--listen", &host, &ignored);
+    monitor::ParseAddress(options.listen, "listen", &host, &ignored);
     human_err << "lyapcert monitor: listening for rows on " << host << ":" << port << "\n";
   } else if (options.source == "-") {
     source = monitor::OpenDescriptorSource(STDIN_FILENO);
@@ -349,8 +332,7 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
                         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                             (t - replay_log_start) / *options.replay));
     while (true) {
-      int signal_number = 0;
-      if (StopRequested(options, &signal_number)) return false;
+      if (StopRequested(options)) return false;
       const auto now = Clock::now();
       if (now >= target) return true;
       std::this_thread::sleep_for(
@@ -390,13 +372,12 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
     if (t >= next_tick) due = true;
   };
 
-  int signal_number = 0;
   std::string line;
   bool running = true;
   while (running) {
-    if (StopRequested(options, &signal_number)) {
-      summary.exit_code = kMonitorExitSignalBase + signal_number;
-      human_err << "lyapcert monitor: stopped by signal " << signal_number << '\n';
+    if (StopRequested(options)) {
+      summary.end = MonitorEnd::kStopRequested;
+      human_err << "lyapcert monitor: stop requested; stopping\n";
       break;
     }
     for (const std::string& note : alerts.Reap()) human_err << "lyapcert monitor: " << note << '\n';
@@ -436,6 +417,7 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
                 options.idle_timeout) {
           human_err << "lyapcert monitor: no new row for " << FormatNumber(options.idle_timeout)
                     << " s; stopping\n";
+          summary.end = MonitorEnd::kIdleTimeout;
           running = false;
         }
         break;
@@ -458,7 +440,7 @@ MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
         human_err << "lyapcert monitor: last certificate written to " << options.json_path << '\n';
       } catch (const InputError& error) {
         human_err << "lyapcert monitor: " << error.what() << '\n';
-        if (summary.exit_code == kMonitorExitClean) summary.exit_code = kMonitorExitBadInput;
+        summary.output_error = error.what();
       }
     } else {
       human_err << "lyapcert monitor: no window was certified or evaluated; " << options.json_path

@@ -155,7 +155,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
     if (time_index_ < 0) {
       throw InputError(source_, line_number_, "",
                        "no time column in header '" + std::string(line) +
-                           "' (name it time, t or timestamp, or give --time)");
+                           "' (name it time, t or timestamp, or name it in columns.time)");
     }
   }
 
@@ -180,7 +180,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
     if (spec.reference.empty() && spec.error.empty()) {
       throw InputError(source_, line_number_, "",
                        "cannot tell the columns from header '" + std::string(line) +
-                           "': give --reference/--state or --error");
+                           "': give the reference and state columns or the error columns");
     }
   }
 
@@ -195,7 +195,8 @@ void RowParser::ParseHeaderFields(std::string_view line) {
   };
   if (!spec.error.empty()) {
     if (!spec.reference.empty() || !spec.state.empty()) {
-      throw InputError("", 0, "", "give either --reference and --state or --error, not both");
+      throw InputError("", 0, "",
+                       "give either reference and state columns or error columns, not both");
     }
     layout.positions = false;
     layout.axes = static_cast<int>(spec.error.size());
@@ -204,7 +205,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
     if ((layout.has_rate && spec.error_rate.size() != spec.error.size()) ||
         (layout.has_accel && spec.error_accel.size() != spec.error.size())) {
       throw InputError("", 0, "",
-                       "--error-rate and --error-accel need one column per --error column (" +
+                       "error_rate and error_accel need one column per error column (" +
                            std::to_string(spec.error.size()) + ")");
     }
     for (const std::string& name : spec.error) {
@@ -216,7 +217,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
   } else {
     if (spec.reference.size() != spec.state.size() || spec.state.empty()) {
       throw InputError("", 0, "",
-                       "--reference and --state need the same number of columns (got " +
+                       "reference and state need the same number of columns (got " +
                            std::to_string(spec.reference.size()) + " and " +
                            std::to_string(spec.state.size()) + ")");
     }

@@ -141,22 +141,22 @@ class TcpSource final : public LineSource {
   TcpSource(const std::string& address, int* bound_port) {
     std::string host;
     int port = 0;
-    ParseAddress(address, "--listen", &host, &port);
+    ParseAddress(address, "listen", &host, &port);
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_port = htons(static_cast<std::uint16_t>(port));
     if (::inet_pton(AF_INET, host.c_str(), &addr.sin_addr) != 1) {
-      throw InputError("", 0, "--listen", "'" + address + "' is not an IPv4 address and port");
+      throw InputError("", 0, "listen", "'" + address + "' is not an IPv4 address and port");
     }
     listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (listen_fd_ < 0) throw InputError("", 0, "--listen", "cannot open a socket: " + Errno());
+    if (listen_fd_ < 0) throw InputError("", 0, "listen", "cannot open a socket: " + Errno());
     const int yes = 1;
     ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
         ::listen(listen_fd_, 4) != 0) {
       const std::string why = Errno();
       ::close(listen_fd_);
-      throw InputError("", 0, "--listen", "cannot listen on '" + address + "': " + why);
+      throw InputError("", 0, "listen", "cannot listen on '" + address + "': " + why);
     }
     socklen_t length = sizeof addr;
     ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &length);
@@ -173,7 +173,7 @@ class TcpSource final : public LineSource {
       pollfd p[2] = {{listen_fd_, POLLIN, 0}, {client_fd_, POLLIN, 0}};
       const int ready = ::poll(p, client_fd_ >= 0 ? 2 : 1, timeout_ms);
       if (ready == 0 || (ready < 0 && errno == EINTR)) return Event::kIdle;
-      if (ready < 0) throw InputError("", 0, "--listen", "cannot poll: " + Errno());
+      if (ready < 0) throw InputError("", 0, "listen", "cannot poll: " + Errno());
       if (client_fd_ >= 0 && (p[1].revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
         char chunk[kChunk];
         const ssize_t n = ::read(client_fd_, chunk, sizeof chunk);

@@ -2,7 +2,7 @@
 //
 // The page is web/src/template.html with the chart library, the page's own
 // JS/CSS (all embedded in the binary, report/assets.h), the certificate JSON
-// (verbatim) and the plotted series (decimated here) pasted in. The figures
+// (unchanged) and the plotted series (decimated here) pasted in. The figures
 // are drawn by web/src/charts.js in the browser, and by the same file under
 // Node.js for `WritePlots`.
 #include "lyapcert/report.h"
@@ -276,7 +276,7 @@ std::string PlotPayload(const Dataset& data, const CertificateView& cert,
   const Eigen::VectorXd c = vc.col(1);
   const Eigen::VectorXd& t = data.time;
 
-  // Violations exactly as the verifier counts them (one rule, DecreaseThreshold).
+  // Violations as the verifier counts them (one rule, DecreaseThreshold).
   std::vector<Eigen::Index> violations;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (DecreaseThreshold(v(i), vc(i, 2), cert.lambda) > cert.level) violations.push_back(i);
@@ -605,7 +605,7 @@ std::string FindNode(const ReportOptions& options) {
     }
   }
   throw InputError(
-      "", 0, "--plots",
+      "", 0, "plots",
       "Node.js is needed to render the figures and was not found on PATH (Debian package nodejs)");
 }
 
@@ -727,7 +727,7 @@ std::vector<std::string> WritePlots(const std::string& dir, const std::string& c
     std::string err = ReadFile(tmp.path() / "stderr.txt");
     if (err.size() > 2000) err.resize(2000);
     throw InputError(
-        node, 0, "--plots",
+        node, 0, "plots",
         "rendering the figures failed (exit status " + std::to_string(status) + "): " + err);
   }
   std::vector<std::string> written;
@@ -739,7 +739,7 @@ std::vector<std::string> WritePlots(const std::string& dir, const std::string& c
     WriteFileAtomically(target.string(), ReadFile(f));
     written.push_back(target.string());
   }
-  if (written.empty()) throw InputError(node, 0, "--plots", "the renderer wrote no figure");
+  if (written.empty()) throw InputError(node, 0, "plots", "the renderer wrote no figure");
   return written;
 }
 

@@ -3,9 +3,11 @@
 # with the dashboard on a free loopback port; the node test opens the page in
 # Debian's chromium via playwright-core (installed by the report's `npm ci`,
 # web/package-lock.json) and waits for certified, then for the alert.
-add_executable(monitor_dashboard_driver ${CMAKE_SOURCE_DIR}/src/monitor/tools/dashboard_driver.cpp)
+add_executable(monitor_dashboard_driver ${CMAKE_SOURCE_DIR}/src/monitor/tools/dashboard_driver.cpp
+  ${CMAKE_SOURCE_DIR}/apps/lyapcert/stop_signal.cpp)
 target_link_libraries(monitor_dashboard_driver PRIVATE lyapcert::lyapcert)
-target_include_directories(monitor_dashboard_driver PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(monitor_dashboard_driver PRIVATE ${CMAKE_SOURCE_DIR}/src
+  ${CMAKE_SOURCE_DIR}/apps/lyapcert)
 add_dependencies(monitor_dashboard_driver lyapcert_web_modules)
 get_property(monitor_node_modules GLOBAL PROPERTY LYAPCERT_REPORT_NODE_MODULES)
 find_program(LYAPCERT_NODE NAMES node nodejs REQUIRED)

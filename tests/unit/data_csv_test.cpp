@@ -389,7 +389,7 @@ TEST(LoadCsv, MoreFieldsThanTheHeaderIsAnError) {
   EXPECT_EQ(ErrorOf(path, Positions()),
             path +
                 ":22: 5 fields but the header has 4 (a decimal comma, like 99,9856, in a "
-                "comma-delimited file?); allow_extra_fields (--allow-extra-fields) ignores "
+                "comma-delimited file?); allow_extra_fields ignores "
                 "extra fields");
   // Quoted delimiters are one field.
   const std::string quoted = Write(

@@ -108,18 +108,18 @@ TEST(MonitorRowParser, HeaderErrorsNameTheFileTheLineAndTheColumn) {
   EXPECT_EQ(HeaderError(missing, "time,r,alt"),
             "log.csv:1, column 'altitude': no state column 'altitude' in header 'time,r,alt'");
   EXPECT_EQ(HeaderError({}, "x_ref,x"),
-            "log.csv:1: no time column in header 'x_ref,x' (name it time, t or timestamp, or give "
-            "--time)");
+            "log.csv:1: no time column in header 'x_ref,x' (name it time, t or timestamp, or name "
+            "it in columns.time)");
   EXPECT_EQ(HeaderError({}, "time,a,b"),
-            "log.csv:1: cannot tell the columns from header 'time,a,b': give --reference/--state "
-            "or --error");
+            "log.csv:1: cannot tell the columns from header 'time,a,b': give the reference and "
+            "state columns or the error columns");
   EXPECT_EQ(HeaderError({}, "time"),
             "log.csv:1: header 'time' has fewer than two columns (delimiter ,)");
   ColumnSpec uneven;
   uneven.reference = {"r1", "r2"};
   uneven.state = {"x1"};
   EXPECT_EQ(HeaderError(uneven, "time,r1,r2,x1"),
-            "--reference and --state need the same number of columns (got 2 and 1)");
+            "reference and state need the same number of columns (got 2 and 1)");
   ColumnSpec time;
   time.time = "clock";
   EXPECT_EQ(HeaderError(time, "time,x_ref,x"),

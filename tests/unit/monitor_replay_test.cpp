@@ -73,7 +73,7 @@ std::string* MonitorReplay::json_ = nullptr;
 std::string* MonitorReplay::human_ = nullptr;
 
 TEST_F(MonitorReplay, EndsCleanlyWithOneEvaluationEveryTwoSecondsOfLogTime) {
-  EXPECT_EQ(summary_->exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary_->end, MonitorEnd::kSourceEnded);
   EXPECT_EQ(summary_->malformed_rows, 0u);
   EXPECT_EQ(summary_->rows, 17001u);
   // Ticks at 2, 4, ..., 170 s of log time.

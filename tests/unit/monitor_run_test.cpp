@@ -82,25 +82,25 @@ MonitorOptions Replay(const std::string& path, double every = 5) {
 TEST(MonitorRun, BadOptionsNameTheFlagAndTheValue) {
   MonitorOptions none;
   EXPECT_EQ(OptionError(none),
-            "column 'SOURCE': give a file to follow, '-' for stdin, or --listen HOST:PORT");
+            "column 'source': give a file to follow, '-' for stdin, or a listen address HOST:PORT");
   MonitorOptions both = Replay("log.csv");
   both.listen = "127.0.0.1:0";
   EXPECT_EQ(OptionError(both),
-            "column '--listen': give either a SOURCE file or --listen, not both");
+            "column 'listen': give either a source file or a listen address, not both");
   MonitorOptions window = Replay("log.csv");
   window.window = 0;
-  EXPECT_EQ(OptionError(window), "column '--window': value 0 must be a positive number of seconds");
+  EXPECT_EQ(OptionError(window), "column 'window': must be a positive number of seconds, got 0");
   MonitorOptions every = Replay("log.csv");
   every.every = std::nan("");
-  EXPECT_EQ(OptionError(every), "column '--every': value nan must be a positive number of seconds");
+  EXPECT_EQ(OptionError(every), "column 'every': must be a positive number of seconds, got nan");
   MonitorOptions replay = Replay("log.csv");
   replay.replay = -1;
-  EXPECT_EQ(OptionError(replay), "column '--replay': value -1 must be a positive speed or 'max'");
+  EXPECT_EQ(OptionError(replay), "column 'replay': must be a positive speed or infinity, got -1");
   MonitorOptions tcp_replay;
   tcp_replay.listen = "127.0.0.1:0";
   tcp_replay.replay = 2;
   EXPECT_EQ(OptionError(tcp_replay),
-            "column '--replay': a TCP stream cannot be replayed; --replay needs a file or '-'");
+            "column 'replay': a TCP stream cannot be replayed; it needs a file or '-'");
   MonitorOptions certify = Replay("log.csv");
   certify.certify.neural.epochs = 0;
   EXPECT_EQ(OptionError(certify), "column 'epochs': must be >= 1, got 0");
@@ -114,8 +114,8 @@ TEST(MonitorRun, ABadHeaderInAFileIsAnInputError) {
   std::ofstream(path) << "time,a,b\n0,1,2\n";
   EXPECT_EQ(OptionError(Replay(path)),
             path +
-                ":1: cannot tell the columns from header 'time,a,b': give --reference/--state "
-                "or --error");
+                ":1: cannot tell the columns from header 'time,a,b': give the reference and "
+                "state columns or the error columns");
 }
 
 TEST(MonitorRun, MalformedLinesAreCountedReportedAndSkipped) {
@@ -138,7 +138,7 @@ TEST(MonitorRun, MalformedLinesAreCountedReportedAndSkipped) {
   std::ofstream(path) << damaged.str();
   std::ostringstream json, human;
   const MonitorSummary summary = RunMonitor(Replay(path), json, human);
-  EXPECT_EQ(summary.exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary.end, MonitorEnd::kSourceEnded);
   EXPECT_EQ(summary.malformed_rows, 4u);
   EXPECT_EQ(summary.rows, 1200u);  // 1201 rows, one of them damaged
   EXPECT_EQ(summary.evaluations, 2u);
@@ -193,18 +193,18 @@ TEST(MonitorRun, RingBufferCapacityBoundsTheSamplesAndIsReported) {
   EXPECT_NE(human.str().find("more than 500 samples in the window"), std::string::npos);
 }
 
-TEST(MonitorRun, AStopRequestEndsWithTheSignalsExitCode) {
+TEST(MonitorRun, AStopRequestEndsTheRun) {
   TempDir dir;
   const std::string path = dir.File("log.csv");
   std::ofstream(path) << ShortLog(12);
   MonitorOptions options = Replay(path);
-  std::atomic<int> stop{15};
+  std::atomic<bool> stop{true};
   options.stop = &stop;
   std::ostringstream json, human;
   const MonitorSummary summary = RunMonitor(options, json, human);
-  EXPECT_EQ(summary.exit_code, 143);
+  EXPECT_EQ(summary.end, MonitorEnd::kStopRequested);
   EXPECT_EQ(summary.evaluations, 0u);
-  EXPECT_NE(human.str().find("stopped by signal 15"), std::string::npos);
+  EXPECT_NE(human.str().find("stop requested"), std::string::npos);
 }
 
 TEST(MonitorRun, AStopDuringAPacedReplayWritesTheLastCertificate) {
@@ -214,17 +214,17 @@ TEST(MonitorRun, AStopDuringAPacedReplayWritesTheLastCertificate) {
   MonitorOptions options = Replay(path, 2);
   options.replay = 1.0;  // real time: the stop comes long before the end
   options.json_path = dir.File("last.json");
-  std::atomic<int> stop{0};
+  std::atomic<bool> stop{false};
   options.stop = &stop;
   // The first evaluation starts learning (off the evaluation path); the
   // second verifies the learned Q: stop after it.
   int seen = 0;
   options.on_evaluation = [&](const MonitorEvaluation&) {
-    if (++seen == 2) stop.store(2);
+    if (++seen == 2) stop.store(true);
   };
   std::ostringstream json, human;
   const MonitorSummary summary = RunMonitor(options, json, human);
-  EXPECT_EQ(summary.exit_code, 130);
+  EXPECT_EQ(summary.end, MonitorEnd::kStopRequested);
   EXPECT_EQ(summary.evaluations, 2u);
   std::ifstream in(options.json_path);
   ASSERT_TRUE(in.good()) << human.str();
@@ -253,7 +253,7 @@ TEST(MonitorRun, FollowsAGrowingFileAcrossATruncationUntilIdle) {
   });
   const MonitorSummary summary = RunMonitor(options, json, human);
   writer.join();
-  EXPECT_EQ(summary.exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary.end, MonitorEnd::kIdleTimeout);
   EXPECT_EQ(summary.rows, 1203u);
   EXPECT_EQ(summary.restarts, 1u);
   EXPECT_EQ(summary.malformed_rows, 0u);
@@ -287,7 +287,7 @@ TEST(MonitorRun, ReadsStandardInputToItsEnd) {
   writer.join();
   ::dup2(saved, STDIN_FILENO);
   ::close(saved);
-  EXPECT_EQ(summary.exit_code, kMonitorExitClean);
+  EXPECT_EQ(summary.end, MonitorEnd::kSourceEnded);
   EXPECT_EQ(summary.rows, 1201u);
   EXPECT_EQ(summary.evaluations, 2u);
   EXPECT_TRUE(std::filesystem::exists(options.json_path));
@@ -335,7 +335,7 @@ TEST(MonitorRun, TakesRowsOverTcpFromOneClientAfterAnother) {
   options.listen = "127.0.0.1:" + std::to_string(port);
   options.window = 10;
   options.every = 100;
-  std::atomic<int> stop{0};
+  std::atomic<bool> stop{false};
   options.stop = &stop;
   const std::string log = ShortLog(6);
   std::ostringstream json, human;
@@ -355,9 +355,9 @@ TEST(MonitorRun, TakesRowsOverTcpFromOneClientAfterAnother) {
   SendAll(second, "time,x_ref,x\n100,0,0.5\n100.01,0,0.49\n");
   ::close(second);
   ::usleep(500 * 1000);
-  stop.store(2);
+  stop.store(true);
   monitor.join();
-  EXPECT_EQ(summary.exit_code, 130);
+  EXPECT_EQ(summary.end, MonitorEnd::kStopRequested);
   EXPECT_EQ(summary.rows, 601u + 2u);
   EXPECT_EQ(summary.restarts, 3u);
   EXPECT_EQ(summary.malformed_rows, 1u);
@@ -455,7 +455,7 @@ TEST(MonitorDashboard, AnAddressInUseIsAnInputError) {
     FAIL() << "no error";
   } catch (const InputError& error) {
     EXPECT_EQ(std::string(error.what()),
-              "column '--serve': cannot serve the dashboard on '127.0.0.1:" +
+              "column 'serve': cannot serve the dashboard on '127.0.0.1:" +
                   std::to_string(first.port()) + "'");
   }
 }

@@ -201,11 +201,11 @@ TEST(MonitorTcpSource, BadAddressesNameTheOption) {
     return std::string("no error");
   };
   EXPECT_EQ(message("127.0.0.1:http"),
-            "column '--listen': '127.0.0.1:http' is not HOST:PORT with a port in 0..65535");
+            "column 'listen': '127.0.0.1:http' is not HOST:PORT with a port in 0..65535");
   EXPECT_EQ(message("127.0.0.1:70000"),
-            "column '--listen': '127.0.0.1:70000' is not HOST:PORT with a port in 0..65535");
+            "column 'listen': '127.0.0.1:70000' is not HOST:PORT with a port in 0..65535");
   EXPECT_EQ(message("example.org:5000"),
-            "column '--listen': 'example.org:5000' is not an IPv4 address and port");
+            "column 'listen': 'example.org:5000' is not an IPv4 address and port");
 }
 
 TEST(MonitorAddress, APortAloneMeansLoopback) {
@@ -235,7 +235,7 @@ TEST(MonitorAlertRunner, RunsTheCommandWithTheEvaluationInItsEnvironment) {
     ::usleep(kWaitMs * 1000);
   }
   ASSERT_EQ(runner.running(), 0u);
-  EXPECT_EQ(notes, std::vector<std::string>{"--on-alert command exited with status 3"});
+  EXPECT_EQ(notes, std::vector<std::string>{"on_alert command exited with status 3"});
   std::ifstream in(out);
   std::string text;
   std::getline(in, text);

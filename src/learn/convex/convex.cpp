@@ -766,7 +766,7 @@ ConvexResult SolveConvex(const ScaledData& data, double lambda_scaled,
                          const ConvexOptions& options) {
   Validate(data, lambda_scaled, options);
   ConvexResult result;
-  internal::UseSingleThreadedBlas();
+  const internal::ScopedSingleThreadedBlas single_threaded_blas;
   if (options.objective != ConvexObjective::kMax) {
     result = options.constraint_generation ? SolveSlacked(data, lambda_scaled, options)
                                            : SolveSlackedFull(data, lambda_scaled, options);
@@ -820,7 +820,7 @@ std::vector<WitnessSpan> WitnessSpans(const Eigen::VectorXd& time,
 
 ConvexRate SolveConvexRate(const ScaledData& data, const ConvexOptions& options) {
   Validate(data, 0.0, options);
-  internal::UseSingleThreadedBlas();
+  const internal::ScopedSingleThreadedBlas single_threaded_blas;
   const int n = static_cast<int>(data.xi.cols());
   ConvexOptions max_options = options;
   max_options.objective = ConvexObjective::kMax;

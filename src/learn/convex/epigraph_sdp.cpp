@@ -624,19 +624,31 @@ SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective obje
   return solution;
 }
 
-void UseSingleThreadedBlas() {
-  // DSDP's LAPACK calls go to OpenBLAS on Debian (the libblas/liblapack
-  // alternatives). Its worker threads spin in sched_yield between our tiny
-  // calls (≈ 14 % of CPU in a profile) and buy nothing at n ≤ 12; the symbol
-  // is looked up rather than linked so that any other BLAS works unchanged.
-  static const bool once = [] {
-    using SetThreads = void (*)(int);
-    if (void* symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) {
-      reinterpret_cast<SetThreads>(symbol)(1);
-    }
-    return true;
-  }();
-  (void)once;
+namespace {
+
+// DSDP's LAPACK calls go to OpenBLAS on Debian (the libblas/liblapack
+// alternatives). Its worker threads spin in sched_yield between our tiny
+// calls (≈ 14 % of CPU in a profile) and buy nothing at n ≤ 12; the symbols
+// are looked up rather than linked so that any other BLAS works unchanged.
+using GetThreads = int (*)();
+using SetThreads = void (*)(int);
+
+SetThreads OpenBlasSetThreads() {
+  return reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+}
+
+}  // namespace
+
+ScopedSingleThreadedBlas::ScopedSingleThreadedBlas() {
+  const auto get = reinterpret_cast<GetThreads>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  const SetThreads set = OpenBlasSetThreads();
+  if (get == nullptr || set == nullptr) return;
+  previous_ = get();
+  if (previous_ != 1) set(1);
+}
+
+ScopedSingleThreadedBlas::~ScopedSingleThreadedBlas() {
+  if (previous_ > 1) OpenBlasSetThreads()(previous_);
 }
 
 }  // namespace lyapcert::internal

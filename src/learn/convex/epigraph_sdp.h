@@ -1,11 +1,12 @@
-// lyapcert — internal: the small SDPs of the convex learner, solved by SDPA.
+// lyapcert — internal: the small SDPs of the convex learner, solved by DSDP
+// (SolveEpigraph, SolveCvarExact) and by our interior point (SolveInteriorPoint).
 //
 // A constraint row is a packed symmetric matrix a (length n(n+1)/2):
 // a = (M_11..M_nn, 2M_12, 2M_13, .., 2M_(n-1)n), so ⟨M, Q⟩ = a·q with
 // q = (Q_11..Q_nn, Q_12, Q_13, ..). The feasible set is
 // F = {Q : tr Q = n, Q ≽ δI}, parametrised as Q = δI + P(x), P ≽ 0, with
-// P_nn eliminated by the trace (no equality constraint, so SDPA keeps an
-// interior).
+// P_nn eliminated by the trace (no equality constraint, so the solvers keep
+// an interior).
 #pragma once
 
 #include <Eigen/Core>
@@ -73,7 +74,19 @@ SdpSolution SolveCvarExact(const Eigen::MatrixXd& rows, double kappa, const SdpP
 SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective objective, double kappa,
                                double gamma, const SdpParams& params);
 
-/// Once per process: OpenBLAS (behind DSDP's LAPACK calls) single-threaded.
-void UseSingleThreadedBlas();
+/// OpenBLAS (behind DSDP's LAPACK calls) single-threaded for the guard's
+/// lifetime; the caller's thread count is restored after. The setting is
+/// process-wide: a solve running on another thread meanwhile may see it
+/// restored early (slower, the same answer). No-op for another BLAS.
+class ScopedSingleThreadedBlas {
+ public:
+  ScopedSingleThreadedBlas();
+  ~ScopedSingleThreadedBlas();
+  ScopedSingleThreadedBlas(const ScopedSingleThreadedBlas&) = delete;
+  ScopedSingleThreadedBlas& operator=(const ScopedSingleThreadedBlas&) = delete;
+
+ private:
+  int previous_ = 0;  // 0: nothing to restore
+};
 
 }  // namespace lyapcert::internal

@@ -21,6 +21,19 @@
 namespace lyapcert {
 namespace {
 
+class ScopedEigenThreads {
+ public:
+  explicit ScopedEigenThreads(int threads) : previous_(Eigen::nbThreads()) {
+    Eigen::setNbThreads(threads);
+  }
+  ~ScopedEigenThreads() { Eigen::setNbThreads(previous_); }
+  ScopedEigenThreads(const ScopedEigenThreads&) = delete;
+  ScopedEigenThreads& operator=(const ScopedEigenThreads&) = delete;
+
+ private:
+  int previous_;
+};
+
 template <typename T>
 std::string Str(T value) {
   std::ostringstream out;
@@ -213,7 +226,9 @@ LearnResult LearnNeural(const ScaledData& data, double lambda_scaled, const Neur
     }
   };
 
-  Eigen::setNbThreads(1);  // parallelism is across restarts, not inside them
+  // Parallelism is across restarts, not inside them. Eigen's thread count is
+  // process-wide: set for this call and restored after.
+  const ScopedEigenThreads single_threaded_eigen(1);
   int pool = threads == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : threads;
   pool = std::clamp(pool, 1, options.restarts);
   if (pool == 1 && !progress) {

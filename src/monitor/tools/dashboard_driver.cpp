@@ -12,6 +12,7 @@
 #include "lyapcert/monitor.h"
 #include "lyapcert/simulate.h"
 #include "monitor/scenario.h"
+#include "stop_signal.h"
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -29,8 +30,8 @@ int main(int argc, char** argv) {
     options.every = 2;
     options.replay = argc > 2 ? std::atof(argv[2]) : 10.0;
     options.serve = "127.0.0.1:0";
-    options.stop = lyapcert::InstallMonitorSignalHandlers();
-    return lyapcert::RunMonitor(options, std::cout, std::cerr).exit_code;
+    options.stop = lyapcert::cli::InstallStopSignalHandlers();
+    return lyapcert::cli::MonitorExitCode(lyapcert::RunMonitor(options, std::cout, std::cerr));
   } catch (const lyapcert::InputError& error) {
     std::cerr << "error: " << error.what() << "\n";
     return 2;
