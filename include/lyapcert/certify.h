@@ -45,7 +45,7 @@ struct CertifyOptions {
   void Validate() const;
 };
 
-/// The exact convex optimum beside the learned certificate (issue 3).
+/// The exact convex optimum beside the learned certificate (docs/convex.md).
 struct ConvexCrossCheck {
   ConvexStatus status = ConvexStatus::kNotRun;
   std::string message;

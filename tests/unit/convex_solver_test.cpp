@@ -182,7 +182,7 @@ TEST(ConvexSolve, ConstraintGenerationEqualsFullSolve) {
   }
 }
 
-TEST(ConvexSolve, CvarCuttingPlanesEqualExactLp) {
+TEST(ConvexSolve, CvarWorkingSetEqualsFullSolve) {
   const MatrixXd a = LoopMatrix({2.0}, {0.3});
   Log log = Simulate(a, InitialStates(2, 2, 31), 10, 200);
   // Add deterministic "noise" on the rates so that CVaR and max differ.
@@ -194,21 +194,21 @@ TEST(ConvexSolve, CvarCuttingPlanesEqualExactLp) {
   options.cvar_beta = 0.1;
   options.tolerance = 1e-7;
   const double lambda = 0.3;
-  const ConvexResult cuts = SolveConvex(log.data, lambda, options);
+  const ConvexResult working = SolveConvex(log.data, lambda, options);
   options.constraint_generation = false;
   const ConvexResult exact = SolveConvex(log.data, lambda, options);
-  ASSERT_EQ(cuts.status, ConvexStatus::kOptimal) << cuts.message;
+  ASSERT_EQ(working.status, ConvexStatus::kOptimal) << working.message;
   ASSERT_EQ(exact.status, ConvexStatus::kOptimal) << exact.message;
-  ExpectFeasible(cuts.q_scaled, options.max_condition);
-  ExpectSameOptimum(cuts.objective_scaled, exact.objective_scaled, 1e-5);
-  EXPECT_LE(cuts.lower_bound, cuts.objective_scaled + 1e-9);
+  ExpectFeasible(working.q_scaled, options.max_condition);
+  ExpectSameOptimum(working.objective_scaled, exact.objective_scaled, 1e-5);
+  EXPECT_LE(working.lower_bound, working.objective_scaled + 1e-9);
   // CVaR over a share of the samples never exceeds the max, and the max
   // objective's optimum is at most the CVaR solution's maximum.
   options.objective = ConvexObjective::kMax;
   options.constraint_generation = true;
   const ConvexResult max = SolveConvex(log.data, lambda, options);
   EXPECT_LE(exact.objective_scaled, max.epsilon_scaled + 1e-9);
-  EXPECT_LE(max.epsilon_scaled, cuts.epsilon_scaled + 1e-9);
+  EXPECT_LE(max.epsilon_scaled, working.epsilon_scaled + 1e-9);
 }
 
 // Random points of F = {tr Q = n, Q ≽ δI}: δI + n(1−δ)·P/tr P, P = AAᵀ.
