@@ -150,6 +150,319 @@ std::string SourceLabel(const MonitorOptions& options) {
   return options.source == "-" ? std::string("<stdin>") : options.source;
 }
 
+// The rows a window is built from: the load options of MonitorOptions
+// without from/to (the window is the time range) and with malformed lines
+// always skipped by the parser, never by the loader.
+LoadOptions WindowLoadOptions(const LoadOptions& requested) {
+  LoadOptions load = requested;
+  load.from.reset();
+  load.to.reset();
+  load.skip_bad_rows = false;
+  return load;
+}
+
+std::unique_ptr<LineSource> OpenSource(const MonitorOptions& options, std::ostream& human_err) {
+  if (!options.listen.empty()) {
+    int port = 0;
+    std::unique_ptr<LineSource> source = monitor::OpenTcpSource(options.listen, &port);
+    std::string host;
+    int ignored = 0;
+    monitor::ParseAddress(options.listen, "listen", &host, &ignored);
+    human_err << "lyapcert monitor: listening for rows on " << host << ":" << port << "\n";
+    return source;
+  }
+  if (options.source == "-") return monitor::OpenDescriptorSource(STDIN_FILENO);
+  return monitor::OpenFileSource(options.source, !options.replay.has_value());
+}
+
+// One monitoring run (docs/monitor.md): rows are read from the source and
+// parsed into the ring window; an evaluation is due every `every` seconds of
+// log time; each evaluation judges the window, prints it, raises an alert on
+// a turn to not_certified and feeds the dashboard. At the end, the last
+// certificate is written and a summary printed.
+class MonitorRun {
+ public:
+  MonitorRun(const MonitorOptions& options, std::ostream& json_out, std::ostream& human_err)
+      : options_(options),
+        json_out_(json_out),
+        human_err_(human_err),
+        label_(SourceLabel(options)),
+        live_(!options.replay.has_value()),
+        source_(OpenSource(options, human_err)),
+        parser_(options.columns, options.load.delimiter, label_),
+        recertifier_(options.certify, options.relearn_every, options.every),
+        alerts_(options.on_alert) {
+    load_ = WindowLoadOptions(options.load);  // in the body: GCC 12 ICEs on it as an initialiser
+    if (!options.serve.empty()) {
+      dashboard_ = std::make_unique<monitor::Dashboard>(options.serve);
+      human_err_ << "lyapcert monitor: dashboard at http://" << dashboard_->host() << ":"
+                 << dashboard_->port() << "/\n";
+    }
+    human_err_ << "lyapcert monitor: " << (live_ ? "following " : "replaying ") << label_
+               << ", window " << FormatNumber(options.window) << " s, every "
+               << FormatNumber(options.every) << " s\n";
+    human_err_.flush();
+  }
+
+  MonitorSummary Run() {
+    std::string line;
+    bool running = true;
+    while (running) {
+      if (StopRequested(options_)) {
+        summary_.end = MonitorEnd::kStopRequested;
+        human_err_ << "lyapcert monitor: stop requested; stopping\n";
+        break;
+      }
+      for (const std::string& note : alerts_.Reap()) Note(note);
+      const LineSource::Event event = source_->Next(&line, kPollMs);
+      const std::string notice = source_->TakeNotice();
+      if (!notice.empty()) Note(notice);
+      running = Handle(event, line);
+      // Live: when a backlog is buffered, due evaluations merge into one on
+      // the newest rows. Replay: every due evaluation is made in turn.
+      if (due_ && (!live_ || !source_->Backlog() || !running)) Evaluate();
+    }
+    if (dashboard_) dashboard_->Stop();
+    WriteLastCertificate();
+    human_err_ << "lyapcert monitor: " << summary_.rows << " rows, " << summary_.malformed_rows
+               << " malformed lines skipped, " << summary_.evaluations << " evaluations, "
+               << summary_.alerts << " alerts\n";
+    human_err_.flush();
+    return std::move(summary_);
+  }
+
+ private:
+  void Note(const std::string& text) { human_err_ << "lyapcert monitor: " << text << '\n'; }
+
+  // Returns false when the run ends (the source's end, the idle timeout).
+  bool Handle(LineSource::Event event, const std::string& line) {
+    switch (event) {
+      case LineSource::Event::kLine:
+        if (!skip_until_restart_) HandleLine(line);
+        return true;
+      case LineSource::Event::kRestart:
+        ++summary_.restarts;
+        parser_.Restart();
+        skip_until_restart_ = false;
+        return true;
+      case LineSource::Event::kIdle:
+        if (options_.idle_timeout > 0 &&
+            std::chrono::duration<double>(Clock::now() - last_row_wall_).count() >=
+                options_.idle_timeout) {
+          Note("no new row for " + FormatNumber(options_.idle_timeout) + " s; stopping");
+          summary_.end = MonitorEnd::kIdleTimeout;
+          return false;
+        }
+        return true;
+      case LineSource::Event::kEnd:
+        return false;
+    }
+    return true;
+  }
+
+  void HandleLine(const std::string& line) {
+    RowParser::Result result;
+    try {
+      result = parser_.Feed(line);
+    } catch (const InputError& error) {
+      if (options_.listen.empty()) throw;
+      // A client with a bad header is ignored until the next connection.
+      Note(std::string(error.what()) + "; ignoring this client");
+      ++summary_.malformed_rows;
+      skip_until_restart_ = true;
+      return;
+    }
+    if (result == RowParser::Result::kMalformed) {
+      ReportMalformed(parser_.error());
+    } else if (result == RowParser::Result::kRow && Pace(parser_.time())) {
+      AcceptRow();
+    }
+  }
+
+  void ReportMalformed(const std::string& message) {
+    ++summary_.malformed_rows;
+    if (summary_.malformed_rows <= kMalformedShown) {
+      Note("skipped malformed line: " + message);
+    } else if (summary_.malformed_rows % kMalformedEvery == 0) {
+      Note(std::to_string(summary_.malformed_rows) +
+           " malformed lines skipped so far (latest: " + message + ")");
+    }
+  }
+
+  // Paces a replay: row time t is due at wall start + (t − t0) / speed.
+  // Returns false if a stop was requested while waiting.
+  bool Pace(double t) {
+    if (live_ || std::isinf(*options_.replay)) return true;
+    if (!replay_started_) {
+      replay_started_ = true;
+      replay_wall_start_ = Clock::now();
+      replay_log_start_ = t;
+      return true;
+    }
+    const auto target = replay_wall_start_ +
+                        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                            (t - replay_log_start_) / *options_.replay));
+    while (true) {
+      if (StopRequested(options_)) return false;
+      const auto now = Clock::now();
+      if (now >= target) return true;
+      std::this_thread::sleep_for(
+          std::min<Clock::duration>(target - now, std::chrono::milliseconds(kPollMs)));
+    }
+  }
+
+  // The row enters the window; rows older than `window` leave it; an
+  // evaluation is due at the next multiple of `every` after the stream's start.
+  void AcceptRow() {
+    const double t = parser_.time();
+    if (!window_) {
+      window_ = std::make_unique<monitor::RingWindow>(parser_.layout().width(),
+                                                      options_.max_window_samples);
+    }
+    if (!window_->empty() && !(t > window_->back_time())) {
+      // A restarted stream whose clock went back: a new run, a new window.
+      Note("time went back to " + FormatNumber(t, 8) + " after a restart; starting a new window");
+      window_->Clear();
+      stream_started_ = false;
+    }
+    if (!stream_started_) {
+      stream_started_ = true;
+      stream_start_ = t;
+      next_tick_ = t + options_.every;
+    }
+    if (window_->Push(t, parser_.values())) {
+      ++summary_.dropped_for_capacity;
+      if (!capacity_warned_) {
+        capacity_warned_ = true;
+        Note("more than " + std::to_string(options_.max_window_samples) +
+             " samples in the window; the oldest are dropped (shorter window)");
+      }
+    }
+    window_->DropBefore(t - options_.window);
+    ++summary_.rows;
+    last_row_wall_ = Clock::now();
+    if (t >= next_tick_) due_ = true;
+  }
+
+  void Evaluate() {
+    due_ = false;
+    if (!window_ || window_->empty()) return;
+    const double t = window_->back_time();
+    next_tick_ =
+        stream_start_ + options_.every * (std::floor((t - stream_start_) / options_.every) + 1);
+    bool have_data = false;
+    MonitorEvaluation evaluation = Judge(t, &have_data);
+    const std::vector<std::string>& axes = parser_.layout().axis_names;
+    // An alert fires when a full window turns not_certified; it is re-armed
+    // by the next certified window (not by an inconclusive one).
+    if (evaluation.status == Verdict::kCertified) alert_armed_ = true;
+    evaluation.alert =
+        evaluation.status == Verdict::kNotCertified && evaluation.window_full && alert_armed_;
+    json_out_ << MonitorEvaluationJson(evaluation, axes) << '\n';
+    json_out_.flush();
+    human_err_ << HumanLine(evaluation, axes) << '\n';
+    if (evaluation.alert) RaiseAlert(evaluation, axes);
+    human_err_.flush();
+    previous_ = evaluation.status;
+    if (dashboard_) {
+      dashboard_->Publish(
+          DashboardJson(evaluation, axes, have_data ? &recertifier_.window_dataset() : nullptr,
+                        options_.window, label_),
+          MonitorEvaluationJson(evaluation, axes));
+    }
+    ++summary_.evaluations;
+    summary_.latencies_ms.push_back(evaluation.latency_ms);
+    if (options_.on_evaluation) options_.on_evaluation(evaluation);
+    summary_.last = std::move(evaluation);
+  }
+
+  // The window's verdict at log time t (the recertifier's), timed.
+  MonitorEvaluation Judge(double t, bool* have_data) {
+    // A replay lets a background learning finish first, as the log time
+    // between two evaluations would live (learning takes a fraction of
+    // --every): the verdicts do not depend on the replay speed or the load.
+    if (!live_) recertifier_.AwaitLearning();
+    const auto started = Clock::now();
+    MonitorEvaluation evaluation;
+    try {
+      evaluation = recertifier_.Evaluate(window_->ToSeries(parser_.layout(), label_), load_);
+      *have_data = true;
+    } catch (const InputError& error) {
+      evaluation.status = Verdict::kInconclusive;
+      evaluation.reason = std::string("window not usable: ") + error.what();
+    }
+    evaluation.latency_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - started).count();
+    evaluation.t = t;
+    evaluation.samples = static_cast<Eigen::Index>(window_->size());
+    evaluation.window_span = t - window_->front_time();
+    evaluation.window_full = t - stream_start_ >= options_.window * (1 - kWindowSlack);
+    evaluation.malformed_rows = summary_.malformed_rows;
+    return evaluation;
+  }
+
+  void RaiseAlert(const MonitorEvaluation& evaluation, const std::vector<std::string>& axes) {
+    alert_armed_ = false;
+    ++summary_.alerts;
+    human_err_ << "ALERT t=" << FormatNumber(evaluation.t, 8)
+               << ": stability can no longer be certified\n";
+    if (!alerts_.enabled()) return;
+    const std::string problem =
+        alerts_.Run({{"LYAPCERT_T", FormatNumber(evaluation.t, 12)},
+                     {"LYAPCERT_STATUS", std::string(to_string(evaluation.status))},
+                     {"LYAPCERT_PREVIOUS_STATUS", std::string(to_string(previous_))},
+                     {"LYAPCERT_LAMBDA_MAX", FormatNumber(evaluation.lambda_max, 12)},
+                     {"LYAPCERT_REASON", evaluation.reason},
+                     {"LYAPCERT_SOURCE", label_},
+                     {"LYAPCERT_JSON", MonitorEvaluationJson(evaluation, axes)}});
+    if (!problem.empty()) Note(problem);
+  }
+
+  void WriteLastCertificate() {
+    if (options_.json_path.empty()) return;
+    if (!recertifier_.last_result() || !recertifier_.dataset()) {
+      Note("no window was certified or evaluated; " + options_.json_path + " not written");
+      return;
+    }
+    try {
+      WriteFileAtomically(
+          options_.json_path,
+          CertificateJson(*recertifier_.last_result(), *recertifier_.dataset(), options_.certify));
+      Note("last certificate written to " + options_.json_path);
+    } catch (const InputError& error) {
+      Note(error.what());
+      summary_.output_error = error.what();
+    }
+  }
+
+  const MonitorOptions& options_;
+  std::ostream& json_out_;
+  std::ostream& human_err_;
+  const std::string label_;
+  const bool live_;
+  LoadOptions load_;
+  std::unique_ptr<LineSource> source_;
+  std::unique_ptr<monitor::Dashboard> dashboard_;
+  RowParser parser_;
+  std::unique_ptr<monitor::RingWindow> window_;
+  monitor::Recertifier recertifier_;
+  monitor::AlertRunner alerts_;
+  MonitorSummary summary_;
+
+  Verdict previous_ = Verdict::kNotRun;
+  bool alert_armed_ = true;
+  bool stream_started_ = false;  // a row of the current stream arrived
+  double stream_start_ = 0;      // its first time stamp
+  double next_tick_ = 0;
+  bool due_ = false;
+  bool skip_until_restart_ = false;
+  bool capacity_warned_ = false;
+  Clock::time_point replay_wall_start_;
+  double replay_log_start_ = 0;
+  bool replay_started_ = false;
+  Clock::time_point last_row_wall_ = Clock::now();
+};
+
 }  // namespace
 
 std::string MonitorEvaluationJson(const MonitorEvaluation& evaluation,
@@ -189,269 +502,8 @@ void MonitorOptions::Validate() const {
 MonitorSummary RunMonitor(const MonitorOptions& options, std::ostream& json_out,
                           std::ostream& human_err) {
   options.Validate();
-  MonitorSummary summary;
-  const std::string label = SourceLabel(options);
-  const bool live = !options.replay.has_value();
-  const bool tcp = !options.listen.empty();
-
-  std::unique_ptr<LineSource> source;
-  if (tcp) {
-    int port = 0;
-    source = monitor::OpenTcpSource(options.listen, &port);
-    std::string host;
-    int ignored = 0;
-    monitor::ParseAddress(options.listen, "listen", &host, &ignored);
-    human_err << "lyapcert monitor: listening for rows on " << host << ":" << port << "\n";
-  } else if (options.source == "-") {
-    source = monitor::OpenDescriptorSource(STDIN_FILENO);
-  } else {
-    source = monitor::OpenFileSource(options.source, live);
-  }
-
-  std::unique_ptr<monitor::Dashboard> dashboard;
-  if (!options.serve.empty()) {
-    dashboard = std::make_unique<monitor::Dashboard>(options.serve);
-    human_err << "lyapcert monitor: dashboard at http://" << dashboard->host() << ":"
-              << dashboard->port() << "/\n";
-  }
-  human_err << "lyapcert monitor: " << (live ? "following " : "replaying ") << label << ", window "
-            << FormatNumber(options.window) << " s, every " << FormatNumber(options.every)
-            << " s\n";
-  human_err.flush();
-
-  LoadOptions load = options.load;
-  load.from.reset();
-  load.to.reset();
-  load.skip_bad_rows = false;
-
-  RowParser parser(options.columns, options.load.delimiter, label);
-  std::unique_ptr<monitor::RingWindow> window;
-  monitor::Recertifier recertifier(options.certify, options.relearn_every, options.every);
-  monitor::AlertRunner alerts(options.on_alert);
-
-  Verdict previous = Verdict::kNotRun;
-  bool alert_armed = true;
-  bool stream_started = false;  // a row of the current stream arrived
-  double stream_start = 0;      // its first time stamp
-  double next_tick = 0;
-  bool due = false;
-  bool skip_until_restart = false;
-  bool capacity_warned = false;
-  Clock::time_point replay_wall_start;
-  double replay_log_start = 0;
-  bool replay_started = false;
-  Clock::time_point last_row_wall = Clock::now();
-
-  auto evaluate = [&] {
-    due = false;
-    if (!window || window->empty()) return;
-    const double t = window->back_time();
-    next_tick = stream_start + options.every * (std::floor((t - stream_start) / options.every) + 1);
-    // A replay lets a background learning finish first, as the log time
-    // between two evaluations would live (learning takes a fraction of
-    // --every): the verdicts do not depend on the replay speed or the load.
-    if (!live) recertifier.AwaitLearning();
-    const auto started = Clock::now();
-    MonitorEvaluation evaluation;
-    bool have_data = false;
-    try {
-      evaluation = recertifier.Evaluate(window->ToSeries(parser.layout(), label), load);
-      have_data = true;
-    } catch (const InputError& error) {
-      evaluation.status = Verdict::kInconclusive;
-      evaluation.reason = std::string("window not usable: ") + error.what();
-    }
-    evaluation.latency_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - started).count();
-    evaluation.t = t;
-    evaluation.samples = static_cast<Eigen::Index>(window->size());
-    evaluation.window_span = t - window->front_time();
-    evaluation.window_full = t - stream_start >= options.window * (1 - kWindowSlack);
-    evaluation.malformed_rows = summary.malformed_rows;
-    const std::vector<std::string>& axes = parser.layout().axis_names;
-
-    // An alert fires when a full window turns not_certified; it is re-armed
-    // by the next certified window (not by an inconclusive one).
-    if (evaluation.status == Verdict::kCertified) alert_armed = true;
-    evaluation.alert =
-        evaluation.status == Verdict::kNotCertified && evaluation.window_full && alert_armed;
-    json_out << MonitorEvaluationJson(evaluation, axes) << '\n';
-    json_out.flush();
-    human_err << HumanLine(evaluation, axes) << '\n';
-    if (evaluation.alert) {
-      alert_armed = false;
-      ++summary.alerts;
-      human_err << "ALERT t=" << FormatNumber(t, 8) << ": stability can no longer be certified\n";
-      if (alerts.enabled()) {
-        const std::string problem =
-            alerts.Run({{"LYAPCERT_T", FormatNumber(t, 12)},
-                        {"LYAPCERT_STATUS", std::string(to_string(evaluation.status))},
-                        {"LYAPCERT_PREVIOUS_STATUS", std::string(to_string(previous))},
-                        {"LYAPCERT_LAMBDA_MAX", FormatNumber(evaluation.lambda_max, 12)},
-                        {"LYAPCERT_REASON", evaluation.reason},
-                        {"LYAPCERT_SOURCE", label},
-                        {"LYAPCERT_JSON", MonitorEvaluationJson(evaluation, axes)}});
-        if (!problem.empty()) human_err << "lyapcert monitor: " << problem << '\n';
-      }
-    }
-    human_err.flush();
-    previous = evaluation.status;
-    if (dashboard) {
-      dashboard->Publish(
-          DashboardJson(evaluation, axes, have_data ? &recertifier.window_dataset() : nullptr,
-                        options.window, label),
-          MonitorEvaluationJson(evaluation, axes));
-    }
-    ++summary.evaluations;
-    summary.latencies_ms.push_back(evaluation.latency_ms);
-    if (options.on_evaluation) options.on_evaluation(evaluation);
-    summary.last = std::move(evaluation);
-  };
-
-  auto report_malformed = [&](const std::string& message) {
-    ++summary.malformed_rows;
-    if (summary.malformed_rows <= kMalformedShown) {
-      human_err << "lyapcert monitor: skipped malformed line: " << message << '\n';
-    } else if (summary.malformed_rows % kMalformedEvery == 0) {
-      human_err << "lyapcert monitor: " << summary.malformed_rows
-                << " malformed lines skipped so far (latest: " << message << ")\n";
-    }
-  };
-
-  // Paces a replay: row time t is due at wall start + (t − t0) / speed.
-  // Returns false if a stop was requested while waiting.
-  auto pace = [&](double t) {
-    if (live || std::isinf(*options.replay)) return true;
-    if (!replay_started) {
-      replay_started = true;
-      replay_wall_start = Clock::now();
-      replay_log_start = t;
-      return true;
-    }
-    const auto target = replay_wall_start +
-                        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                            (t - replay_log_start) / *options.replay));
-    while (true) {
-      if (StopRequested(options)) return false;
-      const auto now = Clock::now();
-      if (now >= target) return true;
-      std::this_thread::sleep_for(
-          std::min<Clock::duration>(target - now, std::chrono::milliseconds(kPollMs)));
-    }
-  };
-
-  auto accept_row = [&] {
-    const double t = parser.time();
-    if (!window) {
-      window = std::make_unique<monitor::RingWindow>(parser.layout().width(),
-                                                     options.max_window_samples);
-    }
-    if (!window->empty() && !(t > window->back_time())) {
-      // A restarted stream whose clock went back: a new run, a new window.
-      human_err << "lyapcert monitor: time went back to " << FormatNumber(t, 8)
-                << " after a restart; starting a new window\n";
-      window->Clear();
-      stream_started = false;
-    }
-    if (!stream_started) {
-      stream_started = true;
-      stream_start = t;
-      next_tick = t + options.every;
-    }
-    if (window->Push(t, parser.values())) {
-      ++summary.dropped_for_capacity;
-      if (!capacity_warned) {
-        capacity_warned = true;
-        human_err << "lyapcert monitor: more than " << options.max_window_samples
-                  << " samples in the window; the oldest are dropped (shorter window)\n";
-      }
-    }
-    window->DropBefore(t - options.window);
-    ++summary.rows;
-    last_row_wall = Clock::now();
-    if (t >= next_tick) due = true;
-  };
-
-  std::string line;
-  bool running = true;
-  while (running) {
-    if (StopRequested(options)) {
-      summary.end = MonitorEnd::kStopRequested;
-      human_err << "lyapcert monitor: stop requested; stopping\n";
-      break;
-    }
-    for (const std::string& note : alerts.Reap()) human_err << "lyapcert monitor: " << note << '\n';
-    const LineSource::Event event = source->Next(&line, kPollMs);
-    const std::string notice = source->TakeNotice();
-    if (!notice.empty()) human_err << "lyapcert monitor: " << notice << '\n';
-    switch (event) {
-      case LineSource::Event::kLine: {
-        if (skip_until_restart) break;
-        RowParser::Result result;
-        try {
-          result = parser.Feed(line);
-        } catch (const InputError& error) {
-          if (!tcp) throw;
-          // A client with a bad header is ignored until the next connection.
-          human_err << "lyapcert monitor: " << error.what() << "; ignoring this client\n";
-          ++summary.malformed_rows;
-          skip_until_restart = true;
-          break;
-        }
-        if (result == RowParser::Result::kMalformed) {
-          report_malformed(parser.error());
-        } else if (result == RowParser::Result::kRow) {
-          if (!pace(parser.time())) break;
-          accept_row();
-        }
-        break;
-      }
-      case LineSource::Event::kRestart:
-        ++summary.restarts;
-        parser.Restart();
-        skip_until_restart = false;
-        break;
-      case LineSource::Event::kIdle:
-        if (options.idle_timeout > 0 &&
-            std::chrono::duration<double>(Clock::now() - last_row_wall).count() >=
-                options.idle_timeout) {
-          human_err << "lyapcert monitor: no new row for " << FormatNumber(options.idle_timeout)
-                    << " s; stopping\n";
-          summary.end = MonitorEnd::kIdleTimeout;
-          running = false;
-        }
-        break;
-      case LineSource::Event::kEnd:
-        running = false;
-        break;
-    }
-    // Live: when a backlog is buffered, due evaluations merge into one on
-    // the newest rows. Replay: every due evaluation is made in turn.
-    if (due && (!live || !source->Backlog() || !running)) evaluate();
-  }
-
-  if (dashboard) dashboard->Stop();
-  if (!options.json_path.empty()) {
-    if (recertifier.last_result() && recertifier.dataset()) {
-      try {
-        WriteFileAtomically(
-            options.json_path,
-            CertificateJson(*recertifier.last_result(), *recertifier.dataset(), options.certify));
-        human_err << "lyapcert monitor: last certificate written to " << options.json_path << '\n';
-      } catch (const InputError& error) {
-        human_err << "lyapcert monitor: " << error.what() << '\n';
-        summary.output_error = error.what();
-      }
-    } else {
-      human_err << "lyapcert monitor: no window was certified or evaluated; " << options.json_path
-                << " not written\n";
-    }
-  }
-  human_err << "lyapcert monitor: " << summary.rows << " rows, " << summary.malformed_rows
-            << " malformed lines skipped, " << summary.evaluations << " evaluations, "
-            << summary.alerts << " alerts\n";
-  human_err.flush();
-  return summary;
+  MonitorRun run(options, json_out, human_err);
+  return run.Run();
 }
 
 }  // namespace lyapcert
