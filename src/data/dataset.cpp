@@ -280,338 +280,399 @@ void CheckOptions(const LoadOptions& o, const std::string& source) {
   }
 }
 
-Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& earlier) {
-  CheckOptions(options, s.source);
-  const bool positions = Given(s.reference) || Given(s.state);
-  const Eigen::Index n_in = s.time.size();
-  if (positions && Given(s.error)) {
-    throw InputError(s.source, 0, "", "give either reference + state or error, not both");
-  }
-  const Eigen::Index m = positions ? std::max(s.reference.cols(), s.state.cols()) : s.error.cols();
-  if (m == 0) {
-    throw InputError(s.source, 0, "", "no axes: give reference + state or error columns");
-  }
-  CheckShapes(s, n_in, m);
-  if (s.axes.empty()) {
-    for (Eigen::Index k = 0; k < m; ++k) s.axes.push_back("axis" + std::to_string(k + 1));
-  }
-  if (s.input_names.empty()) {
-    for (Eigen::Index j = 0; j < s.input.cols(); ++j)
-      s.input_names.push_back("input" + std::to_string(j + 1));
+namespace {
+
+// The steps of BuildDataset, in the order of docs/data.md: the series'
+// shape, the rows (window, bad cells, ordering), enough samples, the
+// segments, the derivatives and noise floor, ξ and ξ̇, the measured input.
+class DatasetBuilder {
+ public:
+  DatasetBuilder(RawSeries series, const LoadOptions& options)
+      : s_(std::move(series)), options_(options) {}
+
+  Dataset Build(const RowCounts& earlier) {
+    CheckSeries();
+    out_.source = s_.source;
+    out_.rows_read =
+        earlier.rows_read > 0 ? earlier.rows_read : static_cast<std::size_t>(s_.time.size());
+    out_.rows_skipped = earlier.rows_skipped;
+    out_.rows_outside_window = earlier.rows_outside_window;
+    if (!earlier.validated) FilterRows();
+    RequireEnoughRows();
+    StartXi();
+    SplitAtGaps();
+    EstimateDerivatives();
+    AssembleXiDot();
+    MeasuredInput();
+    out_.axes = std::move(s_.axes);
+    out_.time = std::move(s_.time);
+    if (positions_) {
+      out_.reference = std::move(s_.reference);
+      out_.state = std::move(s_.state);
+    }
+    return std::move(out_);
   }
 
-  Dataset out;
-  out.source = s.source;
-  out.rows_read = earlier.rows_read > 0 ? earlier.rows_read : static_cast<std::size_t>(n_in);
-  out.rows_skipped = earlier.rows_skipped;
-  out.rows_outside_window = earlier.rows_outside_window;
+ private:
+  // Positions (reference + state) or errors, m axes; default axis and
+  // input names.
+  void CheckSeries() {
+    positions_ = Given(s_.reference) || Given(s_.state);
+    if (positions_ && Given(s_.error)) {
+      throw InputError(s_.source, 0, "", "give either reference + state or error, not both");
+    }
+    m_ = positions_ ? std::max(s_.reference.cols(), s_.state.cols()) : s_.error.cols();
+    if (m_ == 0) {
+      throw InputError(s_.source, 0, "", "no axes: give reference + state or error columns");
+    }
+    CheckShapes(s_, s_.time.size(), m_);
+    if (s_.axes.empty()) {
+      for (Eigen::Index k = 0; k < m_; ++k) s_.axes.push_back("axis" + std::to_string(k + 1));
+    }
+    if (s_.input_names.empty()) {
+      for (Eigen::Index j = 0; j < s_.input.cols(); ++j)
+        s_.input_names.push_back("input" + std::to_string(j + 1));
+    }
+  }
+
+  // The first non-finite value of row i among the axis matrices and the
+  // inputs: throws unless skip_bad_rows; returns whether one was found.
+  bool BadCell(Eigen::Index i) const {
+    const std::pair<const Eigen::MatrixXd*, const char*> value_matrices[] = {
+        {&s_.reference, "reference"},
+        {&s_.state, "state"},
+        {&s_.error, "error"},
+        {&s_.error_rate, "error_rate"},
+        {&s_.error_accel, "error_accel"},
+        {&s_.reference_rate, "reference_rate"},
+        {&s_.reference_accel, "reference_accel"}};
+    auto bad = [&](double v, const std::string& column) {
+      if (std::isfinite(v)) return false;
+      if (!options_.skip_bad_rows) {
+        RowError(s_.source, i, column,
+                 std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
+      }
+      return true;
+    };
+    for (const auto& [matrix, kind] : value_matrices) {
+      if (!Given(*matrix)) continue;
+      for (Eigen::Index k = 0; k < m_; ++k) {
+        if (bad((*matrix)(i, k), AxisColumn(s_, kind, k))) return true;
+      }
+    }
+    if (Given(s_.input)) {
+      for (Eigen::Index k = 0; k < s_.input.cols(); ++k) {
+        if (bad(s_.input(i, k), s_.input_names[static_cast<std::size_t>(k)])) return true;
+      }
+    }
+    return false;
+  }
 
   // Rows: time window, then bad cells (skipped or fatal), then ordering.
-  const std::pair<const Eigen::MatrixXd*, const char*> value_matrices[] = {
-      {&s.reference, "reference"},
-      {&s.state, "state"},
-      {&s.error, "error"},
-      {&s.error_rate, "error_rate"},
-      {&s.error_accel, "error_accel"},
-      {&s.reference_rate, "reference_rate"},
-      {&s.reference_accel, "reference_accel"}};
-  // Indices of the kept rows, filled only once a row is dropped (LoadCsv
-  // has dropped its rows already: no N-sized index list then).
-  std::vector<Eigen::Index> keep;
-  bool dropped = false;
-  Eigen::Index last_kept = -1;
-  auto drop = [&](Eigen::Index i) {
-    if (dropped) return;
-    dropped = true;
-    keep.reserve(static_cast<std::size_t>(n_in));
-    for (Eigen::Index j = 0; j < i; ++j) keep.push_back(j);
-  };
-  for (Eigen::Index i = 0; i < (earlier.validated ? 0 : n_in); ++i) {
-    const double t = s.time[i];
-    if (!std::isfinite(t)) {
-      if (options.skip_bad_rows) {
+  void FilterRows() {
+    const Eigen::Index n_in = s_.time.size();
+    // Indices of the kept rows, filled only once a row is dropped (LoadCsv
+    // has dropped its rows already: no N-sized index list then).
+    std::vector<Eigen::Index> keep;
+    bool dropped = false;
+    Eigen::Index last_kept = -1;
+    auto drop = [&](Eigen::Index i) {
+      if (dropped) return;
+      dropped = true;
+      keep.reserve(static_cast<std::size_t>(n_in));
+      for (Eigen::Index j = 0; j < i; ++j) keep.push_back(j);
+    };
+    for (Eigen::Index i = 0; i < n_in; ++i) {
+      const double t = s_.time[i];
+      if (!std::isfinite(t)) {
+        if (options_.skip_bad_rows) {
+          drop(i);
+          ++out_.rows_skipped;
+          continue;
+        }
+        RowError(s_.source, i, "time", "not a finite time: " + Number(t));
+      }
+      if ((options_.from && t < *options_.from) || (options_.to && t > *options_.to)) {
         drop(i);
-        ++out.rows_skipped;
+        ++out_.rows_outside_window;
         continue;
       }
-      RowError(s.source, i, "time", "not a finite time: " + Number(t));
-    }
-    if ((options.from && t < *options.from) || (options.to && t > *options.to)) {
-      drop(i);
-      ++out.rows_outside_window;
-      continue;
-    }
-    bool bad = false;
-    for (const auto& [matrix, kind] : value_matrices) {
-      if (!Given(*matrix) || bad) continue;
-      for (Eigen::Index k = 0; k < m; ++k) {
-        const double v = (*matrix)(i, k);
-        if (std::isfinite(v)) continue;
-        if (!options.skip_bad_rows) {
-          RowError(s.source, i, AxisColumn(s, kind, k),
-                   std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
-        }
-        bad = true;
-        break;
+      if (BadCell(i)) {
+        drop(i);
+        ++out_.rows_skipped;
+        continue;
       }
-    }
-    if (!bad && Given(s.input)) {
-      for (Eigen::Index k = 0; k < s.input.cols(); ++k) {
-        const double v = s.input(i, k);
-        if (std::isfinite(v)) continue;
-        if (!options.skip_bad_rows) {
-          RowError(s.source, i, s.input_names[static_cast<std::size_t>(k)],
-                   std::string(std::isnan(v) ? "NaN" : "infinite value") + ": " + Number(v));
-        }
-        bad = true;
-        break;
+      if (last_kept >= 0 && !(t > s_.time[last_kept])) {
+        RowError(
+            s_.source, i, "time",
+            std::string(t == s_.time[last_kept] ? "repeated time stamp" : "time goes backwards") +
+                ": " + Number(t) + " after " + Number(s_.time[last_kept]) +
+                " (time must be strictly increasing)");
       }
+      last_kept = i;
+      if (dropped) keep.push_back(i);
     }
-    if (bad) {
-      drop(i);
-      ++out.rows_skipped;
-      continue;
-    }
-    if (last_kept >= 0 && !(t > s.time[last_kept])) {
-      RowError(s.source, i, "time",
-               std::string(t == s.time[last_kept] ? "repeated time stamp" : "time goes backwards") +
-                   ": " + Number(t) + " after " + Number(s.time[last_kept]) +
-                   " (time must be strictly increasing)");
-    }
-    last_kept = i;
-    if (dropped) keep.push_back(i);
+    if (dropped) KeepRows(keep, &s_);
   }
-  if (dropped) KeepRows(keep, &s);
-  std::vector<Eigen::Index>().swap(keep);
-  Eigen::Index n = s.time.size();
-  auto too_few = [&](const std::string& why) {
-    throw InputError(s.source, 0, "",
-                     "too few samples: " + std::to_string(n) + why + ", need at least " +
-                         std::to_string(std::max<Eigen::Index>(options.min_samples,
+
+  [[noreturn]] void TooFew(const std::string& why) const {
+    throw InputError(s_.source, 0, "",
+                     "too few samples: " + std::to_string(s_.time.size()) + why +
+                         ", need at least " +
+                         std::to_string(std::max<Eigen::Index>(options_.min_samples,
                                                                MinSegmentSamples(kFitDegree))) +
-                         " (min_samples = " + std::to_string(options.min_samples) + ")");
-  };
-  if (n < options.min_samples || n < MinSegmentSamples(kFitDegree)) {
+                         " (min_samples = " + std::to_string(options_.min_samples) + ")");
+  }
+
+  void RequireEnoughRows() const {
+    const Eigen::Index n = s_.time.size();
+    if (n >= options_.min_samples && n >= MinSegmentSamples(kFitDegree)) return;
     std::string why = " row" + std::string(n == 1 ? "" : "s");
-    if (static_cast<std::size_t>(n) < out.rows_read) {
-      why += " left of " + std::to_string(out.rows_read);
+    if (static_cast<std::size_t>(n) < out_.rows_read) {
+      why += " left of " + std::to_string(out_.rows_read);
     }
-    if (out.rows_outside_window > 0) why += " after the from/to window";
-    if (out.rows_skipped > 0) why += ", " + std::to_string(out.rows_skipped) + " bad rows skipped";
-    too_few(why);
+    if (out_.rows_outside_window > 0) why += " after the from/to window";
+    if (out_.rows_skipped > 0)
+      why += ", " + std::to_string(out_.rows_skipped) + " bad rows skipped";
+    TooFew(why);
   }
 
   // ξ's storage: e in the left m columns (the error matrix itself, grown by
   // realloc). Its right half is written last (ė); until then it is the
   // scratch space of every median below, so no N-sized temporary is
   // allocated and page-faulted for them.
-  if (positions) {
-    out.xi.resize(n, 2 * m);
-    PrefaultForWrite(out.xi.data(), sizeof(double) * static_cast<std::size_t>(out.xi.size()));
-    out.xi.leftCols(m) = s.reference - s.state;
-  } else {
-    out.xi = std::move(s.error);
-    out.xi.conservativeResize(n, 2 * m);
-    PrefaultForWrite(out.xi.data() + n * m, sizeof(double) * static_cast<std::size_t>(n * m));
+  void StartXi() {
+    const Eigen::Index n = s_.time.size();
+    if (positions_) {
+      out_.xi.resize(n, 2 * m_);
+      PrefaultForWrite(out_.xi.data(), sizeof(double) * static_cast<std::size_t>(out_.xi.size()));
+      out_.xi.leftCols(m_) = s_.reference - s_.state;
+    } else {
+      out_.xi = std::move(s_.error);
+      out_.xi.conservativeResize(n, 2 * m_);
+      PrefaultForWrite(out_.xi.data() + n * m_, sizeof(double) * static_cast<std::size_t>(n * m_));
+    }
   }
-  double* scratch = out.xi.data() + n * m;  // n·m >= n - 1 doubles
 
-  // Segments: a step longer than gap_factor x the median step is a gap.
-  for (Eigen::Index i = 1; i < n; ++i) scratch[i - 1] = s.time[i] - s.time[i - 1];
-  const double median_step = Median(scratch, scratch + (n - 1));
-  const double gap = options.gap_factor * median_step;
-  std::vector<Segment> raw_segments;
-  Eigen::Index begin = 0;
-  for (Eigen::Index i = 1; i <= n; ++i) {
-    if (i == n || s.time[i] - s.time[i - 1] > gap) {
-      raw_segments.push_back({begin, i});
-      begin = i;
+  double* Scratch() { return out_.xi.data() + s_.time.size() * m_; }  // n·m >= n - 1 doubles
+
+  // Segments: a step longer than gap_factor x the median step is a gap;
+  // segments too short for a fit are dropped.
+  void SplitAtGaps() {
+    const Eigen::Index n = s_.time.size();
+    double* scratch = Scratch();
+    for (Eigen::Index i = 1; i < n; ++i) scratch[i - 1] = s_.time[i] - s_.time[i - 1];
+    median_step_ = Median(scratch, scratch + (n - 1));
+    const double gap = options_.gap_factor * median_step_;
+    std::vector<Segment> raw_segments;
+    Eigen::Index begin = 0;
+    for (Eigen::Index i = 1; i <= n; ++i) {
+      if (i == n || s_.time[i] - s_.time[i - 1] > gap) {
+        raw_segments.push_back({begin, i});
+        begin = i;
+      }
     }
-  }
-  // Drop segments too short for a fit.
-  std::vector<Eigen::Index> keep_segments;
-  const bool any_short =
-      std::any_of(raw_segments.begin(), raw_segments.end(),
-                  [](const Segment& g) { return g.end - g.begin < MinSegmentSamples(kFitDegree); });
-  Eigen::Index kept_samples = 0;
-  for (const Segment& seg : raw_segments) {
-    if (seg.end - seg.begin < MinSegmentSamples(kFitDegree)) {
-      out.samples_dropped_short_segments += static_cast<std::size_t>(seg.end - seg.begin);
-      continue;
+    std::vector<Eigen::Index> keep_segments;
+    const bool any_short = std::any_of(
+        raw_segments.begin(), raw_segments.end(),
+        [](const Segment& g) { return g.end - g.begin < MinSegmentSamples(kFitDegree); });
+    Eigen::Index kept_samples = 0;
+    for (const Segment& seg : raw_segments) {
+      if (seg.end - seg.begin < MinSegmentSamples(kFitDegree)) {
+        out_.samples_dropped_short_segments += static_cast<std::size_t>(seg.end - seg.begin);
+        continue;
+      }
+      if (any_short) {
+        for (Eigen::Index i = seg.begin; i < seg.end; ++i) keep_segments.push_back(i);
+      }
+      out_.segments.push_back({kept_samples, kept_samples + (seg.end - seg.begin)});
+      kept_samples += seg.end - seg.begin;
     }
-    if (any_short) {
-      for (Eigen::Index i = seg.begin; i < seg.end; ++i) keep_segments.push_back(i);
-    }
-    out.segments.push_back({kept_samples, kept_samples + (seg.end - seg.begin)});
-    kept_samples += seg.end - seg.begin;
-  }
-  if (out.samples_dropped_short_segments > 0) {
-    KeepRows(keep_segments, &s);
-    Eigen::MatrixXd xi(static_cast<Eigen::Index>(keep_segments.size()), 2 * m);
+    if (out_.samples_dropped_short_segments == 0) return;
+    KeepRows(keep_segments, &s_);
+    Eigen::MatrixXd xi(static_cast<Eigen::Index>(keep_segments.size()), 2 * m_);
     for (Eigen::Index i = 0; i < xi.rows(); ++i)
-      xi.row(i).head(m) = out.xi.row(keep_segments[static_cast<std::size_t>(i)]).head(m);
-    out.xi = std::move(xi);
-    n = s.time.size();
-    scratch = out.xi.data() + n * m;
-    if (n < options.min_samples || out.segments.empty()) {
-      too_few(" in segments of at least " + std::to_string(MinSegmentSamples(kFitDegree)) +
-              " samples (" + std::to_string(out.samples_dropped_short_segments) +
-              " samples in shorter pieces between time gaps > " + Number(gap) + " dropped)");
+      xi.row(i).head(m_) = out_.xi.row(keep_segments[static_cast<std::size_t>(i)]).head(m_);
+    out_.xi = std::move(xi);
+    if (s_.time.size() < options_.min_samples || out_.segments.empty()) {
+      TooFew(" in segments of at least " + std::to_string(MinSegmentSamples(kFitDegree)) +
+             " samples (" + std::to_string(out_.samples_dropped_short_segments) +
+             " samples in shorter pieces between time gaps > " + Number(gap) + " dropped)");
     }
   }
 
-  // Errors and what must be differentiated.
-  const auto error = out.xi.leftCols(m);
-  // Fits never straddle a jump of the reference (a setpoint step makes e
-  // jump while x stays continuous): the derivative there is one-sided.
-  // The measurement's grid, per axis: the state's in positions mode (a
-  // reference is a command; its steps are not measurement noise), else the
-  // error's.
-  std::vector<double> quanta(static_cast<std::size_t>(m));
-  for (Eigen::Index k = 0; k < m; ++k) {
-    quanta[static_cast<std::size_t>(k)] =
-        positions ? QuantisationStep(s.state.col(k)) : QuantisationStep(error.col(k));
+  double Window(const Eigen::Ref<const Eigen::MatrixXd>& y) const {
+    return options_.smooth_seconds ? *options_.smooth_seconds
+                                   : SelectWindow(s_.time, y, pieces_, kFitDegree, median_step_);
   }
-  const std::vector<Segment> pieces =
-      positions ? SplitAtJumps(s.reference, out.segments, nullptr, scratch, &out.jumps)
-                : SplitAtJumps(error, out.segments, &quanta, scratch, &out.jumps);
-  const bool rate_given = Given(s.error_rate);
-  const bool accel_given = Given(s.error_accel);
-  out.noise_std.resize(m);
-  LocalFit fit;
+
+  // The derivatives to estimate and the noise floor per axis.
+  void EstimateDerivatives() {
+    const auto error = out_.xi.leftCols(m_);
+    // Fits never straddle a jump of the reference (a setpoint step makes e
+    // jump while x stays continuous): the derivative there is one-sided.
+    // The measurement's grid, per axis: the state's in positions mode (a
+    // reference is a command; its steps are not measurement noise), else the
+    // error's.
+    std::vector<double> quanta(static_cast<std::size_t>(m_));
+    for (Eigen::Index k = 0; k < m_; ++k) {
+      quanta[static_cast<std::size_t>(k)] =
+          positions_ ? QuantisationStep(s_.state.col(k)) : QuantisationStep(error.col(k));
+    }
+    pieces_ = positions_
+                  ? SplitAtJumps(s_.reference, out_.segments, nullptr, Scratch(), &out_.jumps)
+                  : SplitAtJumps(error, out_.segments, &quanta, Scratch(), &out_.jumps);
+    out_.noise_std.resize(m_);
+    if (positions_) {
+      DifferentiatePositions();
+    } else if (Given(s_.error_rate) && Given(s_.error_accel)) {
+      // Nothing to differentiate: the noise floor comes from one local fit at
+      // the narrowest window W0 = 2d·h (docs/data.md), on strided centres.
+      const double window =
+          options_.smooth_seconds ? *options_.smooth_seconds : 2.0 * kFitDegree * median_step_;
+      out_.noise_std = ResidualNoiseStd(s_.time, error, pieces_, window, kFitDegree, kNoiseCentres);
+      out_.smoothing_window = window;
+    } else {
+      DifferentiateErrors();
+    }
+    // Noise floor per axis: never below the quantisation noise q/sqrt(12) of
+    // the inputs.
+    for (Eigen::Index k = 0; k < m_; ++k) {
+      out_.noise_std[k] =
+          std::max(out_.noise_std[k], quanta[static_cast<std::size_t>(k)] / std::sqrt(12.0));
+    }
+    // With ė given but not ë, ë is the derivative of the given ė, fitted on
+    // its own window.
+    if (Given(s_.error_rate) && !Given(s_.error_accel)) {
+      accel_from_rate_ =
+          FitLocalPolynomial(s_.time, s_.error_rate, pieces_, Window(s_.error_rate), kFitDegree)
+              .first;
+    }
+  }
+
   // Positions mode: the state and the reference are differentiated
   // separately, each on a window matched to its own noise (a commanded
   // reference is usually noise-free and needs the narrowest window; a window
   // tuned for a noisy state would blur the onset of a move). ė = ṙ − ẋ.
-  Eigen::MatrixXd reference_rate, reference_accel;
-  if (positions) {
-    const double window = options.smooth_seconds
-                              ? *options.smooth_seconds
-                              : SelectWindow(s.time, s.state, pieces, kFitDegree, median_step);
-    fit = FitLocalPolynomial(s.time, s.state, pieces, window, kFitDegree);
-    out.smoothing_window = window;
-    for (Eigen::Index k = 0; k < m; ++k)
-      out.noise_std[k] = RobustResidualStd(s.state.col(k), fit, k);
-    const bool need_reference_fit = !Given(s.reference_rate) || !Given(s.reference_accel);
+  void DifferentiatePositions() {
+    const double window = Window(s_.state);
+    fit_ = FitLocalPolynomial(s_.time, s_.state, pieces_, window, kFitDegree);
+    out_.smoothing_window = window;
+    for (Eigen::Index k = 0; k < m_; ++k)
+      out_.noise_std[k] = RobustResidualStd(s_.state.col(k), fit_, k);
     LocalFit reference_fit;
-    if (need_reference_fit) {
-      const double narrowest = 2.0 * kFitDegree * median_step;
+    if (!Given(s_.reference_rate) || !Given(s_.reference_accel)) {
+      const double narrowest = 2.0 * kFitDegree * median_step_;
       const Eigen::VectorXd ref_noise =
-          ResidualNoiseStd(s.time, s.reference, pieces, narrowest, kFitDegree, kNoiseCentres);
+          ResidualNoiseStd(s_.time, s_.reference, pieces_, narrowest, kFitDegree, kNoiseCentres);
       const bool noisy =
           (ref_noise.array() >
-           1e-9 * (s.reference.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-300))
+           1e-9 * (s_.reference.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-300))
               .any();
       const double ref_window =
-          noisy ? SelectWindow(s.time, s.reference, pieces, kFitDegree, median_step) : narrowest;
-      reference_fit = FitLocalPolynomial(s.time, s.reference, pieces, ref_window, kFitDegree);
-      out.reference_window = ref_window;
+          noisy ? SelectWindow(s_.time, s_.reference, pieces_, kFitDegree, median_step_)
+                : narrowest;
+      reference_fit = FitLocalPolynomial(s_.time, s_.reference, pieces_, ref_window, kFitDegree);
+      out_.reference_window = ref_window;
     }
-    reference_rate = Given(s.reference_rate) ? s.reference_rate : reference_fit.first;
-    reference_accel = Given(s.reference_accel) ? s.reference_accel : reference_fit.second;
-    fit.first = reference_rate - fit.first;     // ė = ṙ − ẋ
-    fit.second = reference_accel - fit.second;  // ë = r̈ − ẍ
-  } else if (rate_given && accel_given) {
-    // Nothing to differentiate: the noise floor comes from one local fit at
-    // the narrowest window W0 = 2d·h (docs/data.md), on strided centres.
-    const double window =
-        options.smooth_seconds ? *options.smooth_seconds : 2.0 * kFitDegree * median_step;
-    out.noise_std = ResidualNoiseStd(s.time, error, pieces, window, kFitDegree, kNoiseCentres);
-    out.smoothing_window = window;
-  } else {
-    const double window = options.smooth_seconds
-                              ? *options.smooth_seconds
-                              : SelectWindow(s.time, error, pieces, kFitDegree, median_step);
-    fit = FitLocalPolynomial(s.time, error, pieces, window, kFitDegree);
-    out.smoothing_window = window;
-    for (Eigen::Index k = 0; k < m; ++k) out.noise_std[k] = RobustResidualStd(error.col(k), fit, k);
+    reference_rate_ = Given(s_.reference_rate) ? s_.reference_rate : reference_fit.first;
+    reference_accel_ = Given(s_.reference_accel) ? s_.reference_accel : reference_fit.second;
+    fit_.first = reference_rate_ - fit_.first;     // ė = ṙ − ẋ
+    fit_.second = reference_accel_ - fit_.second;  // ë = r̈ − ẍ
+  }
+
+  void DifferentiateErrors() {
+    const auto error = out_.xi.leftCols(m_);
+    const double window = Window(error);
+    fit_ = FitLocalPolynomial(s_.time, error, pieces_, window, kFitDegree);
+    out_.smoothing_window = window;
+    for (Eigen::Index k = 0; k < m_; ++k)
+      out_.noise_std[k] = RobustResidualStd(error.col(k), fit_, k);
     // The estimated ë is the local fit's: smooth(A ξ + B w). A given input
     // is seen through the same window, so the two stay consistent at the
     // onset of a move (an exact r̈ jumps where the fitted ë ramps).
-    if (Given(s.input) && !rate_given) {
-      s.input = FitLocalPolynomial(s.time, s.input, pieces, window, kFitDegree).value;
+    if (Given(s_.input) && !Given(s_.error_rate)) {
+      s_.input = FitLocalPolynomial(s_.time, s_.input, pieces_, window, kFitDegree).value;
     }
-  }
-
-  // Noise floor per axis: never below the quantisation noise q/sqrt(12) of
-  // the inputs.
-  for (Eigen::Index k = 0; k < m; ++k) {
-    out.noise_std[k] =
-        std::max(out.noise_std[k], quanta[static_cast<std::size_t>(k)] / std::sqrt(12.0));
-  }
-
-  // With ė given but not ë, ë is the derivative of the given ė, fitted on
-  // its own window.
-  Eigen::MatrixXd accel_from_rate;
-  if (rate_given && !accel_given) {
-    const double rate_window = options.smooth_seconds ? *options.smooth_seconds
-                                                      : SelectWindow(s.time, s.error_rate, pieces,
-                                                                     kFitDegree, median_step);
-    accel_from_rate =
-        FitLocalPolynomial(s.time, s.error_rate, pieces, rate_window, kFitDegree).first;
   }
 
   // ξ = [e; ė], ξ̇ = [ė; ë]; a given ė becomes ξ̇'s storage (grown by
   // realloc, like ξ above), so it is not copied twice.
-  out.xi.rightCols(m) = rate_given ? s.error_rate : fit.first;
-  const auto half = sizeof(double) * static_cast<std::size_t>(n * m);
-  if (rate_given) {
-    out.xi_dot = std::move(s.error_rate);
-    out.xi_dot.conservativeResize(n, 2 * m);
-    PrefaultForWrite(out.xi_dot.data() + n * m, half);
-  } else {
-    out.xi_dot.resize(n, 2 * m);
-    PrefaultForWrite(out.xi_dot.data(), 2 * half);
-    out.xi_dot.leftCols(m) = out.xi.rightCols(m);
-  }
-  if (accel_given) {
-    out.xi_dot.rightCols(m) = s.error_accel;
-    s.error_accel.resize(0, 0);
-  } else if (rate_given) {
-    out.xi_dot.rightCols(m) = accel_from_rate;
-  } else {
-    out.xi_dot.rightCols(m) = fit.second;
+  void AssembleXiDot() {
+    const Eigen::Index n = s_.time.size();
+    const bool rate_given = Given(s_.error_rate);
+    out_.xi.rightCols(m_) = rate_given ? s_.error_rate : fit_.first;
+    const auto half = sizeof(double) * static_cast<std::size_t>(n * m_);
+    if (rate_given) {
+      out_.xi_dot = std::move(s_.error_rate);
+      out_.xi_dot.conservativeResize(n, 2 * m_);
+      PrefaultForWrite(out_.xi_dot.data() + n * m_, half);
+    } else {
+      out_.xi_dot.resize(n, 2 * m_);
+      PrefaultForWrite(out_.xi_dot.data(), 2 * half);
+      out_.xi_dot.leftCols(m_) = out_.xi.rightCols(m_);
+    }
+    if (Given(s_.error_accel)) {
+      out_.xi_dot.rightCols(m_) = s_.error_accel;
+      s_.error_accel.resize(0, 0);
+    } else if (rate_given) {
+      out_.xi_dot.rightCols(m_) = accel_from_rate_;
+    } else {
+      out_.xi_dot.rightCols(m_) = fit_.second;
+    }
   }
 
   // The measured input w: the reference's rate and acceleration on every
   // axis whose reference moves (a constant or stepped reference gives w = 0
   // there: its steps are resets of e, not inputs), then the given inputs.
-  {
+  void MeasuredInput() {
+    const Eigen::Index n = s_.time.size();
     std::vector<Eigen::Index> moving;
-    if (positions) {
-      const double span = s.time[n - 1] - s.time[0];
-      for (Eigen::Index k = 0; k < m; ++k) {
-        const double motion = reference_rate.col(k).cwiseAbs().maxCoeff() * span +
-                              0.5 * reference_accel.col(k).cwiseAbs().maxCoeff() * span * span;
+    if (positions_) {
+      const double span = s_.time[n - 1] - s_.time[0];
+      for (Eigen::Index k = 0; k < m_; ++k) {
+        const double motion = reference_rate_.col(k).cwiseAbs().maxCoeff() * span +
+                              0.5 * reference_accel_.col(k).cwiseAbs().maxCoeff() * span * span;
         const double scale =
-            s.reference.col(k).cwiseAbs().maxCoeff() + out.xi.col(k).cwiseAbs().maxCoeff();
+            s_.reference.col(k).cwiseAbs().maxCoeff() + out_.xi.col(k).cwiseAbs().maxCoeff();
         if (motion > 1e-8 * scale && motion > 0) moving.push_back(k);
       }
     }
-    const Eigen::Index given = Given(s.input) ? s.input.cols() : 0;
+    const Eigen::Index given = Given(s_.input) ? s_.input.cols() : 0;
     const auto p = static_cast<Eigen::Index>(2 * moving.size()) + given;
-    out.input.resize(n, p);
+    out_.input.resize(n, p);
     Eigen::Index col = 0;
     for (Eigen::Index k : moving) {
-      out.input.col(col++) = reference_rate.col(k);
-      out.input_names.push_back(s.axes[static_cast<std::size_t>(k)] + ".rate");
+      out_.input.col(col++) = reference_rate_.col(k);
+      out_.input_names.push_back(s_.axes[static_cast<std::size_t>(k)] + ".rate");
     }
     for (Eigen::Index k : moving) {
-      out.input.col(col++) = reference_accel.col(k);
-      out.input_names.push_back(s.axes[static_cast<std::size_t>(k)] + ".accel");
+      out_.input.col(col++) = reference_accel_.col(k);
+      out_.input_names.push_back(s_.axes[static_cast<std::size_t>(k)] + ".accel");
     }
     for (Eigen::Index j = 0; j < given; ++j) {
-      out.input.col(col++) = s.input.col(j);
-      out.input_names.push_back(s.input_names[static_cast<std::size_t>(j)]);
+      out_.input.col(col++) = s_.input.col(j);
+      out_.input_names.push_back(s_.input_names[static_cast<std::size_t>(j)]);
     }
   }
-  out.axes = std::move(s.axes);
-  out.time = std::move(s.time);
-  if (positions) {
-    out.reference = std::move(s.reference);
-    out.state = std::move(s.state);
-  }
-  return out;
+
+  RawSeries s_;
+  const LoadOptions& options_;
+  Dataset out_;
+  bool positions_ = true;
+  Eigen::Index m_ = 0;
+  double median_step_ = 0;
+  std::vector<Segment> pieces_;  // the segments split at jumps: no fit straddles one
+  LocalFit fit_;                 // ė, ë as estimated (positions: ṙ − ẋ, r̈ − ẍ)
+  Eigen::MatrixXd reference_rate_, reference_accel_;  // positions mode
+  Eigen::MatrixXd accel_from_rate_;                   // ė given, ë not
+};
+
+}  // namespace
+
+Dataset BuildDataset(RawSeries s, const LoadOptions& options, const RowCounts& earlier) {
+  CheckOptions(options, s.source);
+  return DatasetBuilder(std::move(s), options).Build(earlier);
 }
 
 }  // namespace data
