@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -470,121 +471,153 @@ void CheckSpec(const std::string& path, const ColumnSpec& c) {
 }  // namespace
 }  // namespace data
 
-Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOptions& options) {
-  using data::Cell;
-  data::CheckOptions(options, path);
-  data::CheckSpec(path, columns);
-  data::Sha256 hash;
-  data::LineReader reader(path, &hash);
+namespace data {
+namespace {
 
+// The steps of LoadCsv, as docs/data.md describes the input format: the
+// header (a BOM, UTF-16 refused, the delimiter sniffed), the columns in use,
+// then each row split up to its last used field (plain numbers parsed while
+// splitting), checked (cut-off last row, extra fields, ragged rows, time
+// order, the from/to window, bad cells) and stored; last the columns are
+// handed over to the shared path (BuildDataset).
+class CsvLoader {
+ public:
+  CsvLoader(const std::string& path, const ColumnSpec& columns, const LoadOptions& options)
+      : path_(path), columns_(columns), options_(options), reader_(path, &hash_) {}
+
+  Dataset Load() {
+    ReadHeader();
+    ResolveColumns();
+    Grow(static_cast<Eigen::Index>(kRowsForEstimate));
+    std::string_view line;
+    while (reader_.Next(&line)) {
+      if (Trim(line).empty()) continue;
+      ++rows_read_;
+      ReadRow(line, reader_.line_number());
+    }
+    if (rows_read_ == 0) {
+      throw InputError(path_, header_line_, "", "header only: no data rows after the header");
+    }
+    // Rows were windowed and validated above; the shared path finds nothing
+    // more to drop.
+    Dataset out =
+        BuildDataset(HandOver(), options_, {rows_read_, rows_skipped_, rows_outside_, true});
+    out.input_sha256 = hash_.HexDigest();
+    return out;
+  }
+
+ private:
   // Header: the first non-blank line.
-  std::string_view line;
-  bool have_header = false;
-  bool first_line = true;
-  while (reader.Next(&line)) {
-    if (first_line) {
-      first_line = false;
-      if (line.size() >= 2 &&
-          ((line[0] == '\xff' && line[1] == '\xfe') || (line[0] == '\xfe' && line[1] == '\xff'))) {
-        throw InputError(path, 1, "", "UTF-16 text is not supported; save the file as UTF-8");
+  void ReadHeader() {
+    std::string_view line;
+    bool have_header = false;
+    bool first_line = true;
+    while (reader_.Next(&line)) {
+      if (first_line) {
+        first_line = false;
+        if (line.size() >= 2 && ((line[0] == '\xff' && line[1] == '\xfe') ||
+                                 (line[0] == '\xfe' && line[1] == '\xff'))) {
+          throw InputError(path_, 1, "", "UTF-16 text is not supported; save the file as UTF-8");
+        }
+        if (line.substr(0, 3) == "\xef\xbb\xbf") line.remove_prefix(3);
       }
-      if (line.substr(0, 3) == "\xef\xbb\xbf") line.remove_prefix(3);
-    }
-    if (!data::Trim(line).empty()) {
-      have_header = true;
-      break;
-    }
-  }
-  if (!have_header) throw InputError(path, 0, "", "empty file: no header line");
-  const std::size_t header_line = reader.line_number();
-  const char delimiter = options.delimiter != '\0' ? options.delimiter : data::SniffDelimiter(line);
-  std::vector<std::string> header = data::SplitHeader(line, delimiter);
-  for (std::size_t f = 0; f < header.size(); ++f) {
-    data::CheckCellLength(header[f], path, header_line, "field " + std::to_string(f + 1));
-  }
-  const std::size_t header_fields = header.size();
-  data::Resolver resolver(path, header_line, std::move(header));
-
-  const int time_slot = resolver.TimeSlot(columns.time);
-  const bool positions = !columns.state.empty();
-  std::vector<data::Source> reference, state, error, rate, accel, ref_rate, ref_accel, input;
-  for (std::size_t k = 0; k < columns.reference.size(); ++k) {
-    reference.push_back(resolver.Reference(columns.reference[k]));
-    state.push_back({resolver.Require(columns.state[k], "state"), 0});
-  }
-  for (const auto& name : columns.error) error.push_back({resolver.Require(name, "error"), 0});
-  for (const auto& name : columns.error_rate)
-    rate.push_back({resolver.Require(name, "error_rate"), 0});
-  for (const auto& name : columns.error_accel)
-    accel.push_back({resolver.Require(name, "error_accel"), 0});
-  for (const auto& name : columns.reference_rate)
-    ref_rate.push_back({resolver.Require(name, "reference_rate"), 0});
-  for (const auto& name : columns.reference_accel)
-    ref_accel.push_back({resolver.Require(name, "reference_accel"), 0});
-  for (const auto& name : columns.input) input.push_back({resolver.Require(name, "input"), 0});
-
-  // Field index -> slot (or -1), and the last field needed on each row.
-  std::vector<data::Slot>& slots = resolver.slots();
-  std::size_t last_field = 0;
-  for (const auto& s : slots) last_field = std::max(last_field, s.field);
-  std::vector<int> slot_of_field(last_field + 1, -1);
-  for (std::size_t s = 0; s < slots.size(); ++s)
-    slot_of_field[slots[s].field] = static_cast<int>(s);
-  std::vector<std::string_view> cells(slots.size());
-  std::vector<double> row(slots.size());
-  // Fast path: a used cell that is a plain number directly followed by the
-  // delimiter or the line end is parsed while splitting (one pass, no
-  // trimming). Anything else (blanks, quotes, '+', decimal commas, NaN, Inf,
-  // overflow, garbage) takes the general path, which owns every message.
-  // Only for delimiters that cannot occur inside a number.
-  const bool fast_delimiter =
-      delimiter == ',' || delimiter == ';' || delimiter == '\t' || delimiter == '|';
-  std::vector<char> parsed(slots.size());
-  Eigen::Index kept = 0;  // rows stored in every slot
-  // The time column is kept as a vector (the dataset's time stamps).
-  Eigen::VectorXd times;
-  auto grow = [&](Eigen::Index capacity) {
-    const auto fresh =
-        sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(0, capacity - kept));
-    times.conservativeResize(capacity);
-    if (capacity > kept) data::PrefaultForWrite(times.data() + kept, fresh);
-    for (std::size_t s = 0; s < slots.size(); ++s) {
-      if (static_cast<int>(s) == time_slot) continue;
-      slots[s].values.conservativeResize(1, capacity);
-      if (capacity > kept) data::PrefaultForWrite(slots[s].values.data() + kept, fresh);
-    }
-  };
-  grow(static_cast<Eigen::Index>(data::kRowsForEstimate));
-
-  std::size_t rows_read = 0, rows_skipped = 0, rows_outside = 0;
-  bool have_time = false;
-  double last_time = 0;
-  std::size_t last_time_line = 0;
-  while (reader.Next(&line)) {
-    if (data::Trim(line).empty()) continue;
-    ++rows_read;
-    const std::size_t line_no = reader.line_number();
-    // Split up to the last needed field; quoted fields may hold delimiters.
-    const char* p = line.data();
-    const char* const end = p + line.size();
-    std::size_t field = 0;
-    bool ragged = false;
-    bool line_done = false;
-    for (; field <= last_field; ++field) {
-      if (line_done) {
-        ragged = true;
+      if (!Trim(line).empty()) {
+        have_header = true;
         break;
       }
-      const int slot = slot_of_field[field];
+    }
+    if (!have_header) throw InputError(path_, 0, "", "empty file: no header line");
+    header_line_ = reader_.line_number();
+    delimiter_ = options_.delimiter != '\0' ? options_.delimiter : SniffDelimiter(line);
+    std::vector<std::string> header = SplitHeader(line, delimiter_);
+    for (std::size_t f = 0; f < header.size(); ++f) {
+      CheckCellLength(header[f], path_, header_line_, "field " + std::to_string(f + 1));
+    }
+    header_fields_ = header.size();
+    resolver_.emplace(path_, header_line_, std::move(header));
+  }
+
+  // The columns in use: a slot per used field, the sources of each quantity.
+  void ResolveColumns() {
+    Resolver& resolver = *resolver_;
+    time_slot_ = resolver.TimeSlot(columns_.time);
+    for (std::size_t k = 0; k < columns_.reference.size(); ++k) {
+      reference_.push_back(resolver.Reference(columns_.reference[k]));
+      state_.push_back({resolver.Require(columns_.state[k], "state"), 0});
+    }
+    const auto require = [&](const std::vector<std::string>& names, const char* role,
+                             std::vector<Source>* sources) {
+      for (const auto& name : names) sources->push_back({resolver.Require(name, role), 0});
+    };
+    require(columns_.error, "error", &error_);
+    require(columns_.error_rate, "error_rate", &rate_);
+    require(columns_.error_accel, "error_accel", &accel_);
+    require(columns_.reference_rate, "reference_rate", &ref_rate_);
+    require(columns_.reference_accel, "reference_accel", &ref_accel_);
+    require(columns_.input, "input", &input_);
+    // Field index -> slot (or -1), and the last field needed on each row.
+    std::vector<Slot>& slots = resolver.slots();
+    for (const auto& slot : slots) last_field_ = std::max(last_field_, slot.field);
+    slot_of_field_.assign(last_field_ + 1, -1);
+    for (std::size_t k = 0; k < slots.size(); ++k)
+      slot_of_field_[slots[k].field] = static_cast<int>(k);
+    cells_.resize(slots.size());
+    row_.resize(slots.size());
+    parsed_.resize(slots.size());
+    // Fast path: a used cell that is a plain number directly followed by the
+    // delimiter or the line end is parsed while splitting (one pass, no
+    // trimming). Anything else (blanks, quotes, '+', decimal commas, NaN, Inf,
+    // overflow, garbage) takes the general path, which owns every message.
+    // Only for delimiters that cannot occur inside a number.
+    fast_delimiter_ =
+        delimiter_ == ',' || delimiter_ == ';' || delimiter_ == '\t' || delimiter_ == '|';
+  }
+
+  std::vector<Slot>& slots() { return resolver_->slots(); }
+
+  // The time column is kept as a vector (the dataset's time stamps), the
+  // other slots as 1 x capacity rows.
+  void Grow(Eigen::Index capacity) {
+    const auto fresh =
+        sizeof(double) * static_cast<std::size_t>(std::max<Eigen::Index>(0, capacity - kept_));
+    times_.conservativeResize(capacity);
+    if (capacity > kept_) PrefaultForWrite(times_.data() + kept_, fresh);
+    std::vector<Slot>& all = slots();
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (static_cast<int>(k) == time_slot_) continue;
+      all[k].values.conservativeResize(1, capacity);
+      if (capacity > kept_) PrefaultForWrite(all[k].values.data() + kept_, fresh);
+    }
+  }
+
+  struct Split {
+    std::size_t fields = 0;  // fields split (up to the last used one)
+    bool ragged = false;     // the line ended before the last used field
+    bool line_done = false;  // the line ended at or before the last used field
+    const char* rest = nullptr;
+  };
+
+  // Splits up to the last needed field; quoted fields may hold delimiters.
+  Split SplitRow(std::string_view line, std::size_t line_no) {
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    Split split;
+    std::size_t field = 0;
+    for (; field <= last_field_; ++field) {
+      if (split.line_done) {
+        split.ragged = true;
+        break;
+      }
+      const int slot = slot_of_field_[field];
       const char* cell_end = nullptr;
-      if (slot >= 0) parsed[static_cast<std::size_t>(slot)] = 0;
-      if (slot >= 0 && fast_delimiter && p < end &&
+      if (slot >= 0) parsed_[static_cast<std::size_t>(slot)] = 0;
+      if (slot >= 0 && fast_delimiter_ && p < end &&
           ((*p >= '0' && *p <= '9') || *p == '-' || *p == '.')) {
         double v = 0;
         const auto [ptr, ec] = std::from_chars(p, end, v);
-        if (ec == std::errc() && (ptr == end || *ptr == delimiter) && std::isfinite(v)) {
-          row[static_cast<std::size_t>(slot)] = v;
-          parsed[static_cast<std::size_t>(slot)] = 1;
+        if (ec == std::errc() && (ptr == end || *ptr == delimiter_) && std::isfinite(v)) {
+          row_[static_cast<std::size_t>(slot)] = v;
+          parsed_[static_cast<std::size_t>(slot)] = 1;
           cell_end = ptr;
         }
       }
@@ -594,141 +627,155 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
         const char* q = p + 1;
         while (q < end && !(*q == '"' && (q + 1 == end || q[1] != '"'))) q += (*q == '"') ? 2 : 1;
         const void* d =
-            q < end ? std::memchr(q, delimiter, static_cast<std::size_t>(end - q)) : nullptr;
+            q < end ? std::memchr(q, delimiter_, static_cast<std::size_t>(end - q)) : nullptr;
         cell_end = d ? static_cast<const char*>(d) : end;
       } else {
         const void* d =
-            p < end ? std::memchr(p, delimiter, static_cast<std::size_t>(end - p)) : nullptr;
+            p < end ? std::memchr(p, delimiter_, static_cast<std::size_t>(end - p)) : nullptr;
         cell_end = d ? static_cast<const char*>(d) : end;
       }
       if (slot >= 0) {
-        cells[static_cast<std::size_t>(slot)] =
+        cells_[static_cast<std::size_t>(slot)] =
             std::string_view(p, static_cast<std::size_t>(cell_end - p));
-        data::CheckCellLength(cells[static_cast<std::size_t>(slot)], path, line_no,
-                              slots[static_cast<std::size_t>(slot)].name);
+        CheckCellLength(cells_[static_cast<std::size_t>(slot)], path_, line_no,
+                        slots()[static_cast<std::size_t>(slot)].name);
       }
       if (cell_end == end) {
-        line_done = true;
+        split.line_done = true;
       } else {
         p = cell_end + 1;
       }
     }
+    split.fields = field;
     // Fields of the row: those split above, plus the rest of the line
     // (delimiters outside quotes), counted only when something is left.
-    std::size_t fields = field;
-    if (!ragged && !line_done) fields += 1 + data::CountDelimiters(p, end, delimiter);
+    if (!split.ragged && !split.line_done) split.fields += 1 + CountDelimiters(p, end, delimiter_);
+    split.rest = p;
+    return split;
+  }
+
+  void ReadRow(std::string_view line, std::size_t line_no) {
+    const Split split = SplitRow(line, line_no);
     // A last line without a line break is a row cut off (a disconnect, a
     // writer still writing) when it is short of the header's fields or its
     // last cell is empty or ends in '.': never data (docs/data.md). It is
     // counted among the skipped rows.
-    if (!reader.terminated()) {
-      const std::string_view trimmed = data::Trim(line);
-      if (fields < header_fields ||
-          (!trimmed.empty() && (trimmed.back() == '.' || trimmed.back() == delimiter))) {
-        ++rows_skipped;
-        continue;
+    if (!reader_.terminated()) {
+      const std::string_view trimmed = Trim(line);
+      if (split.fields < header_fields_ ||
+          (!trimmed.empty() && (trimmed.back() == '.' || trimmed.back() == delimiter_))) {
+        ++rows_skipped_;
+        return;
       }
     }
-    if (fields > header_fields && !options.allow_extra_fields) {
-      throw InputError(path, line_no, "",
-                       std::to_string(fields) + " fields but the header has " +
-                           std::to_string(header_fields) +
-                           (delimiter == ',' ? " (a decimal comma, like 99,9856, in a "
-                                               "comma-delimited file?)"
-                                             : "") +
+    if (split.fields > header_fields_ && !options_.allow_extra_fields) {
+      throw InputError(path_, line_no, "",
+                       std::to_string(split.fields) + " fields but the header has " +
+                           std::to_string(header_fields_) +
+                           (delimiter_ == ',' ? " (a decimal comma, like 99,9856, in a "
+                                                "comma-delimited file?)"
+                                              : "") +
                            "; allow_extra_fields ignores extra fields");
     }
-    if (ragged) {
-      if (options.skip_bad_rows) {
-        ++rows_skipped;
-        continue;
+    if (split.ragged) {
+      if (options_.skip_bad_rows) {
+        ++rows_skipped_;
+        return;
       }
-      std::string missing;
-      for (const auto& s : slots) {
-        if (s.field >= field) missing += (missing.empty() ? "'" : ", '") + s.name + "'";
-      }
-      throw InputError(path, line_no, "",
-                       "ragged row: " + std::to_string(field) + " field" + (field == 1 ? "" : "s") +
-                           ", need at least " + std::to_string(last_field + 1) + " (missing " +
-                           missing + ")");
+      RaggedRow(split.fields, line_no);
     }
-    // Time first: ordering is checked on every row, the window before the
-    // other cells are parsed.
-    double t = row[static_cast<std::size_t>(time_slot)];
-    const Cell time_cell =
-        parsed[static_cast<std::size_t>(time_slot)]
-            ? Cell::kOk
-            : data::ParseCell(cells[static_cast<std::size_t>(time_slot)], delimiter, &t);
-    if (time_cell != Cell::kOk) {
-      if (options.skip_bad_rows) {
-        ++rows_skipped;
-        continue;
-      }
-      throw InputError(path, line_no, slots[static_cast<std::size_t>(time_slot)].name,
-                       data::CellMessage(time_cell, cells[static_cast<std::size_t>(time_slot)]));
+    double t = 0;
+    if (!ReadTime(line_no, &t)) return;
+    if ((options_.from && t < *options_.from) || (options_.to && t > *options_.to)) {
+      ++rows_outside_;
+      return;
     }
-    if (have_time && !(t > last_time)) {
-      throw InputError(path, line_no, slots[static_cast<std::size_t>(time_slot)].name,
-                       std::string(t == last_time ? "repeated time stamp" : "time goes backwards") +
-                           ": '" +
-                           data::Shown(data::Trim(cells[static_cast<std::size_t>(time_slot)])) +
-                           "' after line " + std::to_string(last_time_line) +
-                           " (time must be strictly increasing)");
+    if (!ReadCells(t, line_no)) {
+      ++rows_skipped_;
+      return;
     }
-    have_time = true;
-    last_time = t;
-    last_time_line = line_no;
-    if ((options.from && t < *options.from) || (options.to && t > *options.to)) {
-      ++rows_outside;
-      continue;
-    }
-    bool bad = false;
-    for (std::size_t s = 0; s < slots.size() && !bad; ++s) {
-      if (static_cast<int>(s) == time_slot) {
-        row[s] = t;
-        continue;
-      }
-      if (parsed[s]) continue;
-      const Cell kind = data::ParseCell(cells[s], delimiter, &row[s]);
-      if (kind == Cell::kOk) continue;
-      if (!options.skip_bad_rows) {
-        throw InputError(path, line_no, slots[s].name, data::CellMessage(kind, cells[s]));
-      }
-      bad = true;
-    }
-    if (bad) {
-      ++rows_skipped;
-      continue;
-    }
-    if (kept == times.size()) grow(2 * kept);
-    times[kept] = t;
-    for (std::size_t s = 0; s < slots.size(); ++s) {
-      if (static_cast<int>(s) != time_slot) slots[s].values(0, kept) = row[s];
-    }
-    ++kept;
-  }
-  if (rows_read == 0) {
-    throw InputError(path, header_line, "", "header only: no data rows after the header");
+    Store(t);
   }
 
-  // Hand the columns over to the shared path. A slot's values are taken
-  // over by the first matrix that uses them when they are its first column
-  // (no copy), else copied; a slot is freed after its last use.
-  const Eigen::Index n = kept;
-  grow(n);
-  for (const auto* sources :
-       {&reference, &state, &error, &rate, &accel, &ref_rate, &ref_accel, &input}) {
-    for (const auto& src : *sources) {
-      if (src.slot >= 0) ++slots[static_cast<std::size_t>(src.slot)].uses;
+  [[noreturn]] void RaggedRow(std::size_t field, std::size_t line_no) {
+    std::string missing;
+    for (const auto& slot : slots()) {
+      if (slot.field >= field) missing += (missing.empty() ? "'" : ", '") + slot.name + "'";
     }
+    throw InputError(path_, line_no, "",
+                     "ragged row: " + std::to_string(field) + " field" + (field == 1 ? "" : "s") +
+                         ", need at least " + std::to_string(last_field_ + 1) + " (missing " +
+                         missing + ")");
   }
-  auto matrix = [&](const std::vector<data::Source>& sources) {
+
+  // Time first: ordering is checked on every row, the window before the
+  // other cells are parsed. False: the row is skipped (skip_bad_rows).
+  bool ReadTime(std::size_t line_no, double* time) {
+    const auto slot = static_cast<std::size_t>(time_slot_);
+    double t = row_[slot];
+    const Cell time_cell = parsed_[slot] ? Cell::kOk : ParseCell(cells_[slot], delimiter_, &t);
+    if (time_cell != Cell::kOk) {
+      if (options_.skip_bad_rows) {
+        ++rows_skipped_;
+        return false;
+      }
+      throw InputError(path_, line_no, slots()[slot].name, CellMessage(time_cell, cells_[slot]));
+    }
+    if (have_time_ && !(t > last_time_)) {
+      throw InputError(
+          path_, line_no, slots()[slot].name,
+          std::string(t == last_time_ ? "repeated time stamp" : "time goes backwards") + ": '" +
+              Shown(Trim(cells_[slot])) + "' after line " + std::to_string(last_time_line_) +
+              " (time must be strictly increasing)");
+    }
+    have_time_ = true;
+    last_time_ = t;
+    last_time_line_ = line_no;
+    *time = t;
+    return true;
+  }
+
+  // The other used cells; false: a bad cell and skip_bad_rows.
+  bool ReadCells(double t, std::size_t line_no) {
+    std::vector<Slot>& all = slots();
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (static_cast<int>(k) == time_slot_) {
+        row_[k] = t;
+        continue;
+      }
+      if (parsed_[k]) continue;
+      const Cell kind = ParseCell(cells_[k], delimiter_, &row_[k]);
+      if (kind == Cell::kOk) continue;
+      if (!options_.skip_bad_rows) {
+        throw InputError(path_, line_no, all[k].name, CellMessage(kind, cells_[k]));
+      }
+      return false;
+    }
+    return true;
+  }
+
+  void Store(double t) {
+    if (kept_ == times_.size()) Grow(2 * kept_);
+    times_[kept_] = t;
+    std::vector<Slot>& all = slots();
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (static_cast<int>(k) != time_slot_) all[k].values(0, kept_) = row_[k];
+    }
+    ++kept_;
+  }
+
+  // A quantity's columns as one matrix. A slot's values are taken over by
+  // the first matrix that uses them when they are its first column (no
+  // copy), else copied; a slot is freed after its last use.
+  Eigen::MatrixXd Matrix(const std::vector<Source>& sources) {
+    const Eigen::Index n = kept_;
     const auto m = static_cast<Eigen::Index>(sources.size());
+    std::vector<Slot>& all = slots();
     Eigen::MatrixXd out;
     std::size_t k = 0;
-    if (sources[0].slot >= 0 && sources[0].slot != time_slot &&
-        slots[static_cast<std::size_t>(sources[0].slot)].uses == 1) {
-      data::Slot& slot = slots[static_cast<std::size_t>(sources[0].slot)];
+    if (sources[0].slot >= 0 && sources[0].slot != time_slot_ &&
+        all[static_cast<std::size_t>(sources[0].slot)].uses == 1) {
+      Slot& slot = all[static_cast<std::size_t>(sources[0].slot)];
       out = std::move(slot.values);
       out.resize(n, 1);              // same size: a reshape, values kept
       out.conservativeResize(n, m);  // more columns: values kept
@@ -738,48 +785,87 @@ Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOp
       out.resize(n, m);
     }
     for (; k < sources.size(); ++k) {
-      const data::Source& src = sources[k];
+      const Source& src = sources[k];
       auto column = out.col(static_cast<Eigen::Index>(k));
       if (src.slot < 0) {
         column.setConstant(src.constant);
         continue;
       }
-      if (src.slot == time_slot) {
-        column = times;
+      if (src.slot == time_slot_) {
+        column = times_;
         continue;
       }
-      data::Slot& slot = slots[static_cast<std::size_t>(src.slot)];
+      Slot& slot = all[static_cast<std::size_t>(src.slot)];
       column = slot.values.row(0).transpose();
       if (--slot.uses == 0) slot.values.resize(0, 0);
     }
     return out;
-  };
-  RawSeries series;
-  series.source = path;
-  series.axes = positions ? columns.state : columns.error;
-  if (positions) {
-    series.reference = matrix(reference);
-    series.state = matrix(state);
-    if (!ref_rate.empty()) series.reference_rate = matrix(ref_rate);
-    if (!ref_accel.empty()) series.reference_accel = matrix(ref_accel);
-  } else {
-    series.error = matrix(error);
-    if (!rate.empty()) series.error_rate = matrix(rate);
-    if (!accel.empty()) series.error_accel = matrix(accel);
   }
-  if (!input.empty()) {
-    series.input = matrix(input);
-    series.input_names = columns.input;
-  }
-  series.time = std::move(times);
-  slots.clear();
 
-  // Rows were windowed and validated above; the shared path finds nothing
-  // more to drop.
-  Dataset out =
-      data::BuildDataset(std::move(series), options, {rows_read, rows_skipped, rows_outside, true});
-  out.input_sha256 = hash.HexDigest();
-  return out;
+  // Hand the columns over to the shared path.
+  RawSeries HandOver() {
+    Grow(kept_);
+    for (const auto* sources :
+         {&reference_, &state_, &error_, &rate_, &accel_, &ref_rate_, &ref_accel_, &input_}) {
+      for (const auto& src : *sources) {
+        if (src.slot >= 0) ++slots()[static_cast<std::size_t>(src.slot)].uses;
+      }
+    }
+    const bool positions = !columns_.state.empty();
+    RawSeries series;
+    series.source = path_;
+    series.axes = positions ? columns_.state : columns_.error;
+    if (positions) {
+      series.reference = Matrix(reference_);
+      series.state = Matrix(state_);
+      if (!ref_rate_.empty()) series.reference_rate = Matrix(ref_rate_);
+      if (!ref_accel_.empty()) series.reference_accel = Matrix(ref_accel_);
+    } else {
+      series.error = Matrix(error_);
+      if (!rate_.empty()) series.error_rate = Matrix(rate_);
+      if (!accel_.empty()) series.error_accel = Matrix(accel_);
+    }
+    if (!input_.empty()) {
+      series.input = Matrix(input_);
+      series.input_names = columns_.input;
+    }
+    series.time = std::move(times_);
+    slots().clear();
+    return series;
+  }
+
+  const std::string& path_;
+  const ColumnSpec& columns_;
+  const LoadOptions& options_;
+  Sha256 hash_;
+  LineReader reader_;
+  std::size_t header_line_ = 0;
+  std::size_t header_fields_ = 0;
+  char delimiter_ = ',';
+  std::optional<Resolver> resolver_;
+  int time_slot_ = -1;
+  std::vector<Source> reference_, state_, error_, rate_, accel_, ref_rate_, ref_accel_, input_;
+  std::size_t last_field_ = 0;
+  std::vector<int> slot_of_field_;
+  std::vector<std::string_view> cells_;
+  std::vector<double> row_;
+  std::vector<char> parsed_;
+  bool fast_delimiter_ = false;
+  Eigen::Index kept_ = 0;  // rows stored in every slot
+  Eigen::VectorXd times_;
+  std::size_t rows_read_ = 0, rows_skipped_ = 0, rows_outside_ = 0;
+  bool have_time_ = false;
+  double last_time_ = 0;
+  std::size_t last_time_line_ = 0;
+};
+
+}  // namespace
+}  // namespace data
+
+Dataset LoadCsv(const std::string& path, const ColumnSpec& columns, const LoadOptions& options) {
+  data::CheckOptions(options, path);
+  data::CheckSpec(path, columns);
+  return data::CsvLoader(path, columns, options).Load();
 }
 
 }  // namespace lyapcert

@@ -266,218 +266,263 @@ void WriteVerification(Writer& w, const Reverification& r) {
 constexpr int kTimeDigits = 10;
 constexpr int kValueDigits = 6;
 
+// The plotted series as one JSON object (docs/report.md): per axis the
+// signals, the error and the phase portrait, then the decrease condition,
+// the violations, the segments. Every series is decimated for the browser.
+class PlotPayloadWriter {
+ public:
+  PlotPayloadWriter(const Dataset& data, const CertificateView& cert, const ReportOptions& options)
+      : data_(data),
+        options_(options),
+        n_(data.samples()),
+        m_(data.axis_count()),
+        t_(data.time),
+        // N x 3: V, c, V̇c (with the input term, as the verifier evaluates them)
+        vc_(EvaluateCertificate(data, cert.q, cert.lambda, cert.gain)),
+        v_(vc_.col(0)),
+        c_(vc_.col(1)),
+        positions_(data.reference.rows() == n_ && data.state.rows() == n_ && n_ > 0) {
+    FindViolations(cert);
+  }
+
+  std::string Write(const std::string& title) {
+    w_.Raw("{");
+    w_.Key("title");
+    w_.String(title);
+    w_.Raw(",");
+    w_.Key("source");
+    w_.String(data_.source);
+    w_.Raw(",");
+    w_.Key("time_unit");
+    w_.String(options_.time_unit);
+    w_.Raw(",");
+    w_.Key("samples");
+    w_.Integer(n_);
+    w_.Raw(",");
+    w_.Key("axes");
+    w_.Raw("[");
+    for (int k = 0; k < m_; ++k) {
+      if (k) w_.Raw(",");
+      Axis(k);
+    }
+    w_.Raw("],");
+    Decrease();
+    Violations();
+    Segments();
+    w_.Key("decimated");
+    w_.Raw(decimated_ ? "true" : "false");
+    if (options_.verification) {
+      w_.Raw(",");
+      w_.Key("verification");
+      WriteVerification(w_, *options_.verification);
+    }
+    w_.Raw("}");
+    return w_.Take();
+  }
+
+ private:
+  // Violations as the verifier counts them (one rule, DecreaseThreshold);
+  // the largest max_violation_points of them are shown.
+  void FindViolations(const CertificateView& cert) {
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      if (DecreaseThreshold(v_(i), vc_(i, 2), cert.lambda) > cert.level) violations_.push_back(i);
+    }
+    violation_count_ = violations_.size();
+    const auto cap = static_cast<std::size_t>(std::max(0, options_.max_violation_points));
+    if (violations_.size() > cap) {
+      std::nth_element(violations_.begin(), violations_.begin() + static_cast<std::ptrdiff_t>(cap),
+                       violations_.end(),
+                       [&](Eigen::Index a, Eigen::Index b) { return c_(a) > c_(b); });
+      violations_.resize(cap);
+      std::sort(violations_.begin(), violations_.end());
+    }
+  }
+
+  std::vector<Eigen::Index> Decimate(const Eigen::MatrixXd& series) {
+    auto idx = report::DecimateMinMax(t_, series, options_.time_buckets);
+    if (static_cast<Eigen::Index>(idx.size()) < n_) decimated_ = true;
+    return idx;
+  }
+
+  // "key": [value(i) for i in idx]
+  template <typename Value>
+  void Series(const char* key, const std::vector<Eigen::Index>& idx, Value value, int digits) {
+    w_.Key(key);
+    w_.Array(idx, value, digits);
+  }
+  void Times(const std::vector<Eigen::Index>& idx) {
+    Series(
+        "t", idx, [&](Eigen::Index i) { return t_(i); }, kTimeDigits);
+  }
+
+  void Axis(int k) {
+    w_.Raw("{");
+    w_.Key("name");
+    w_.String(data_.axes[static_cast<std::size_t>(k)]);
+    w_.Raw(",");
+    w_.Key("unit");
+    w_.String(static_cast<std::size_t>(k) < options_.units.size()
+                  ? options_.units[static_cast<std::size_t>(k)]
+                  : "");
+    w_.Raw(",");
+    w_.Key("signals");
+    Signals(k);
+    w_.Raw(",");
+    Error(k);
+    w_.Raw(",");
+    Phase(k);
+    w_.Raw("}");
+  }
+
+  // The reference and the state (positions mode), else null.
+  void Signals(int k) {
+    if (!positions_) {
+      w_.Raw("null");
+      return;
+    }
+    Eigen::MatrixXd s(n_, 2);
+    s << data_.reference.col(k), data_.state.col(k);
+    const auto idx = Decimate(s);
+    w_.Raw("{");
+    Times(idx);
+    w_.Raw(",");
+    Series(
+        "r", idx, [&](Eigen::Index i) { return data_.reference(i, k); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "x", idx, [&](Eigen::Index i) { return data_.state(i, k); }, kValueDigits);
+    w_.Raw("}");
+  }
+
+  // e, ė, ë over time.
+  void Error(int k) {
+    Eigen::MatrixXd s(n_, 3);
+    s << data_.xi.col(k), data_.xi.col(m_ + k), data_.xi_dot.col(m_ + k);
+    const auto idx = Decimate(s);
+    w_.Key("error");
+    w_.Raw("{");
+    Times(idx);
+    w_.Raw(",");
+    Series(
+        "e", idx, [&](Eigen::Index i) { return data_.xi(i, k); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "de", idx, [&](Eigen::Index i) { return data_.xi(i, m_ + k); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "dde", idx, [&](Eigen::Index i) { return data_.xi_dot(i, m_ + k); }, kValueDigits);
+    w_.Raw("}");
+  }
+
+  // (e, ė) coloured by c: every sample up to phase_max_points, else a grid.
+  void Phase(int k) {
+    const Eigen::VectorXd e = data_.xi.col(k);
+    const Eigen::VectorXd de = data_.xi.col(m_ + k);
+    std::vector<Eigen::Index> idx;
+    if (n_ <= options_.phase_max_points) {
+      idx.resize(static_cast<std::size_t>(n_));
+      std::iota(idx.begin(), idx.end(), Eigen::Index{0});
+    } else {
+      idx = report::DecimateGrid(e, de, c_, options_.phase_cells);
+    }
+    if (static_cast<Eigen::Index>(idx.size()) < n_) decimated_ = true;
+    w_.Key("phase");
+    w_.Raw("{");
+    Times(idx);
+    w_.Raw(",");
+    Series(
+        "e", idx, [&](Eigen::Index i) { return e(i); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "de", idx, [&](Eigen::Index i) { return de(i); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "c", idx, [&](Eigen::Index i) { return c_(i); }, kValueDigits);
+    w_.Raw("}");
+  }
+
+  void Decrease() {
+    // V spans decades: decimate log V so the small end keeps its shape.
+    Eigen::MatrixXd s(n_, 2);
+    s.col(0) = c_;
+    s.col(1) = v_.array().max(std::numeric_limits<double>::min()).log();
+    const auto idx = Decimate(s);
+    w_.Key("decrease");
+    w_.Raw("{");
+    Times(idx);
+    w_.Raw(",");
+    Series(
+        "c", idx, [&](Eigen::Index i) { return c_(i); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "V", idx, [&](Eigen::Index i) { return v_(i); }, kValueDigits);
+    w_.Raw("},");
+  }
+
+  void Violations() {
+    w_.Key("violations");
+    w_.Raw("{");
+    w_.Key("count");
+    w_.Integer(static_cast<long long>(violation_count_));
+    w_.Raw(",");
+    w_.Key("shown");
+    w_.Integer(static_cast<long long>(violations_.size()));
+    w_.Raw(",");
+    Times(violations_);
+    w_.Raw(",");
+    Series(
+        "c", violations_, [&](Eigen::Index i) { return c_(i); }, kValueDigits);
+    w_.Raw(",");
+    Series(
+        "V", violations_, [&](Eigen::Index i) { return v_(i); }, kValueDigits);
+    for (const char* part : {"e", "de"}) {
+      const int offset = part[0] == 'd' ? m_ : 0;
+      w_.Raw(",");
+      w_.Key(part);
+      w_.Raw("[");
+      for (int k = 0; k < m_; ++k) {
+        if (k) w_.Raw(",");
+        w_.Array(
+            violations_, [&](Eigen::Index i) { return data_.xi(i, offset + k); }, kValueDigits);
+      }
+      w_.Raw("]");
+    }
+    w_.Raw("},");
+  }
+
+  void Segments() {
+    w_.Key("segments");
+    w_.Raw("[");
+    for (std::size_t s = 0; s < data_.segments.size(); ++s) {
+      const Segment& seg = data_.segments[s];
+      if (s) w_.Raw(",");
+      w_.Raw("[");
+      w_.Number(seg.begin < n_ ? t_(seg.begin) : NAN, kTimeDigits);
+      w_.Raw(",");
+      w_.Number(seg.end > 0 && seg.end <= n_ ? t_(seg.end - 1) : NAN, kTimeDigits);
+      w_.Raw("]");
+    }
+    w_.Raw("],");
+  }
+
+  const Dataset& data_;
+  const ReportOptions& options_;
+  const Eigen::Index n_;
+  const int m_;
+  const Eigen::VectorXd& t_;
+  const Eigen::MatrixXd vc_;
+  const Eigen::VectorXd v_;
+  const Eigen::VectorXd c_;
+  const bool positions_;
+  std::vector<Eigen::Index> violations_;
+  std::size_t violation_count_ = 0;
+  bool decimated_ = false;
+  Writer w_;
+};
+
 std::string PlotPayload(const Dataset& data, const CertificateView& cert,
                         const ReportOptions& options, const std::string& title) {
-  const Eigen::Index n = data.samples();
-  const int m = data.axis_count();
-  // N x 3: V, c, V̇c (with the input term, as the verifier evaluates them)
-  const Eigen::MatrixXd vc = EvaluateCertificate(data, cert.q, cert.lambda, cert.gain);
-  const Eigen::VectorXd v = vc.col(0);
-  const Eigen::VectorXd c = vc.col(1);
-  const Eigen::VectorXd& t = data.time;
-
-  // Violations as the verifier counts them (one rule, DecreaseThreshold).
-  std::vector<Eigen::Index> violations;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (DecreaseThreshold(v(i), vc(i, 2), cert.lambda) > cert.level) violations.push_back(i);
-  }
-  const std::size_t violation_count = violations.size();
-  const auto cap = static_cast<std::size_t>(std::max(0, options.max_violation_points));
-  if (violations.size() > cap) {
-    std::nth_element(violations.begin(), violations.begin() + static_cast<std::ptrdiff_t>(cap),
-                     violations.end(), [&](Eigen::Index a, Eigen::Index b) { return c(a) > c(b); });
-    violations.resize(cap);
-    std::sort(violations.begin(), violations.end());
-  }
-
-  const bool positions = data.reference.rows() == n && data.state.rows() == n && n > 0;
-  bool decimated = false;
-  const auto decimate = [&](const Eigen::MatrixXd& series) {
-    auto idx = report::DecimateMinMax(t, series, options.time_buckets);
-    if (static_cast<Eigen::Index>(idx.size()) < n) decimated = true;
-    return idx;
-  };
-
-  Writer w;
-  w.Raw("{");
-  w.Key("title");
-  w.String(title);
-  w.Raw(",");
-  w.Key("source");
-  w.String(data.source);
-  w.Raw(",");
-  w.Key("time_unit");
-  w.String(options.time_unit);
-  w.Raw(",");
-  w.Key("samples");
-  w.Integer(n);
-  w.Raw(",");
-  w.Key("axes");
-  w.Raw("[");
-  for (int k = 0; k < m; ++k) {
-    if (k) w.Raw(",");
-    w.Raw("{");
-    w.Key("name");
-    w.String(data.axes[static_cast<std::size_t>(k)]);
-    w.Raw(",");
-    w.Key("unit");
-    w.String(static_cast<std::size_t>(k) < options.units.size()
-                 ? options.units[static_cast<std::size_t>(k)]
-                 : "");
-    w.Raw(",");
-    w.Key("signals");
-    if (positions) {
-      Eigen::MatrixXd s(n, 2);
-      s << data.reference.col(k), data.state.col(k);
-      const auto idx = decimate(s);
-      w.Raw("{");
-      w.Key("t");
-      w.Array(
-          idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
-      w.Raw(",");
-      w.Key("r");
-      w.Array(
-          idx, [&](Eigen::Index i) { return data.reference(i, k); }, kValueDigits);
-      w.Raw(",");
-      w.Key("x");
-      w.Array(
-          idx, [&](Eigen::Index i) { return data.state(i, k); }, kValueDigits);
-      w.Raw("}");
-    } else {
-      w.Raw("null");
-    }
-    w.Raw(",");
-    {
-      Eigen::MatrixXd s(n, 3);
-      s << data.xi.col(k), data.xi.col(m + k), data.xi_dot.col(m + k);
-      const auto idx = decimate(s);
-      w.Key("error");
-      w.Raw("{");
-      w.Key("t");
-      w.Array(
-          idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
-      w.Raw(",");
-      w.Key("e");
-      w.Array(
-          idx, [&](Eigen::Index i) { return data.xi(i, k); }, kValueDigits);
-      w.Raw(",");
-      w.Key("de");
-      w.Array(
-          idx, [&](Eigen::Index i) { return data.xi(i, m + k); }, kValueDigits);
-      w.Raw(",");
-      w.Key("dde");
-      w.Array(
-          idx, [&](Eigen::Index i) { return data.xi_dot(i, m + k); }, kValueDigits);
-      w.Raw("}");
-    }
-    w.Raw(",");
-    {
-      const Eigen::VectorXd e = data.xi.col(k);
-      const Eigen::VectorXd de = data.xi.col(m + k);
-      std::vector<Eigen::Index> idx;
-      if (n <= options.phase_max_points) {
-        idx.resize(static_cast<std::size_t>(n));
-        std::iota(idx.begin(), idx.end(), Eigen::Index{0});
-      } else {
-        idx = report::DecimateGrid(e, de, c, options.phase_cells);
-      }
-      if (static_cast<Eigen::Index>(idx.size()) < n) decimated = true;
-      w.Key("phase");
-      w.Raw("{");
-      w.Key("t");
-      w.Array(
-          idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
-      w.Raw(",");
-      w.Key("e");
-      w.Array(
-          idx, [&](Eigen::Index i) { return e(i); }, kValueDigits);
-      w.Raw(",");
-      w.Key("de");
-      w.Array(
-          idx, [&](Eigen::Index i) { return de(i); }, kValueDigits);
-      w.Raw(",");
-      w.Key("c");
-      w.Array(
-          idx, [&](Eigen::Index i) { return c(i); }, kValueDigits);
-      w.Raw("}");
-    }
-    w.Raw("}");
-  }
-  w.Raw("],");
-  {
-    // V spans decades: decimate log V so the small end keeps its shape.
-    Eigen::MatrixXd s(n, 2);
-    s.col(0) = c;
-    s.col(1) = v.array().max(std::numeric_limits<double>::min()).log();
-    const auto idx = decimate(s);
-    w.Key("decrease");
-    w.Raw("{");
-    w.Key("t");
-    w.Array(
-        idx, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
-    w.Raw(",");
-    w.Key("c");
-    w.Array(
-        idx, [&](Eigen::Index i) { return c(i); }, kValueDigits);
-    w.Raw(",");
-    w.Key("V");
-    w.Array(
-        idx, [&](Eigen::Index i) { return v(i); }, kValueDigits);
-    w.Raw("},");
-  }
-  w.Key("violations");
-  w.Raw("{");
-  w.Key("count");
-  w.Integer(static_cast<long long>(violation_count));
-  w.Raw(",");
-  w.Key("shown");
-  w.Integer(static_cast<long long>(violations.size()));
-  w.Raw(",");
-  w.Key("t");
-  w.Array(
-      violations, [&](Eigen::Index i) { return t(i); }, kTimeDigits);
-  w.Raw(",");
-  w.Key("c");
-  w.Array(
-      violations, [&](Eigen::Index i) { return c(i); }, kValueDigits);
-  w.Raw(",");
-  w.Key("V");
-  w.Array(
-      violations, [&](Eigen::Index i) { return v(i); }, kValueDigits);
-  for (const char* part : {"e", "de"}) {
-    const int offset = part[0] == 'd' ? m : 0;
-    w.Raw(",");
-    w.Key(part);
-    w.Raw("[");
-    for (int k = 0; k < m; ++k) {
-      if (k) w.Raw(",");
-      w.Array(
-          violations, [&](Eigen::Index i) { return data.xi(i, offset + k); }, kValueDigits);
-    }
-    w.Raw("]");
-  }
-  w.Raw("},");
-  w.Key("segments");
-  w.Raw("[");
-  for (std::size_t s = 0; s < data.segments.size(); ++s) {
-    const Segment& seg = data.segments[s];
-    if (s) w.Raw(",");
-    w.Raw("[");
-    w.Number(seg.begin < n ? t(seg.begin) : NAN, kTimeDigits);
-    w.Raw(",");
-    w.Number(seg.end > 0 && seg.end <= n ? t(seg.end - 1) : NAN, kTimeDigits);
-    w.Raw("]");
-  }
-  w.Raw("],");
-  w.Key("decimated");
-  w.Raw(decimated ? "true" : "false");
-  if (options.verification) {
-    w.Raw(",");
-    w.Key("verification");
-    WriteVerification(w, *options.verification);
-  }
-  w.Raw("}");
-  return w.Take();
+  return PlotPayloadWriter(data, cert, options).Write(title);
 }
 
 // JSON inside <script type="application/json">: "</script" or "<!--" in a
@@ -600,7 +645,7 @@ std::string FindNode(const ReportOptions& options) {
   for (std::string d; std::getline(dirs, d, ':');) entries.push_back(d.empty() ? "." : d);
   for (const char* name : {"node", "nodejs"}) {
     for (const auto& d : entries) {
-      const std::string candidate = (fs::path(d) / name).string();
+      std::string candidate = (fs::path(d) / name).string();
       if (::access(candidate.c_str(), X_OK) == 0 && !fs::is_directory(candidate)) return candidate;
     }
   }

@@ -267,9 +267,8 @@ SdpSolution SolveEpigraph(const Eigen::MatrixXd& rows, const SdpParams& params) 
       const int p = param.param_index[k];
       y(k) = packed_q(p) - (p < params.n ? param.delta : 0.0);
     }
-    Eigen::VectorXd packed_for_rows = packed_q;
     // ⟨M, Q⟩ = a·(Q_jj; Q_jk) with a's off-diagonals already doubled.
-    const Eigen::VectorXd c = rows * packed_for_rows;
+    const Eigen::VectorXd c = rows * packed_q;
     const double top = c.size() > 0 ? c.maxCoeff() : 0.0;
     y(m - 1) = top + 0.1 * (1 + std::abs(top));
     problem.SetStart(y);
@@ -367,261 +366,355 @@ double MaxStepPositive(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) {
 
 }  // namespace
 
-// Primal–dual path following (Mehrotra predictor–corrector, HKM direction)
-// in the conic form of DSDP: max bᵀy s.t. s = C − Āy ≥ 0 (LP rows),
-// S = C_s − Σ_k y_k A_k ≽ 0 (the PSD block P(y)), with the primal
-// min Cᵀx + ⟨C_s, X⟩ s.t. Āᵀx + 𝒜(X) = b, x ≥ 0, X ≽ 0. y = (P entries, t;
-// u): the u-block of the Schur complement is diagonal and eliminated.
-SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective objective, double kappa,
-                               double gamma, const SdpParams& params) {
-  using Eigen::MatrixXd;
-  using Eigen::VectorXd;
-  const Parametrisation param(params);
-  const int n = params.n;
-  const Eigen::Index count = rows.rows();
-  const int free = param.free_count();
-  const bool has_t = objective != ConvexObjective::kHinge;
-  const bool slacked = objective != ConvexObjective::kMax;
-  const int mq = free + (has_t ? 1 : 0);
-  const VectorXd w = RowScales(rows, param);
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Primal–dual path following in the conic form of DSDP: max bᵀy s.t.
+// s = C − Āy ≥ 0 (LP rows), S = C_s − Σ_k y_k A_k ≽ 0 (the PSD block P(y)),
+// with the primal min Cᵀx + ⟨C_s, X⟩ s.t. Āᵀx + 𝒜(X) = b, x ≥ 0, X ≽ 0.
+// y = (P entries, t; u): the u-block of the Schur complement is diagonal and
+// eliminated. Each iteration: the residuals, the Newton system (Schur
+// complement of the HKM direction: Helmberg, Rendl, Vanderbei, Wolkowicz
+// 1996; Kojima, Shindoh, Hara 1997; Monteiro 1997), Mehrotra's predictor
+// (the affine direction, target 0) and corrector (target σμ with σ =
+// (μ_aff/μ)³ and the second-order term; Mehrotra 1992), and a step of 0.95
+// of the way to the boundary.
+class InteriorPoint {
+ public:
+  InteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective objective, double kappa, double gamma,
+                const SdpParams& params)
+      : rows_(rows),
+        params_(params),
+        param_(params),
+        n_(params.n),
+        count_(rows.rows()),
+        free_(param_.free_count()),
+        has_t_(objective != ConvexObjective::kHinge),
+        slacked_(objective != ConvexObjective::kMax),
+        mq_(free_ + (has_t_ ? 1 : 0)),
+        kappa_(kappa),
+        gamma_(gamma),
+        w_(RowScales(rows, param_)) {
+    BuildLpBlock();
+    BuildSdpBlock();
+    b_ = VectorXd::Zero(mq_);
+    if (has_t_) b_(free_) = -1;
+    b_norm_ = 1 + b_.norm() + (slacked_ ? kappa_ * std::sqrt(count_) : 0.0);
+    Start();
+  }
+
+  SdpSolution Solve() {
+    bool converged = false;
+    int iteration = 0;
+    for (;; ++iteration) {
+      Residuals();
+      if (gap_ <= params_.tolerance && infeasibility_ <= params_.tolerance) {
+        converged = true;
+        break;
+      }
+      if (iteration >= params_.max_iterations) break;
+      if (!FactorNewtonSystem()) break;
+      const Direction affine = Predictor();
+      TakeStep(NewtonDirection(Sigma(affine) * mu_, &affine));
+    }
+    return Result(converged, iteration);
+  }
+
+ private:
+  struct Direction {
+    VectorXd dy, du, ds1, ds2, dx1, dx2;
+    MatrixXd ds, dx;
+  };
 
   // LP block 1: s1 = C1 − A1·y_q + w∘u = w∘(t + u − c(Q)) (kHinge: t = −γ).
-  MatrixXd a1(count, mq);
-  VectorXd c1(count);
-  for (Eigen::Index r = 0; r < count; ++r) {
-    const double offset = has_t ? 0.0 : gamma;
-    c1(r) = -w(r) * (param.Constant(rows.row(r)) + offset);
-    for (int k = 0; k < free; ++k) a1(r, k) = w(r) * param.Coefficient(rows.row(r), k);
-    if (has_t) a1(r, free) = -w(r);
-  }
-  // SDP block: S = P(y) = T·E_nn + Σ_k y_k B_k, i.e. C_s = T·E_nn, A_k = −B_k.
-  std::vector<std::vector<SymmetricEntry>> a_sdp(mq);
-  for (int k = 0; k < free; ++k) {
-    const int p = param.param_index[k];
-    if (p < n) {
-      a_sdp[k] = {{p, p, -1.0}, {n - 1, n - 1, 1.0}};
-    } else {
-      const auto [j, l] = param.OffDiagonal(p);
-      a_sdp[k] = {{j, l, -1.0}};
+  void BuildLpBlock() {
+    a1_.resize(count_, mq_);
+    c1_.resize(count_);
+    for (Eigen::Index r = 0; r < count_; ++r) {
+      const double offset = has_t_ ? 0.0 : gamma_;
+      c1_(r) = -w_(r) * (param_.Constant(rows_.row(r)) + offset);
+      for (int k = 0; k < free_; ++k) a1_(r, k) = w_(r) * param_.Coefficient(rows_.row(r), k);
+      if (has_t_) a1_(r, free_) = -w_(r);
     }
   }
-  MatrixXd c_sdp = MatrixXd::Zero(n, n);
-  c_sdp(n - 1, n - 1) = param.trace_p;
-  const auto sdp_op = [&](const VectorXd& y) {  // Σ_k y_k A_k
-    MatrixXd out = MatrixXd::Zero(n, n);
-    for (int k = 0; k < free; ++k) {
-      for (const SymmetricEntry& e : a_sdp[k]) {
+
+  // SDP block: S = P(y) = T·E_nn + Σ_k y_k B_k, i.e. C_s = T·E_nn, A_k = −B_k.
+  void BuildSdpBlock() {
+    a_sdp_.resize(static_cast<std::size_t>(mq_));
+    for (int k = 0; k < free_; ++k) {
+      const int p = param_.param_index[k];
+      if (p < n_) {
+        a_sdp_[k] = {{p, p, -1.0}, {n_ - 1, n_ - 1, 1.0}};
+      } else {
+        const auto [j, l] = param_.OffDiagonal(p);
+        a_sdp_[k] = {{j, l, -1.0}};
+      }
+    }
+    c_sdp_ = MatrixXd::Zero(n_, n_);
+    c_sdp_(n_ - 1, n_ - 1) = param_.trace_p;
+  }
+
+  MatrixXd SdpOperator(const VectorXd& y) const {  // Σ_k y_k A_k
+    MatrixXd out = MatrixXd::Zero(n_, n_);
+    for (int k = 0; k < free_; ++k) {
+      for (const SymmetricEntry& e : a_sdp_[k]) {
         out(e.i, e.j) += y(k) * e.value;
         if (e.i != e.j) out(e.j, e.i) += y(k) * e.value;
       }
     }
     return out;
-  };
-  VectorXd b = VectorXd::Zero(mq);
-  if (has_t) b(free) = -1;
+  }
 
   // Start: y strictly feasible (Q = 0.9·start + 0.1·I or I, t above the rows,
   // u above the hinge), so the dual residual is 0 throughout; x, X interior
   // with the u and t equations satisfied.
-  const MatrixXd q0 = params.start != nullptr
-                          ? MatrixXd(0.9 * *params.start + 0.1 * MatrixXd::Identity(n, n))
-                          : MatrixXd(MatrixXd::Identity(n, n));
-  const VectorXd packed_q0 = PackSymmetric(q0);
-  VectorXd y(mq);
-  for (int k = 0; k < free; ++k) {
-    const int p = param.param_index[k];
-    y(k) = packed_q0(p) - (p < n ? param.delta : 0.0);
-  }
-  const VectorXd c_start = rows * packed_q0;
-  const double top = count > 0 ? c_start.maxCoeff() : 0.0;
-  const double spread = 0.1 * (1 + (count > 0 ? c_start.cwiseAbs().maxCoeff() : 0.0));
-  if (has_t) y(free) = slacked ? top : top + spread;
-  VectorXd u;
-  if (slacked) {
-    const double t = has_t ? y(free) : -gamma;
-    u = ((c_start.array() - t).max(0.0) + spread).matrix();
-  }
-  VectorXd s1 = c1 - a1 * y;
-  if (slacked) s1 += w.cwiseProduct(u);
-  VectorXd s2 = u;
-  MatrixXd s_psd = c_sdp - sdp_op(y);
-  const double share = count > 0 ? 1.0 / static_cast<double>(count) : 1.0;
-  const double theta = slacked ? (has_t ? std::min(share, 0.5 * kappa) : 0.5 * kappa) : share;
-  VectorXd x1 = (theta / w.array()).matrix();
-  VectorXd x2 = slacked ? VectorXd::Constant(count, kappa - theta) : VectorXd();
-  MatrixXd x_psd = MatrixXd::Identity(n, n);
-  const double cones = static_cast<double>(count) * (slacked ? 2 : 1) + n;
-
-  SdpSolution solution;
-  const auto objective_value = [&] {  // −bᵀy: our minimisation objective
-    double value = has_t ? y(free) : 0.0;
-    if (slacked) value += kappa * u.sum();
-    return value;
-  };
-  const auto dual_value = [&] {  // −(Cᵀx + ⟨C_s, X⟩)
-    return -(c1.dot(x1) + (c_sdp.cwiseProduct(x_psd)).sum());
-  };
-  const double b_norm = 1 + b.norm() + (slacked ? kappa * std::sqrt(count) : 0.0);
-  constexpr Eigen::Index kRowBlock = 512;
-  MatrixXd scaled(std::min<Eigen::Index>(kRowBlock, count), mq);
-  bool converged = false;
-  int iteration = 0;
-  double gap = 0, infeasibility = 0;
-  for (;; ++iteration) {
-    // Primal residual R_p = b − Āᵀx − 𝒜(X).
-    VectorXd rp_q = b - a1.transpose() * x1;
-    for (int k = 0; k < free; ++k) rp_q(k) -= Inner(a_sdp[k], x_psd);
-    VectorXd rp_u;
-    if (slacked) rp_u = (w.cwiseProduct(x1) + x2).array() - kappa;
-    const double upper = objective_value(), lower = dual_value();
-    gap = (upper - lower) / (1 + std::abs(upper) + std::abs(lower));
-    infeasibility = std::sqrt(rp_q.squaredNorm() + (slacked ? rp_u.squaredNorm() : 0.0)) / b_norm;
-    if (gap <= params.tolerance && infeasibility <= params.tolerance) {
-      converged = true;
-      break;
+  void Start() {
+    const MatrixXd q0 = params_.start != nullptr
+                            ? MatrixXd(0.9 * *params_.start + 0.1 * MatrixXd::Identity(n_, n_))
+                            : MatrixXd(MatrixXd::Identity(n_, n_));
+    const VectorXd packed_q0 = PackSymmetric(q0);
+    y_.resize(mq_);
+    for (int k = 0; k < free_; ++k) {
+      const int p = param_.param_index[k];
+      y_(k) = packed_q0(p) - (p < n_ ? param_.delta : 0.0);
     }
-    if (iteration >= params.max_iterations) break;
-    const double mu =
-        (x1.dot(s1) + (slacked ? x2.dot(s2) : 0.0) + x_psd.cwiseProduct(s_psd).sum()) / cones;
+    const VectorXd c_start = rows_ * packed_q0;
+    const double top = count_ > 0 ? c_start.maxCoeff() : 0.0;
+    const double spread = 0.1 * (1 + (count_ > 0 ? c_start.cwiseAbs().maxCoeff() : 0.0));
+    if (has_t_) y_(free_) = slacked_ ? top : top + spread;
+    if (slacked_) {
+      const double t = has_t_ ? y_(free_) : -gamma_;
+      u_ = ((c_start.array() - t).max(0.0) + spread).matrix();
+    }
+    s1_ = c1_ - a1_ * y_;
+    if (slacked_) s1_ += w_.cwiseProduct(u_);
+    s2_ = u_;
+    s_psd_ = c_sdp_ - SdpOperator(y_);
+    const double share = count_ > 0 ? 1.0 / static_cast<double>(count_) : 1.0;
+    const double theta = slacked_ ? (has_t_ ? std::min(share, 0.5 * kappa_) : 0.5 * kappa_) : share;
+    x1_ = (theta / w_.array()).matrix();
+    x2_ = slacked_ ? VectorXd::Constant(count_, kappa_ - theta) : VectorXd();
+    x_psd_ = MatrixXd::Identity(n_, n_);
+    cones_ = static_cast<double>(count_) * (slacked_ ? 2 : 1) + n_;
+    scaled_.resize(std::min<Eigen::Index>(kRowBlock, count_), mq_);
+  }
 
-    // Schur complement over y_q.
-    const Eigen::LLT<MatrixXd> s_llt(s_psd);
-    if (s_llt.info() != Eigen::Success) break;
-    const MatrixXd s_inv = s_llt.solve(MatrixXd::Identity(n, n));
-    const VectorXd d1 = x1.cwiseQuotient(s1);
-    VectorXd d2, m_uu, e = d1;
-    if (slacked) {
-      d2 = x2.cwiseQuotient(s2);
-      m_uu = (w.array().square() * d1.array() + d2.array()).matrix();
-      e = (d1.array() * d2.array() / m_uu.array()).matrix();
+  double ObjectiveValue() const {  // −bᵀy: our minimisation objective
+    double value = has_t_ ? y_(free_) : 0.0;
+    if (slacked_) value += kappa_ * u_.sum();
+    return value;
+  }
+  double DualValue() const {  // −(Cᵀx + ⟨C_s, X⟩)
+    return -(c1_.dot(x1_) + (c_sdp_.cwiseProduct(x_psd_)).sum());
+  }
+
+  // Primal residual R_p = b − Āᵀx − 𝒜(X), the relative gap and μ.
+  void Residuals() {
+    rp_q_ = b_ - a1_.transpose() * x1_;
+    for (int k = 0; k < free_; ++k) rp_q_(k) -= Inner(a_sdp_[k], x_psd_);
+    if (slacked_) rp_u_ = (w_.cwiseProduct(x1_) + x2_).array() - kappa_;
+    const double upper = ObjectiveValue(), lower = DualValue();
+    gap_ = (upper - lower) / (1 + std::abs(upper) + std::abs(lower));
+    infeasibility_ =
+        std::sqrt(rp_q_.squaredNorm() + (slacked_ ? rp_u_.squaredNorm() : 0.0)) / b_norm_;
+    mu_ = (x1_.dot(s1_) + (slacked_ ? x2_.dot(s2_) : 0.0) + x_psd_.cwiseProduct(s_psd_).sum()) /
+          cones_;
+  }
+
+  // The Schur complement over y_q of the HKM direction, factored; false if
+  // a factorisation fails (near the optimum).
+  bool FactorNewtonSystem() {
+    const Eigen::LLT<MatrixXd> s_llt(s_psd_);
+    if (s_llt.info() != Eigen::Success) return false;
+    s_inv_ = s_llt.solve(MatrixXd::Identity(n_, n_));
+    d1_ = x1_.cwiseQuotient(s1_);
+    VectorXd e = d1_;
+    if (slacked_) {
+      d2_ = x2_.cwiseQuotient(s2_);
+      m_uu_ = (w_.array().square() * d1_.array() + d2_.array()).matrix();
+      e = (d1_.array() * d2_.array() / m_uu_.array()).matrix();
     }
     // A1ᵀ diag(e) A1 by blocks of rows held in cache: no K × m temporary
     // (K reaches 10⁵ for kHinge).
-    MatrixXd m = MatrixXd::Zero(mq, mq);
-    for (Eigen::Index begin = 0; begin < count; begin += kRowBlock) {
-      const Eigen::Index block = std::min(kRowBlock, count - begin);
-      scaled.topRows(block).noalias() =
-          e.segment(begin, block).cwiseSqrt().asDiagonal() * a1.middleRows(begin, block);
-      m.selfadjointView<Eigen::Lower>().rankUpdate(scaled.topRows(block).transpose());
+    MatrixXd m = MatrixXd::Zero(mq_, mq_);
+    for (Eigen::Index begin = 0; begin < count_; begin += kRowBlock) {
+      const Eigen::Index block = std::min(kRowBlock, count_ - begin);
+      scaled_.topRows(block).noalias() =
+          e.segment(begin, block).cwiseSqrt().asDiagonal() * a1_.middleRows(begin, block);
+      m.selfadjointView<Eigen::Lower>().rankUpdate(scaled_.topRows(block).transpose());
     }
     m = m.selfadjointView<Eigen::Lower>();
-    std::vector<MatrixXd> x_a_sinv(free);
-    for (int l = 0; l < free; ++l) {
+    std::vector<MatrixXd> x_a_sinv(static_cast<std::size_t>(free_));
+    for (int l = 0; l < free_; ++l) {
       MatrixXd& y_l = x_a_sinv[l];
-      y_l = MatrixXd::Zero(n, n);
-      for (const SymmetricEntry& entry : a_sdp[l]) {
-        y_l.noalias() += entry.value * x_psd.col(entry.i) * s_inv.row(entry.j);
+      y_l = MatrixXd::Zero(n_, n_);
+      for (const SymmetricEntry& entry : a_sdp_[l]) {
+        y_l.noalias() += entry.value * x_psd_.col(entry.i) * s_inv_.row(entry.j);
         if (entry.i != entry.j)
-          y_l.noalias() += entry.value * x_psd.col(entry.j) * s_inv.row(entry.i);
+          y_l.noalias() += entry.value * x_psd_.col(entry.j) * s_inv_.row(entry.i);
       }
     }
-    for (int k = 0; k < free; ++k) {
-      for (int l = 0; l < free; ++l) m(k, l) += Inner(a_sdp[k], x_a_sinv[l]);
+    for (int k = 0; k < free_; ++k) {
+      for (int l = 0; l < free_; ++l) m(k, l) += Inner(a_sdp_[k], x_a_sinv[l]);
     }
-    const Eigen::LLT<MatrixXd> m_llt(0.5 * (m + m.transpose()));
-    if (m_llt.info() != Eigen::Success) break;
+    m_llt_.compute(0.5 * (m + m.transpose()));
+    return m_llt_.info() == Eigen::Success;
+  }
 
-    struct Direction {
-      VectorXd dy, du, ds1, ds2, dx1, dx2;
-      MatrixXd ds, dx;
-    };
-    // Newton direction for target σμ, with Mehrotra's second-order term
-    // from `affine` if given.
-    const auto solve = [&](double target, const Direction* affine) {
-      VectorXd h1 = (target / s1.array() - x1.array()).matrix();
-      VectorXd h2;
-      MatrixXd h = target * s_inv - x_psd;
-      if (affine != nullptr) {
-        h1 -= affine->dx1.cwiseProduct(affine->ds1).cwiseQuotient(s1);
-        h -= affine->dx * affine->ds * s_inv;
-      }
-      if (slacked) {
-        h2 = (target / s2.array() - x2.array()).matrix();
-        if (affine != nullptr) h2 -= affine->dx2.cwiseProduct(affine->ds2).cwiseQuotient(s2);
-      }
-      VectorXd rhs = rp_q - a1.transpose() * h1;
-      for (int k = 0; k < free; ++k) rhs(k) -= Inner(a_sdp[k], h);
-      VectorXd rhs_u;
-      if (slacked) {
-        rhs_u = rp_u + w.cwiseProduct(h1) + h2;
-        rhs.noalias() +=
-            a1.transpose() * (w.cwiseProduct(d1).cwiseProduct(rhs_u).cwiseQuotient(m_uu));
-      }
-      Direction d;
-      d.dy = m_llt.solve(rhs);
-      const VectorXd a1_dy = a1 * d.dy;
-      d.ds1 = -a1_dy;
-      if (slacked) {
-        d.du = (rhs_u + w.cwiseProduct(d1).cwiseProduct(a1_dy)).cwiseQuotient(m_uu);
-        d.ds1 += w.cwiseProduct(d.du);
-        d.ds2 = d.du;
-        d.dx2 = h2 - d2.cwiseProduct(d.ds2);
-      }
-      d.dx1 = h1 - d1.cwiseProduct(d.ds1);
-      d.ds = -sdp_op(d.dy);
-      const MatrixXd dx = h - x_psd * d.ds * s_inv;
-      d.dx = 0.5 * (dx + dx.transpose());
-      return d;
-    };
-    const auto steps = [&](const Direction& d) {
-      double primal = std::min(MaxStepPositive(x1, d.dx1), MaxStepPsd(x_psd, d.dx));
-      double dual = std::min(MaxStepPositive(s1, d.ds1), MaxStepPsd(s_psd, d.ds));
-      if (slacked) {
-        primal = std::min(primal, MaxStepPositive(x2, d.dx2));
-        dual = std::min(dual, MaxStepPositive(s2, d.ds2));
-      }
-      return std::pair<double, double>{primal, dual};
-    };
-    const Direction affine = solve(0, nullptr);
-    const auto [pa, da] = steps(affine);
+  // Newton direction for target σμ, with Mehrotra's second-order term from
+  // `affine` if given.
+  Direction NewtonDirection(double target, const Direction* affine) const {
+    VectorXd h1 = (target / s1_.array() - x1_.array()).matrix();
+    VectorXd h2;
+    MatrixXd h = target * s_inv_ - x_psd_;
+    if (affine != nullptr) {
+      h1 -= affine->dx1.cwiseProduct(affine->ds1).cwiseQuotient(s1_);
+      h -= affine->dx * affine->ds * s_inv_;
+    }
+    if (slacked_) {
+      h2 = (target / s2_.array() - x2_.array()).matrix();
+      if (affine != nullptr) h2 -= affine->dx2.cwiseProduct(affine->ds2).cwiseQuotient(s2_);
+    }
+    VectorXd rhs = rp_q_ - a1_.transpose() * h1;
+    for (int k = 0; k < free_; ++k) rhs(k) -= Inner(a_sdp_[k], h);
+    VectorXd rhs_u;
+    if (slacked_) {
+      rhs_u = rp_u_ + w_.cwiseProduct(h1) + h2;
+      rhs.noalias() +=
+          a1_.transpose() * (w_.cwiseProduct(d1_).cwiseProduct(rhs_u).cwiseQuotient(m_uu_));
+    }
+    Direction d;
+    d.dy = m_llt_.solve(rhs);
+    const VectorXd a1_dy = a1_ * d.dy;
+    d.ds1 = -a1_dy;
+    if (slacked_) {
+      d.du = (rhs_u + w_.cwiseProduct(d1_).cwiseProduct(a1_dy)).cwiseQuotient(m_uu_);
+      d.ds1 += w_.cwiseProduct(d.du);
+      d.ds2 = d.du;
+      d.dx2 = h2 - d2_.cwiseProduct(d.ds2);
+    }
+    d.dx1 = h1 - d1_.cwiseProduct(d.ds1);
+    d.ds = -SdpOperator(d.dy);
+    const MatrixXd dx = h - x_psd_ * d.ds * s_inv_;
+    d.dx = 0.5 * (dx + dx.transpose());
+    return d;
+  }
+
+  // The longest primal and dual steps along d that stay in the cones.
+  std::pair<double, double> MaxSteps(const Direction& d) const {
+    double primal = std::min(MaxStepPositive(x1_, d.dx1), MaxStepPsd(x_psd_, d.dx));
+    double dual = std::min(MaxStepPositive(s1_, d.ds1), MaxStepPsd(s_psd_, d.ds));
+    if (slacked_) {
+      primal = std::min(primal, MaxStepPositive(x2_, d.dx2));
+      dual = std::min(dual, MaxStepPositive(s2_, d.ds2));
+    }
+    return {primal, dual};
+  }
+
+  // Mehrotra's predictor: the affine-scaling direction (target 0).
+  Direction Predictor() const { return NewtonDirection(0, nullptr); }
+
+  // Mehrotra's centring σ = (μ_aff/μ)³, μ_aff the complementarity after the
+  // longest affine step.
+  double Sigma(const Direction& affine) const {
+    const auto [pa, da] = MaxSteps(affine);
     const double ap = std::min(1.0, pa), ad = std::min(1.0, da);
-    double mu_affine = (x1 + ap * affine.dx1).dot(s1 + ad * affine.ds1) +
-                       (x_psd + ap * affine.dx).cwiseProduct(s_psd + ad * affine.ds).sum();
-    if (slacked) mu_affine += (x2 + ap * affine.dx2).dot(s2 + ad * affine.ds2);
-    mu_affine /= cones;
-    const double sigma = std::pow(std::clamp(mu_affine / mu, 0.0, 1.0), 3);
-    const Direction d = solve(sigma * mu, &affine);
-    const auto [pmax, dmax] = steps(d);
+    double mu_affine = (x1_ + ap * affine.dx1).dot(s1_ + ad * affine.ds1) +
+                       (x_psd_ + ap * affine.dx).cwiseProduct(s_psd_ + ad * affine.ds).sum();
+    if (slacked_) mu_affine += (x2_ + ap * affine.dx2).dot(s2_ + ad * affine.ds2);
+    mu_affine /= cones_;
+    return std::pow(std::clamp(mu_affine / mu_, 0.0, 1.0), 3);
+  }
+
+  // The corrector's step: a fraction of the way to the boundary, primal and
+  // dual separately.
+  void TakeStep(const Direction& d) {
+    const auto [pmax, dmax] = MaxSteps(d);
     constexpr double kFraction = 0.95;  // of the way to the boundary
     const double alpha_p = std::min(1.0, kFraction * pmax);
     const double alpha_d = std::min(1.0, kFraction * dmax);
-    x1 += alpha_p * d.dx1;
-    x_psd += alpha_p * d.dx;
-    y += alpha_d * d.dy;
-    s1 += alpha_d * d.ds1;
-    s_psd += alpha_d * d.ds;
-    if (slacked) {
-      x2 += alpha_p * d.dx2;
-      u += alpha_d * d.du;
-      s2 += alpha_d * d.ds2;
+    x1_ += alpha_p * d.dx1;
+    x_psd_ += alpha_p * d.dx;
+    y_ += alpha_d * d.dy;
+    s1_ += alpha_d * d.ds1;
+    s_psd_ += alpha_d * d.ds;
+    if (slacked_) {
+      x2_ += alpha_p * d.dx2;
+      u_ += alpha_d * d.du;
+      s2_ += alpha_d * d.ds2;
     }
   }
-  solution.iterations = iteration;
-  solution.q = param.Q(y.data());
-  solution.primal = objective_value();
-  solution.dual = dual_value();
-  solution.t = has_t ? y(free) : -gamma;
-  solution.mu = w.cwiseProduct(x1);
-  const bool finite = std::isfinite(solution.primal) && std::isfinite(solution.dual) &&
-                      solution.q.allFinite() && solution.mu.allFinite();
-  if (converged && finite) {
-    solution.status = ConvexStatus::kOptimal;
+
+  SdpSolution Result(bool converged, int iteration) const {
+    SdpSolution solution;
+    solution.iterations = iteration;
+    solution.q = param_.Q(y_.data());
+    solution.primal = ObjectiveValue();
+    solution.dual = DualValue();
+    solution.t = has_t_ ? y_(free_) : -gamma_;
+    solution.mu = w_.cwiseProduct(x1_);
+    const bool finite = std::isfinite(solution.primal) && std::isfinite(solution.dual) &&
+                        solution.q.allFinite() && solution.mu.allFinite();
+    if (converged && finite) {
+      solution.status = ConvexStatus::kOptimal;
+      return solution;
+    }
+    char buffer[256];
+    std::snprintf(buffer, sizeof buffer,
+                  "interior point stopped after %d iterations (relative gap %.3g, primal "
+                  "infeasibility %.3g, objective %.9g, bound %.9g)",
+                  iteration, gap_, infeasibility_, solution.primal, solution.dual);
+    solution.message = buffer;
+    if (!finite) {
+      solution.status = ConvexStatus::kNumericalError;
+    } else if (iteration >= params_.max_iterations) {
+      solution.status = ConvexStatus::kIterationLimit;
+    } else {
+      solution.status = ConvexStatus::kInaccurate;  // a factorisation failed near the optimum
+    }
     return solution;
   }
-  char buffer[256];
-  std::snprintf(buffer, sizeof buffer,
-                "interior point stopped after %d iterations (relative gap %.3g, primal "
-                "infeasibility %.3g, objective %.9g, bound %.9g)",
-                iteration, gap, infeasibility, solution.primal, solution.dual);
-  solution.message = buffer;
-  if (!finite) {
-    solution.status = ConvexStatus::kNumericalError;
-  } else if (iteration >= params.max_iterations) {
-    solution.status = ConvexStatus::kIterationLimit;
-  } else {
-    solution.status = ConvexStatus::kInaccurate;  // a factorisation failed near the optimum
-  }
-  return solution;
+
+  static constexpr Eigen::Index kRowBlock = 512;
+
+  // The problem.
+  const Eigen::MatrixXd& rows_;
+  const SdpParams& params_;
+  const Parametrisation param_;
+  const int n_;
+  const Eigen::Index count_;
+  const int free_;
+  const bool has_t_;
+  const bool slacked_;
+  const int mq_;
+  const double kappa_, gamma_;
+  const VectorXd w_;
+  MatrixXd a1_;
+  VectorXd c1_;
+  std::vector<std::vector<SymmetricEntry>> a_sdp_;
+  MatrixXd c_sdp_;
+  VectorXd b_;
+  double b_norm_ = 0;
+  double cones_ = 0;
+  // The iterate.
+  VectorXd y_, u_, s1_, s2_, x1_, x2_;
+  MatrixXd s_psd_, x_psd_;
+  // This iteration's residuals and Newton system.
+  VectorXd rp_q_, rp_u_;
+  double gap_ = 0, infeasibility_ = 0, mu_ = 0;
+  MatrixXd s_inv_;
+  VectorXd d1_, d2_, m_uu_;
+  Eigen::LLT<MatrixXd> m_llt_;
+  MatrixXd scaled_;
+};
+
+}  // namespace
+
+SdpSolution SolveInteriorPoint(const Eigen::MatrixXd& rows, ConvexObjective objective, double kappa,
+                               double gamma, const SdpParams& params) {
+  return InteriorPoint(rows, objective, kappa, gamma, params).Solve();
 }
 
 namespace {
