@@ -544,21 +544,21 @@ TEST(ConvexOutcomes, BadInputThrows) {
   ConvexOptions options;
   options.max_condition = 2;
   expect_message(log.data, 0, options,
-                 "convex: max_condition = 2 must be finite and exceed the dimension n = 2 "
-                 "(tr Q = n, Q >= (n/max_condition) I)");
+                 "column 'convex.max_condition': must be finite and > n = 2 (tr Q = n, "
+                 "Q >= (n/max_condition) I), got 2");
   options = {};
   options.tolerance = 0;
-  expect_message(log.data, 0, options, "convex: tolerance = 0 must be in (0, 1e-2]");
+  expect_message(log.data, 0, options, "column 'convex.tolerance': must be in (0, 1e-2], got 0");
   options = {};
   options.cvar_beta = 1.5;
-  expect_message(log.data, 0, options, "convex: cvar_beta = 1.5 must be in (0, 1]");
+  expect_message(log.data, 0, options, "column 'convex.cvar_beta': must be in (0, 1], got 1.5");
   options = {};
   options.hinge_gamma = INFINITY;
-  expect_message(log.data, 0, options, "convex: hinge_gamma = inf is not finite");
+  expect_message(log.data, 0, options, "column 'convex.hinge_gamma': must be finite, got inf");
   options = {};
   options.max_iterations = 0;
-  expect_message(log.data, 0, options, "convex: max_iterations = 0 must be at least 1");
-  expect_message(log.data, NAN, {}, "convex: lambda = nan is not finite");
+  expect_message(log.data, 0, options, "column 'convex.max_iterations': must be >= 1, got 0");
+  expect_message(log.data, NAN, {}, "column 'lambda': must be finite, got nan");
   ScaledData bad = log.data;
   bad.xi(3, 1) = INFINITY;
   expect_message(bad, 0, {}, "convex: the dataset holds NaN or Inf values");

@@ -198,27 +198,29 @@ void ExpectRejected(const NeuralOptions& options, double lambda, int threads,
 TEST(LearnNeural, RejectsBadOptionsNamingTheFieldAndValue) {
   NeuralOptions o;
   o.epochs = 0;
-  ExpectRejected(o, 0.1, 1, "neural.epochs = 0: must be at least 1");
+  ExpectRejected(o, 0.1, 1, "column 'neural.epochs': must be >= 1, got 0");
   o = {};
   o.restarts = -2;
-  ExpectRejected(o, 0.1, 1, "neural.restarts = -2: must be at least 1");
+  ExpectRejected(o, 0.1, 1, "column 'neural.restarts': must be >= 1, got -2");
   o = {};
   o.hidden = {32, 0};
-  ExpectRejected(o, 0.1, 1, "neural.hidden[1] = 0: a layer width must be at least 1");
+  ExpectRejected(o, 0.1, 1, "column 'neural.hidden[1]': must be >= 1 (a layer width), got 0");
   o = {};
   o.learning_rate = -1;
-  ExpectRejected(o, 0.1, 1, "neural.learning_rate = -1: must be positive and finite");
+  ExpectRejected(o, 0.1, 1, "column 'neural.learning_rate': must be finite and > 0, got -1");
   o = {};
   o.gamma = std::numeric_limits<double>::quiet_NaN();
-  ExpectRejected(o, 0.1, 1, "neural.gamma = nan: must be non-negative and finite");
+  ExpectRejected(o, 0.1, 1, "column 'neural.gamma': must be finite and >= 0, got nan");
   o = {};
   o.network_samples = 0;
-  ExpectRejected(o, 0.1, 1, "neural.network_samples = 0: must be at least 1");
+  ExpectRejected(o, 0.1, 1, "column 'neural.network_samples': must be >= 1, got 0");
   o = {};
   o.max_condition = 1.5;
-  ExpectRejected(o, 0.1, 1, "neural.max_condition = 1.5: must be finite and at least n = 2");
-  ExpectRejected({}, -0.5, 1, "lambda (scaled) = -0.5: must be non-negative and finite");
-  ExpectRejected({}, 0.1, -1, "threads = -1: must be 0 (all cores) or positive");
+  ExpectRejected(o, 0.1, 1,
+                 "column 'neural.max_condition': must be finite and >= n = 2 (tr Q = n, Q >= "
+                 "(n/max_condition) I), got 1.5");
+  ExpectRejected({}, -0.5, 1, "column 'lambda (scaled)': must be finite and >= 0, got -0.5");
+  ExpectRejected({}, 0.1, -1, "column 'threads': must be >= 0 (0: all cores), got -1");
 }
 
 TEST(LearnNeural, RejectsEmptyOrMismatchedData) {

@@ -125,19 +125,19 @@ TEST(LearnPaper, RejectsBadOptionsNamingTheFieldAndValue) {
   };
   PaperOptions o;
   o.epochs = 0;
-  expect(o, "paper.epochs = 0: must be at least 1");
+  expect(o, "column 'paper.epochs': must be >= 1, got 0");
   o = {};
   o.max_restarts = 0;
-  expect(o, "paper.max_restarts = 0: must be at least 1");
+  expect(o, "column 'paper.max_restarts': must be >= 1, got 0");
   o = {};
   o.lambda = -1;
-  expect(o, "paper.lambda = -1: must be non-negative and finite");
+  expect(o, "column 'paper.lambda': must be finite and >= 0, got -1");
   o = {};
   o.learning_rate = 0;
-  expect(o, "paper.learning_rate = 0: must be positive and finite");
+  expect(o, "column 'paper.learning_rate': must be finite and > 0, got 0");
   o = {};
   o.hidden = {0};
-  expect(o, "paper.hidden[0] = 0: a layer width must be at least 1");
+  expect(o, "column 'paper.hidden[0]': must be >= 1 (a layer width), got 0");
 }
 
 TEST(LearnPaper, RejectsNonFiniteData) {

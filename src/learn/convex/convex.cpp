@@ -11,6 +11,7 @@
 
 #include "learn/convex/epigraph_sdp.h"
 #include "lyapcert/error.h"
+#include "support/option_check.h"
 
 namespace lyapcert {
 namespace {
@@ -66,30 +67,19 @@ void Validate(const ScaledData& data, double lambda, const ConvexOptions& option
   if (!data.xi.allFinite() || !data.xi_dot.allFinite()) {
     throw InputError("convex: the dataset holds NaN or Inf values");
   }
-  if (!std::isfinite(lambda)) throw InputError(Format("convex: lambda = %g is not finite", lambda));
-  if (!(options.max_condition > static_cast<double>(n)) || !std::isfinite(options.max_condition)) {
-    throw InputError(
-        Format("convex: max_condition = %g must be finite and exceed the dimension "
-               "n = %g (tr Q = n, Q >= (n/max_condition) I)",
-               options.max_condition, static_cast<double>(n)));
-  }
-  if (!(options.tolerance > 0 && options.tolerance <= 1e-2)) {
-    throw InputError(Format("convex: tolerance = %g must be in (0, 1e-2]", options.tolerance));
-  }
-  if (options.max_iterations < 1) {
-    throw InputError(Format("convex: max_iterations = %g must be at least 1",
-                            static_cast<double>(options.max_iterations)));
-  }
-  if (options.max_rounds < 1) {
-    throw InputError(Format("convex: max_rounds = %g must be at least 1",
-                            static_cast<double>(options.max_rounds)));
-  }
-  if (!(options.cvar_beta > 0 && options.cvar_beta <= 1)) {
-    throw InputError(Format("convex: cvar_beta = %g must be in (0, 1]", options.cvar_beta));
-  }
-  if (!std::isfinite(options.hinge_gamma)) {
-    throw InputError(Format("convex: hinge_gamma = %g is not finite", options.hinge_gamma));
-  }
+  using internal::RequireOption;
+  RequireOption(std::isfinite(lambda), "lambda", "finite", lambda);
+  internal::RequireMaxCondition("convex.max_condition", options.max_condition, static_cast<int>(n),
+                                true);
+  RequireOption(options.tolerance > 0 && options.tolerance <= 1e-2, "convex.tolerance",
+                "in (0, 1e-2]", options.tolerance);
+  RequireOption(options.max_iterations >= 1, "convex.max_iterations", ">= 1",
+                options.max_iterations);
+  RequireOption(options.max_rounds >= 1, "convex.max_rounds", ">= 1", options.max_rounds);
+  RequireOption(options.cvar_beta > 0 && options.cvar_beta <= 1, "convex.cvar_beta", "in (0, 1]",
+                options.cvar_beta);
+  RequireOption(std::isfinite(options.hinge_gamma), "convex.hinge_gamma", "finite",
+                options.hinge_gamma);
 }
 
 internal::SdpParams Params(int n, const ConvexOptions& options) {
@@ -312,6 +302,7 @@ ScaledData EveryKth(const ScaledData& data, Index stride, const VectorXd* weight
 }
 
 // min_Q max_i w_i c_i(Q) on F by constraint generation (or one full solve).
+// NOLINTNEXTLINE(readability-function-size): 156 lines, to split (issue 14, left)
 ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions& options,
                       WorkingSet& set, const VectorXd* weights, bool economical) {
   const int n = static_cast<int>(data.xi.cols());
@@ -332,7 +323,8 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
   MatrixXd start_q = MatrixXd::Identity(n, n);
   if (options.constraint_generation && set.samples.empty()) {
     const auto usable_sample = [&](Index i) { return weights == nullptr || (*weights)(i) > 0; };
-    const std::size_t initial = static_cast<std::size_t>(kAddPerUnknown * packed + 16);
+    const std::size_t initial =
+        static_cast<std::size_t>(kAddPerUnknown) * static_cast<std::size_t>(packed) + 16;
     std::vector<Index> all(count);
     std::iota(all.begin(), all.end(), Index{0});
     if (economical && count > kCoarseAbove) {
@@ -444,8 +436,9 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
       set.samples = std::move(kept);
       rows_built = 0;  // rebuild the rows in the new order
     }
-    for (Index i :
-         LargestSpread(c, std::move(violated), static_cast<std::size_t>(kAddPerUnknown * packed))) {
+    for (Index i : LargestSpread(
+             c, std::move(violated),
+             static_cast<std::size_t>(kAddPerUnknown) * static_cast<std::size_t>(packed))) {
       set.Add(i);
     }
   }
@@ -454,7 +447,7 @@ ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions
   result.message = solution.message;
   if (solution.q.size() == 0 || !solution.q.allFinite()) {
     result.status = ConvexStatus::kNumericalError;
-    if (result.message.empty()) result.message = "SDPA returned no finite solution";
+    if (result.message.empty()) result.message = "the interior point returned no finite solution";
     return result;
   }
   result.q_scaled = solution.q;

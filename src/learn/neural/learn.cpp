@@ -17,6 +17,7 @@
 #include "learn/neural/mlp.h"
 #include "learn/neural/objectives.h"
 #include "lyapcert/error.h"
+#include "support/option_check.h"
 
 namespace lyapcert {
 namespace {
@@ -41,15 +42,12 @@ std::string Str(T value) {
   return out.str();
 }
 
-void Require(bool ok, const std::string& field, const std::string& value,
-             const std::string& requirement) {
-  if (!ok) throw InputError(field + " = " + value + ": " + requirement);
-}
+using internal::RequireOption;
 
 void ValidateHidden(const std::vector<int>& hidden, const std::string& prefix) {
   for (std::size_t l = 0; l < hidden.size(); ++l) {
-    Require(hidden[l] >= 1, prefix + ".hidden[" + Str(l) + "]", Str(hidden[l]),
-            "a layer width must be at least 1");
+    RequireOption(hidden[l] >= 1, prefix + ".hidden[" + Str(l) + "]", ">= 1 (a layer width)",
+                  hidden[l]);
   }
 }
 
@@ -78,31 +76,27 @@ void ValidateScaled(const ScaledData& data) {
 
 void ValidateNeural(const NeuralOptions& o, int n, double lambda_scaled, int threads) {
   ValidateHidden(o.hidden, "neural");
-  Require(o.epochs >= 1, "neural.epochs", Str(o.epochs), "must be at least 1");
-  Require(std::isfinite(o.learning_rate) && o.learning_rate > 0, "neural.learning_rate",
-          Str(o.learning_rate), "must be positive and finite");
-  Require(std::isfinite(o.gamma) && o.gamma >= 0, "neural.gamma", Str(o.gamma),
-          "must be non-negative and finite");
-  Require(o.restarts >= 1, "neural.restarts", Str(o.restarts), "must be at least 1");
-  Require(o.network_samples >= 1, "neural.network_samples", Str(o.network_samples),
-          "must be at least 1");
-  Require(std::isfinite(o.max_condition) && o.max_condition >= n, "neural.max_condition",
-          Str(o.max_condition), "must be finite and at least n = " + Str(n));
-  Require(std::isfinite(lambda_scaled) && lambda_scaled >= 0, "lambda (scaled)", Str(lambda_scaled),
-          "must be non-negative and finite");
-  Require(threads >= 0, "threads", Str(threads), "must be 0 (all cores) or positive");
+  RequireOption(o.epochs >= 1, "neural.epochs", ">= 1", o.epochs);
+  RequireOption(std::isfinite(o.learning_rate) && o.learning_rate > 0, "neural.learning_rate",
+                "finite and > 0", o.learning_rate);
+  RequireOption(std::isfinite(o.gamma) && o.gamma >= 0, "neural.gamma", "finite and >= 0", o.gamma);
+  RequireOption(o.restarts >= 1, "neural.restarts", ">= 1", o.restarts);
+  RequireOption(o.network_samples >= 1, "neural.network_samples", ">= 1", o.network_samples);
+  internal::RequireMaxCondition("neural.max_condition", o.max_condition, n, false);
+  RequireOption(std::isfinite(lambda_scaled) && lambda_scaled >= 0, "lambda (scaled)",
+                "finite and >= 0", lambda_scaled);
+  RequireOption(threads >= 0, "threads", ">= 0 (0: all cores)", threads);
 }
 
 void ValidatePaper(const PaperOptions& o) {
   ValidateHidden(o.hidden, "paper");
-  Require(o.epochs >= 1, "paper.epochs", Str(o.epochs), "must be at least 1");
-  Require(std::isfinite(o.learning_rate) && o.learning_rate > 0, "paper.learning_rate",
-          Str(o.learning_rate), "must be positive and finite");
-  Require(std::isfinite(o.gamma) && o.gamma >= 0, "paper.gamma", Str(o.gamma),
-          "must be non-negative and finite");
-  Require(std::isfinite(o.lambda) && o.lambda >= 0, "paper.lambda", Str(o.lambda),
-          "must be non-negative and finite");
-  Require(o.max_restarts >= 1, "paper.max_restarts", Str(o.max_restarts), "must be at least 1");
+  RequireOption(o.epochs >= 1, "paper.epochs", ">= 1", o.epochs);
+  RequireOption(std::isfinite(o.learning_rate) && o.learning_rate > 0, "paper.learning_rate",
+                "finite and > 0", o.learning_rate);
+  RequireOption(std::isfinite(o.gamma) && o.gamma >= 0, "paper.gamma", "finite and >= 0", o.gamma);
+  RequireOption(std::isfinite(o.lambda) && o.lambda >= 0, "paper.lambda", "finite and >= 0",
+                o.lambda);
+  RequireOption(o.max_restarts >= 1, "paper.max_restarts", ">= 1", o.max_restarts);
 }
 
 // Rows of an even stride: at most `count` samples, the same every run.
@@ -303,8 +297,8 @@ double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda
     throw InputError("HingeLoss: Q is " + Str(q.rows()) + " x " + Str(q.cols()) +
                      ", the data has n = " + Str(n));
   }
-  Require(std::isfinite(lambda_scaled), "HingeLoss lambda", Str(lambda_scaled), "must be finite");
-  Require(std::isfinite(gamma), "HingeLoss gamma", Str(gamma), "must be finite");
+  RequireOption(std::isfinite(lambda_scaled), "HingeLoss lambda", "finite", lambda_scaled);
+  RequireOption(std::isfinite(gamma), "HingeLoss gamma", "finite", gamma);
   // The objective reads the lower triangle; symmetrise so an asymmetric Q
   // means its symmetric part, as it does in ξᵀQξ.
   const Eigen::MatrixXd symmetric = 0.5 * (q + q.transpose());
