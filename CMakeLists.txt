@@ -4,6 +4,7 @@ project(lyapcert VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # for clang-tidy (tests/cli/tidy.cmake)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -12,6 +13,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(LYAPCERT_BUILD_TESTS "Build the tests" ON)
 option(LYAPCERT_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(LYAPCERT_BUILD_EXAMPLES "Build the examples" ON)
+# Warnings are errors in the project's own targets (the library and the CLI);
+# not in tests, benchmarks and examples, whose gtest/benchmark macros and
+# third-party headers would make a compiler upgrade break the build for
+# nothing. Off for a distribution build with another compiler.
+option(LYAPCERT_WERROR "Treat warnings as errors in the library and the CLI" ON)
+set(LYAPCERT_WARNINGS -Wall -Wextra -Wpedantic $<$<BOOL:${LYAPCERT_WERROR}>:-Werror>)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -31,7 +38,7 @@ target_include_directories(lyapcert
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(lyapcert PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_options(lyapcert PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(lyapcert PRIVATE ${LYAPCERT_WARNINGS})
 # Each component adds its own sources (src/<component>/CMakeLists.txt).
 add_subdirectory(src)
 

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -45,7 +46,7 @@ void TuneAllocator() {
 // CLI names the flag that sets it ("--idle-timeout: ..."), where the
 // subcommand run has one.
 std::string WithFlagName(const lyapcert::InputError& e, const CLI::App& app) {
-  const std::string message = e.what();
+  std::string message = e.what();
   if (!e.file().empty() || e.line() != 0 || e.column().empty()) return message;
   std::string flag = "--" + e.column();
   std::replace(flag.begin(), flag.end(), '_', '-');
@@ -251,7 +252,7 @@ bool StderrIsTerminal() { return ::isatty(STDERR_FILENO) != 0; }
 lyapcert::ProgressFn TerminalProgress(bool quiet) {
   if (quiet || !StderrIsTerminal()) return {};
   return [](double fraction) {
-    std::fprintf(stderr, "\rlearning %3d%%", static_cast<int>(100 * fraction + 0.5));
+    std::fprintf(stderr, "\rlearning %3d%%", static_cast<int>(std::lround(100 * fraction)));
     if (fraction >= 1) std::fprintf(stderr, "\r             \r");
     std::fflush(stderr);
   };
@@ -346,7 +347,8 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
   return lyapcert::LoadCsv(in.file, in.columns, load);
 }
 
-int RunVerify(const std::string& cert_path, InputFlags in, const VerifyFlags& flags, bool quiet) {
+int RunVerify(const std::string& cert_path, const InputFlags& in, const VerifyFlags& flags,
+              bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   const lyapcert::Reverification r = lyapcert::Reverify(cert, data, flags.thresholds);
@@ -387,7 +389,7 @@ int RunVerify(const std::string& cert_path, InputFlags in, const VerifyFlags& fl
 // The certificate is re-verified on that log with this verifier's thresholds
 // (as `verify` does) and the page shows that verdict, not the file's; the exit
 // code is verify's (0 holds, 1 does not hold, 2 error).
-int RunReport(const std::string& cert_path, InputFlags in, ReportFlags report,
+int RunReport(const std::string& cert_path, const InputFlags& in, ReportFlags report,
               const VerifyFlags& flags, bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);

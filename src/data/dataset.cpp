@@ -219,6 +219,7 @@ void PrefaultForWrite(void* data, std::size_t bytes) {
   const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
   const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
   // Failure (an older kernel: EINVAL) only means the pages fault one by one.
+  // NOLINTNEXTLINE(performance-no-int-to-ptr): page-aligned bounds of the caller's buffer
   if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
 #else
   (void)data;

@@ -15,12 +15,14 @@ std::string Compose(const std::string& file, std::size_t line, const std::string
 
 }  // namespace
 
+// NOLINTNEXTLINE(performance-unnecessary-value-param): the public signature, kept
 InputError::InputError(std::string file, std::size_t line, std::string column, std::string message)
     : std::runtime_error(Compose(file, line, column, message)),
       file_(std::move(file)),
       line_(line),
       column_(std::move(column)) {}
 
-InputError::InputError(std::string message) : std::runtime_error(std::move(message)) {}
+// NOLINTNEXTLINE(performance-unnecessary-value-param): the public signature, kept
+InputError::InputError(std::string message) : std::runtime_error(message) {}
 
 }  // namespace lyapcert

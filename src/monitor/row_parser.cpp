@@ -113,6 +113,7 @@ void RowParser::ParseHeader(std::string_view line) {
   }
 }
 
+// NOLINTNEXTLINE(readability-function-size): 135 lines, to split (issue 14, left)
 void RowParser::ParseHeaderFields(std::string_view line) {
   delimiter_ = requested_delimiter_ != '\0' ? requested_delimiter_ : SniffDelimiter(line);
   SplitFields(line, delimiter_, &fields_);

@@ -61,6 +61,7 @@ std::vector<ReferenceSine> TwoSines() { return {{0, 1.0, 0.2, 0.0}, {0, 0.3, 0.7
 
 }  // namespace
 
+// NOLINTNEXTLINE(readability-function-size): a data table, one entry per case
 std::vector<LabelledCase> LabelledSuite() {
   std::vector<LabelledCase> suite;
   std::uint64_t seed = 1001;
@@ -325,6 +326,7 @@ std::vector<LabelledCase> LabelledSuite() {
   return suite;
 }
 
+// NOLINTNEXTLINE(readability-function-size): a data table, one entry per case
 std::vector<LabelledCase> ExtendedSuite() {
   std::vector<LabelledCase> suite;
   std::uint64_t seed = 2001;
