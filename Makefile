@@ -38,7 +38,9 @@ bench: build
 # ASan + UBSan build of the library, the CLI and the tests (docs/performance.md,
 # "Sanitizers"), then the unit and CLI tests. The install tests are left out:
 # their consumer project is a separate CMake build that links the installed
-# (instrumented) library without the sanitizer runtime.
+# (instrumented) library without the sanitizer runtime. Warnings are not
+# errors here nor in `fuzz` (LYAPCERT_WERROR=OFF): -Werror gates the release
+# build `make test` runs; instrumented or clang builds only report.
 SANITIZE_DIR ?= build-sanitize
 SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 # The chart library of an existing build is reused (no second npm ci).
@@ -46,7 +48,8 @@ WEB_MODULES = $(if $(wildcard $(BUILD_DIR)/web/node_modules/echarts),-DLYAPCERT_
 sanitize: deps
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
-	  -DLYAPCERT_SANITIZE=ON -DLYAPCERT_BUILD_BENCHMARKS=OFF -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
+	  -DLYAPCERT_SANITIZE=ON -DLYAPCERT_WERROR=OFF -DLYAPCERT_BUILD_BENCHMARKS=OFF \
+	  -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -67,7 +70,8 @@ fuzz: deps
 	fi
 	cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
 	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
-	  -DLYAPCERT_FUZZ=ON -DLYAPCERT_BUILD_BENCHMARKS=OFF -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
+	  -DLYAPCERT_FUZZ=ON -DLYAPCERT_WERROR=OFF -DLYAPCERT_BUILD_BENCHMARKS=OFF \
+	  -DLYAPCERT_BUILD_EXAMPLES=OFF $(WEB_MODULES)
 	cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p $(FUZZ_DIR)/fuzz/corpus/$$t $(FUZZ_DIR)/fuzz/artifacts/$$t; \

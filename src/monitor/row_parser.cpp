@@ -113,7 +113,52 @@ void RowParser::ParseHeader(std::string_view line) {
   }
 }
 
-// NOLINTNEXTLINE(readability-function-size): 135 lines, to split (issue 14, left)
+namespace {
+
+int FindColumn(const std::vector<std::string>& names, const std::string& name) {
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+}
+
+// The first conventional time name, else the first name starting with
+// "time" (case-insensitive); -1 if none.
+int ConventionalTimeColumn(const std::vector<std::string>& names) {
+  static const std::array<std::string_view, 8> kTimeNames = {
+      "time", "t", "timestamp", "time (s)", "time_s", "time[s]", "seconds", "sec"};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string lower = Lower(names[i]);
+    for (std::string_view candidate : kTimeNames) {
+      if (lower == candidate) return static_cast<int>(i);
+    }
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (Lower(names[i]).rfind("time", 0) == 0) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// The columns as the simulator writes them: <axis>_ref,<axis> pairs, else
+// <axis>_err columns (both empty if neither).
+ColumnSpec DetectColumns(ColumnSpec spec, const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    if (EndsWith(name, "_ref")) {
+      const std::string axis = name.substr(0, name.size() - 4);
+      if (FindColumn(names, axis) >= 0) {
+        spec.reference.push_back(name);
+        spec.state.push_back(axis);
+      }
+    }
+  }
+  if (spec.reference.empty()) {
+    for (const std::string& name : names) {
+      if (EndsWith(name, "_err")) spec.error.push_back(name);
+    }
+  }
+  return spec;
+}
+
+}  // namespace
+
 void RowParser::ParseHeaderFields(std::string_view line) {
   delimiter_ = requested_delimiter_ != '\0' ? requested_delimiter_ : SniffDelimiter(line);
   SplitFields(line, delimiter_, &fields_);
@@ -123,10 +168,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
                      "header '" + std::string(line) + "' has fewer than two columns (delimiter " +
                          DelimiterName(delimiter_) + ")");
   }
-  auto find = [&](const std::string& name) -> int {
-    const auto it = std::find(names.begin(), names.end(), name);
-    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-  };
+  auto find = [&](const std::string& name) { return FindColumn(names, name); };
   auto require = [&](const std::string& name, const char* role) -> int {
     const int index = find(name);
     if (index < 0) {
@@ -141,18 +183,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
   if (!columns_.time.empty()) {
     time_index_ = require(columns_.time, "time");
   } else {
-    time_index_ = -1;
-    static const std::array<std::string_view, 8> kTimeNames = {
-        "time", "t", "timestamp", "time (s)", "time_s", "time[s]", "seconds", "sec"};
-    for (std::size_t i = 0; i < names.size() && time_index_ < 0; ++i) {
-      const std::string lower = Lower(names[i]);
-      for (std::string_view candidate : kTimeNames) {
-        if (lower == candidate) time_index_ = static_cast<int>(i);
-      }
-    }
-    for (std::size_t i = 0; i < names.size() && time_index_ < 0; ++i) {
-      if (Lower(names[i]).rfind("time", 0) == 0) time_index_ = static_cast<int>(i);
-    }
+    time_index_ = ConventionalTimeColumn(names);
     if (time_index_ < 0) {
       throw InputError(source_, line_number_, "",
                        "no time column in header '" + std::string(line) +
@@ -163,21 +194,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
   ColumnSpec spec = columns_;
   const bool given = !spec.reference.empty() || !spec.state.empty() || !spec.error.empty();
   if (!given) {
-    // Auto-detect, as the simulator writes: <axis>_ref,<axis> or <axis>_err.
-    for (const std::string& name : names) {
-      if (EndsWith(name, "_ref")) {
-        const std::string axis = name.substr(0, name.size() - 4);
-        if (find(axis) >= 0) {
-          spec.reference.push_back(name);
-          spec.state.push_back(axis);
-        }
-      }
-    }
-    if (spec.reference.empty()) {
-      for (const std::string& name : names) {
-        if (EndsWith(name, "_err")) spec.error.push_back(name);
-      }
-    }
+    spec = DetectColumns(std::move(spec), names);
     if (spec.reference.empty() && spec.error.empty()) {
       throw InputError(source_, line_number_, "",
                        "cannot tell the columns from header '" + std::string(line) +
