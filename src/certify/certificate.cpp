@@ -131,6 +131,7 @@ std::vector<std::string> GetStrings(const json& doc, const char* name) {
 
 }  // namespace
 
+// NOLINTNEXTLINE(readability-function-size): 164 lines, to split (issue 14, left)
 std::string CertificateJson(const CertifyResult& r, const Dataset& data, const CertifyOptions& o,
                             const ColumnSpec* columns, const LoadOptions* load) {
   const Verification& v = r.verification;
@@ -297,77 +298,12 @@ std::string CertificateJson(const CertifyResult& r, const Dataset& data, const C
   return doc.dump(2) + "\n";
 }
 
-StoredCertificate ReadCertificate(const std::string& path) {
-  StoredCertificate c;
-  c.json = certify::ReadBounded(path);
-  const json doc = certify::ParseLocated(c.json, path);
-  if (!doc.is_object()) Bad(path, "", "not a JSON object");
-  c.schema_version = static_cast<int>(certify::CheckedInteger(Field(doc, path, "schema_version"),
-                                                              path, "schema_version", 0, 1 << 30));
-  if (c.schema_version != kSchemaVersion && c.schema_version != 1) {
-    Bad(path, "schema_version",
-        "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
-            kVersion + ") reads versions 1 and " + std::to_string(kSchemaVersion));
-  }
-  // Schema 1 predates the digest: such a file is read (without an input),
-  // and cannot be checked for alteration.
-  if (c.schema_version >= 2) certify::CheckDigest(doc, path);
-  if (doc.contains("version") && doc["version"].is_string())
-    c.version = doc["version"].get<std::string>();
-  if (doc.contains("method") && doc["method"].is_string())
-    c.method = doc["method"].get<std::string>();
-  const json& verdict = Field(doc, path, "verdict");
-  if (!verdict.is_string()) Bad(path, "verdict", "expected a string");
-  try {
-    c.verdict = VerdictFromString(verdict.get<std::string>());
-  } catch (const InputError&) {
-    Bad(path, "verdict", "unknown verdict " + verdict.dump());
-  }
-  // Up to 256 axes: far above any log, and Q (n² doubles, allocated before
-  // its rows are checked) stays at 2 MB.
-  const int n = static_cast<int>(
-      certify::CheckedInteger(Field(doc, path, "dimension"), path, "dimension", 2, 512));
-  if (n % 2 != 0) Bad(path, "dimension", "expected an even integer >= 2, got " + std::to_string(n));
-  c.lambda = GetNumber(doc, path, "lambda");
-  if (!(c.lambda >= 0)) Bad(path, "lambda", "must be >= 0");
-  if (doc.contains("epsilon") && doc["epsilon"].is_number())
-    c.epsilon = doc["epsilon"].get<double>();
-  if (doc.contains("level") && doc["level"].is_number()) c.level = doc["level"].get<double>();
-  c.q = GetMatrix(doc, path, "Q", n);
-  c.axes = GetStrings(doc, "axes");
-  if (static_cast<int>(c.axes.size()) * 2 != n) {
-    Bad(path, "axes", "expected " + std::to_string(n / 2) + " axis names");
-  }
-  if (c.schema_version >= 2 && doc.contains("input_model") && doc["input_model"].is_object()) {
-    const json& im = doc["input_model"];
-    c.input_names = GetStrings(im, "inputs");
-    const auto p = static_cast<int>(c.input_names.size());
-    if (p > 0) {
-      const json& b = Field(im, path, "B");
-      if (!b.is_array() || static_cast<int>(b.size()) != n) {
-        Bad(path, "input_model.B",
-            "expected an " + std::to_string(n) + "x" + std::to_string(p) + " array");
-      }
-      c.input_gain.resize(n, p);
-      for (int i = 0; i < n; ++i) {
-        const json& row = b[static_cast<std::size_t>(i)];
-        if (!row.is_array() || static_cast<int>(row.size()) != p) {
-          Bad(path, "input_model.B",
-              "row " + std::to_string(i) + " is not an array of " + std::to_string(p));
-        }
-        for (int j = 0; j < p; ++j) {
-          const json& x = row[static_cast<std::size_t>(j)];
-          if (!x.is_number()) Bad(path, "input_model.B", "entry is not a number");
-          c.input_gain(i, j) = x.get<double>();
-        }
-      }
-    } else {
-      c.input_gain.resize(n, 0);
-    }
-  }
-  if (doc.contains("input_sha256") && doc["input_sha256"].is_string()) {
-    c.input_sha256 = doc["input_sha256"].get<std::string>();
-  }
+namespace certify {
+
+// The verifier's thresholds, columns and load options as recorded (any may
+// be missing: defaults then).
+void ReadRecordedOptions(const json& doc, StoredCertificate* stored) {
+  StoredCertificate& c = *stored;
   if (doc.contains("options") && doc["options"].is_object()) {
     const json& o = doc["options"];
     if (o.contains("verify") && o["verify"].is_object()) {
@@ -417,7 +353,88 @@ StoredCertificate ReadCertificate(const std::string& path) {
         c.load.gap_factor = l["gap_factor"].get<double>();
     }
   }
+}
+
+// `path` names the document in messages (a file, or "<certificate>").
+StoredCertificate ParseCertificate(std::string text, const std::string& path) {
+  StoredCertificate c;
+  c.json = std::move(text);
+  const json doc = ParseLocated(c.json, path);
+  if (!doc.is_object()) Bad(path, "", "not a JSON object");
+  c.schema_version = static_cast<int>(
+      CheckedInteger(Field(doc, path, "schema_version"), path, "schema_version", 0, 1 << 30));
+  if (c.schema_version != kSchemaVersion && c.schema_version != 1) {
+    Bad(path, "schema_version",
+        "certificate has schema_version " + std::to_string(c.schema_version) + "; this lyapcert (" +
+            kVersion + ") reads versions 1 and " + std::to_string(kSchemaVersion));
+  }
+  // Schema 1 predates the digest: such a file is read (without an input),
+  // and cannot be checked for alteration.
+  if (c.schema_version >= 2) CheckDigest(doc, path);
+  if (doc.contains("version") && doc["version"].is_string())
+    c.version = doc["version"].get<std::string>();
+  if (doc.contains("method") && doc["method"].is_string())
+    c.method = doc["method"].get<std::string>();
+  const json& verdict = Field(doc, path, "verdict");
+  if (!verdict.is_string()) Bad(path, "verdict", "expected a string");
+  try {
+    c.verdict = VerdictFromString(verdict.get<std::string>());
+  } catch (const InputError&) {
+    Bad(path, "verdict", "unknown verdict " + verdict.dump());
+  }
+  // Up to 256 axes: far above any log, and Q (n² doubles, allocated before
+  // its rows are checked) stays at 2 MB.
+  const int n =
+      static_cast<int>(CheckedInteger(Field(doc, path, "dimension"), path, "dimension", 2, 512));
+  if (n % 2 != 0) Bad(path, "dimension", "expected an even integer >= 2, got " + std::to_string(n));
+  c.lambda = GetNumber(doc, path, "lambda");
+  if (!(c.lambda >= 0)) Bad(path, "lambda", "must be >= 0");
+  if (doc.contains("epsilon") && doc["epsilon"].is_number())
+    c.epsilon = doc["epsilon"].get<double>();
+  if (doc.contains("level") && doc["level"].is_number()) c.level = doc["level"].get<double>();
+  c.q = GetMatrix(doc, path, "Q", n);
+  c.axes = GetStrings(doc, "axes");
+  if (static_cast<int>(c.axes.size()) * 2 != n) {
+    Bad(path, "axes", "expected " + std::to_string(n / 2) + " axis names");
+  }
+  if (c.schema_version >= 2 && doc.contains("input_model") && doc["input_model"].is_object()) {
+    const json& im = doc["input_model"];
+    c.input_names = GetStrings(im, "inputs");
+    const auto p = static_cast<int>(c.input_names.size());
+    if (p > 0) {
+      const json& b = Field(im, path, "B");
+      if (!b.is_array() || static_cast<int>(b.size()) != n) {
+        Bad(path, "input_model.B",
+            "expected an " + std::to_string(n) + "x" + std::to_string(p) + " array");
+      }
+      c.input_gain.resize(n, p);
+      for (int i = 0; i < n; ++i) {
+        const json& row = b[static_cast<std::size_t>(i)];
+        if (!row.is_array() || static_cast<int>(row.size()) != p) {
+          Bad(path, "input_model.B",
+              "row " + std::to_string(i) + " is not an array of " + std::to_string(p));
+        }
+        for (int j = 0; j < p; ++j) {
+          const json& x = row[static_cast<std::size_t>(j)];
+          if (!x.is_number()) Bad(path, "input_model.B", "entry is not a number");
+          c.input_gain(i, j) = x.get<double>();
+        }
+      }
+    } else {
+      c.input_gain.resize(n, 0);
+    }
+  }
+  if (doc.contains("input_sha256") && doc["input_sha256"].is_string()) {
+    c.input_sha256 = doc["input_sha256"].get<std::string>();
+  }
+  ReadRecordedOptions(doc, &c);
   return c;
+}
+
+}  // namespace certify
+
+StoredCertificate ReadCertificate(const std::string& path) {
+  return certify::ParseCertificate(certify::ReadBounded(path), path);
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {

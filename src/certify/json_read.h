@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "lyapcert/certificate.h"
+
 namespace lyapcert::certify {
 
 /// Largest certificate file read (a 12-dimensional certificate with every
@@ -22,6 +24,11 @@ inline constexpr int kMaxJsonDepth = 64;
 /// nesting deeper than kMaxJsonDepth throws InputError(path, line, "",
 /// "column C: ...").
 [[nodiscard]] nlohmann::json ParseLocated(const std::string& text, const std::string& path);
+
+/// The one certificate reader: parses and validates certificate JSON
+/// (ReadCertificate reads a file with it; the report reads the document it
+/// draws with it). `path` names the document in messages.
+[[nodiscard]] StoredCertificate ParseCertificate(std::string text, const std::string& path);
 
 /// An integer field within [lo, hi]: a number with a fractional part, a float,
 /// a value out of range or one beyond 64 bits is an InputError naming it.

@@ -57,87 +57,31 @@ struct CertificateView {
   double epsilon = 0;
 };
 
-double NumberField(const json& doc, const char* name) {
-  if (!doc.contains(name) || !doc[name].is_number()) {
-    throw InputError(kCertificateLabel, 0, name, "missing or not a number");
-  }
-  return doc[name].get<double>();
-}
-
+// The certificate as the one reader reads it (certify::ParseCertificate),
+// checked against the data it is drawn on.
 CertificateView ParseCertificate(const std::string& text, const Dataset& data) {
-  const json doc = certify::ParseLocated(text, kCertificateLabel);
-  if (!doc.is_object()) throw InputError(kCertificateLabel, 0, "", "not a JSON object");
-  CertificateView c;
-  c.lambda = NumberField(doc, "lambda");
-  c.level = NumberField(doc, "level");
-  c.epsilon = NumberField(doc, "epsilon");
+  const StoredCertificate stored = certify::ParseCertificate(text, kCertificateLabel);
   const int n = data.dimension();
-  if (!doc.contains("Q") || !doc["Q"].is_array())
-    throw InputError(kCertificateLabel, 0, "Q", "missing or not an array");
-  const json& q = doc["Q"];
-  if (static_cast<int>(q.size()) != n) {
+  if (stored.q.rows() != n) {
     throw InputError(
         kCertificateLabel, 0, "Q",
-        std::to_string(q.size()) + " rows, but the data has dimension " + std::to_string(n));
+        std::to_string(stored.q.rows()) + " rows, but the data has dimension " + std::to_string(n));
   }
-  c.q.resize(n, n);
-  for (int i = 0; i < n; ++i) {
-    if (!q[i].is_array() || static_cast<int>(q[i].size()) != n) {
-      throw InputError(kCertificateLabel, 0, "Q",
-                       "row " + std::to_string(i) + " is not " + std::to_string(n) + " numbers");
-    }
-    for (int j = 0; j < n; ++j) {
-      if (!q[i][j].is_number()) {
-        throw InputError(
-            kCertificateLabel, 0, "Q",
-            "entry (" + std::to_string(i) + ", " + std::to_string(j) + ") is " + q[i][j].dump());
-      }
-      c.q(i, j) = q[i][j].get<double>();
-    }
-  }
-  // Schema 2: the input gain B (n x p), by input name.
-  c.gain = Eigen::MatrixXd::Zero(n, data.input.cols());
-  if (doc.contains("input_model") && doc["input_model"].is_object()) {
-    const json& im = doc["input_model"];
-    std::vector<std::string> names;
-    if (im.contains("inputs") && im["inputs"].is_array()) {
-      for (const json& x : im["inputs"]) {
-        if (x.is_string()) names.push_back(x.get<std::string>());
-      }
-    }
-    const auto p = static_cast<Eigen::Index>(names.size());
-    Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, p);
-    if (p > 0 && im.contains("B") && im["B"].is_array() && static_cast<int>(im["B"].size()) == n) {
-      for (int i = 0; i < n; ++i) {
-        const json& row = im["B"][static_cast<std::size_t>(i)];
-        if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != p)
-          throw InputError(kCertificateLabel, 0, "input_model.B",
-                           "row " + std::to_string(i) + " has the wrong length");
-        for (Eigen::Index j = 0; j < p; ++j) {
-          const json& x = row[static_cast<std::size_t>(j)];
-          if (!x.is_number())
-            throw InputError(kCertificateLabel, 0, "input_model.B", "not a number");
-          b(i, j) = x.get<double>();
-        }
-      }
-    }
-    c.gain = GainForInputs(data, names, b);
-  }
-  if (!doc.contains("axes") || !doc["axes"].is_array())
-    throw InputError(kCertificateLabel, 0, "axes", "missing or not an array");
-  std::vector<std::string> axes;
-  for (const json& a : doc["axes"]) {
-    if (!a.is_string())
-      throw InputError(kCertificateLabel, 0, "axes", "entry " + a.dump() + " is not a string");
-    axes.push_back(a.get<std::string>());
-  }
-  if (axes != data.axes) {
+  if (stored.axes != data.axes) {
     std::string got, want;
-    for (const auto& a : axes) got += (got.empty() ? "" : ",") + a;
+    for (const auto& a : stored.axes) got += (got.empty() ? "" : ",") + a;
     for (const auto& a : data.axes) want += (want.empty() ? "" : ",") + a;
     throw InputError(kCertificateLabel, 0, "axes",
                      "certificate axes [" + got + "] differ from the data's [" + want + "]");
   }
+  CertificateView c;
+  c.q = stored.q;
+  c.lambda = stored.lambda;
+  c.level = stored.level;
+  c.epsilon = stored.epsilon;
+  // Schema 2: the input gain B (n x p), by input name.
+  c.gain = stored.input_names.empty() ? Eigen::MatrixXd::Zero(n, data.input.cols())
+                                      : GainForInputs(data, stored.input_names, stored.input_gain);
   return c;
 }
 

@@ -182,11 +182,16 @@ TEST_F(ReportTest, RejectsBadCertificatesWithAMessage) {
 
   json doc = json::parse(CertificateFor(data));
   doc["Q"] = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
-  EXPECT_NE(message(doc.dump()).find("3 rows, but the data has dimension 2"), std::string::npos);
+  EXPECT_NE(message(doc.dump()).find("column 'Q': expected a 2x2 array"), std::string::npos);
+  doc["dimension"] = 4;
+  doc["axes"] = {"x", "y"};
+  doc["Q"] = {
+      {1.0, 0.0, 0.0, 0.0}, {0.0, 1.0, 0.0, 0.0}, {0.0, 0.0, 1.0, 0.0}, {0.0, 0.0, 0.0, 1.0}};
+  EXPECT_NE(message(doc.dump()).find("4 rows, but the data has dimension 2"), std::string::npos);
 
   doc = json::parse(CertificateFor(data));
   doc["Q"][1][0] = "x";
-  EXPECT_NE(message(doc.dump()).find("entry (1, 0) is \"x\""), std::string::npos);
+  EXPECT_NE(message(doc.dump()).find("entry (1,0) is not a number"), std::string::npos);
 
   doc = json::parse(CertificateFor(data));
   doc["axes"] = {"altitude"};
@@ -197,7 +202,7 @@ TEST_F(ReportTest, RejectsBadCertificatesWithAMessage) {
   doc.erase("lambda");
   const std::string m = message(doc.dump());
   EXPECT_NE(m.find("lambda"), std::string::npos) << m;
-  EXPECT_NE(m.find("missing or not a number"), std::string::npos) << m;
+  EXPECT_NE(m.find("missing field in certificate"), std::string::npos) << m;
   EXPECT_FALSE(fs::exists(path)) << "nothing is written on bad input";
 
   ReportOptions two_units;
