@@ -19,6 +19,16 @@ def cli():
     return path
 
 
+@pytest.fixture(scope="session")
+def cli_certificate(cli, tmp_path_factory):
+    """A certificate the CLI wrote: `lyapcert certify stable_1axis.csv` (the goldens under
+    tests/golden hold only the fields they guard, not whole certificates)."""
+    path = str(tmp_path_factory.mktemp("cli") / "stable_1axis.json")
+    run_cli(cli, "certify", suite_path("stable_1axis.csv"), "--time", "time", "--reference",
+            "x_ref", "--state", "x", "--json", path, "--quiet", expect=0)
+    return path
+
+
 def suite_path(name):
     return os.path.join(SUITE, name)
 

@@ -58,9 +58,9 @@ def test_json_round_trip(cert, tmp_path):
     assert "verdict: certified" in loaded.summary()  # from the file's fields
 
 
-def test_cli_certificate_loads():
-    """A certificate the CLI wrote (the golden file) reads with the same fields."""
-    path = suite_path("../../golden/stable_1axis.json")
+def test_cli_certificate_loads(cli_certificate):
+    """A certificate the CLI wrote reads with the same fields."""
+    path = cli_certificate
     cert = lyapcert.Certificate.load(path)
     doc = json.loads(open(path).read())
     np.testing.assert_array_equal(cert.Q, np.array(doc["Q"]))

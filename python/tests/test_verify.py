@@ -54,10 +54,10 @@ def test_wrong_dimension(cert):
 
 
 @pytest.mark.parametrize("log", ["stable_1axis.csv", "unstable_1axis.csv"])
-def test_matches_cli_verify(cli, log):
-    """The CLI's golden certificate verified from Python prints what `lyapcert verify` prints
+def test_matches_cli_verify(cli, cli_certificate, log):
+    """A certificate the CLI wrote, verified from Python, prints what `lyapcert verify` prints
     (less the sha256 line: arrays have no file hash)."""
-    golden = suite_path("../../golden/stable_1axis.json")
+    golden = cli_certificate
     path = suite_path(log)
     code, stdout, _ = run_cli(cli, "verify", golden, path)
     t, data = positions(log)

@@ -80,7 +80,9 @@ TEST(Certificate, RelaxedThresholdsWithAValidDigestStillFail) {
 // ParseCertificate (the Python package's from_json) reads what ReadCertificate
 // reads, and names its source in messages.
 TEST(Certificate, ParsedFromTextAsFromTheFile) {
-  const std::string path = kGolden + "stable_1axis.json";
+  testing::TempDir dir("certificate_test");
+  const std::string path = dir.File("stable_1axis.json");
+  WriteJson(path, Issued("stable_1axis"));
   std::ifstream in(path);
   std::stringstream text;
   text << in.rdbuf();
