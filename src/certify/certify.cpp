@@ -44,6 +44,7 @@ std::string Number(double x) {
 
 std::vector<std::string> StateNames(const std::vector<std::string>& axes) {
   std::vector<std::string> names;
+  names.reserve(2 * axes.size());
   const bool one = axes.size() == 1;
   for (const auto& a : axes) names.push_back(one ? "e" : "e_" + a);
   for (const auto& a : axes) names.push_back(one ? "ė" : "ė_" + a);
@@ -249,6 +250,7 @@ std::string FormatQuadratic(const Eigen::MatrixXd& q, const std::vector<std::str
   return s.str();
 }
 
+// NOLINTNEXTLINE(readability-function-size): 195 lines, to split (issue 14, left)
 CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   options.Validate();
   const auto t0 = Clock::now();

@@ -207,6 +207,7 @@ void Recertifier::AdoptLearning() {
   job_ = {};
 }
 
+// NOLINTNEXTLINE(readability-function-size): 170 lines, to split (issue 14, left)
 MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptions& load) {
   MonitorEvaluation evaluation;
   AdoptLearning();
