@@ -1,6 +1,7 @@
 """Bad input: an InputError (a ValueError) naming the argument and the index, with the
 CLI's message where the CLI has the same error; no output file written."""
 import os
+import re
 
 import numpy as np
 import pytest
@@ -124,7 +125,9 @@ def test_option_types(log):
         lyapcert.certify(t, reference=r, state=x, no_such_option=1)
 
 
-# CLI flags, keywords: the library's validation message, as `lyapcert certify` prints it.
+# CLI flags, keywords: the library's validation message, as `lyapcert certify` prints it
+# (the library names the option field, "column 'epochs': ...", the CLI the flag that sets
+# it, "--epochs: ...").
 SAME_AS_CLI = [
     (["--lambda", "-1"], dict(lambda_=-1.0)),
     (["--epochs", "0"], dict(epochs=0)),
@@ -147,6 +150,11 @@ def test_option_messages_are_the_clis(cli, tmp_path, log, flags, keywords):
                            "--json", str(out), expect=2)
     assert not out.exists()
     message = certify_error(t, reference=r, state=x, json=str(out), **keywords)
+    field = re.match(r"column '([a-z_.]+)': ", message)
+    if field:
+        flag = "--" + field.group(1).split(".")[-1].replace("_", "-")
+        if flag in flags:
+            message = flag + ": " + message[field.end():]
     assert stderr.strip() == "lyapcert: error: " + message
     assert not out.exists()
 

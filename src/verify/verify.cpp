@@ -400,8 +400,7 @@ std::string Join(const std::vector<std::string>& names) {
   return out;
 }
 
-// NOLINTNEXTLINE(readability-function-size): the verdict rule in one place, to split (issue 14,
-// left)
+// NOLINTNEXTLINE(readability-function-size): 169 lines, to split (issue 14, left)
 Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double lambda,
                              const VerifyOptions& options, bool details) {
   const int m = data.axis_count();
