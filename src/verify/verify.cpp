@@ -535,15 +535,29 @@ Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double la
           axis.verdict = Verdict::kNotCertified;
       }
       reason << "no contraction shown on " << Join(failing)
-             << ": the decrease condition fails up to the largest errors and the orbit does not "
-                "shrink (the last half of the log never comes near the origin)";
+             << ": the decrease condition fails up to the largest errors and ";
+      if (ev.has_input) {
+        reason << "the free motion fitted to the log (less the input's part) is undamped (R² "
+               << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
+      } else {
+        reason << "the orbit does not shrink (the last half of the log never comes near the "
+                  "origin)";
+      }
     } else {
       out.verdict = Verdict::kInconclusive;
       reason << "no contraction shown on " << Join(failing) << " (the smallest set the decrease "
              << "holds outside of reaches more than " << options.max_bound_ratio * 100
-             << "% of the largest error), but the log recovers from its largest excursion: "
-             << "a disturbance the log does not measure may dominate; give the input or a longer "
-                "log";
+             << "% of the largest error), but ";
+      if (g.recovered) {
+        reason << "the log recovers from its largest excursion";
+      } else {
+        reason << "nothing shows it does not contract: the log ends before its largest "
+                  "excursion could decay, and the free motion fitted to it is not clearly "
+                  "undamped (R² "
+               << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
+      }
+      reason << ": a disturbance the log does not measure may dominate; give the input or a "
+                "longer log";
     }
   } else if (out.condition_scaled > options.max_condition) {
     // A badly conditioned Q certifies nothing (an axis could hide behind it,
