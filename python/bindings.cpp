@@ -67,44 +67,23 @@ lyapcert::LoadOptions LoadFrom(const py::dict& d) {
   return o;
 }
 
-// LearnFlags::Options of the CLI, flag for flag.
+// The CLI's learner flags, keyword for keyword (CertifySettings maps both).
 lyapcert::CertifyOptions CertifyFrom(const py::dict& d) {
-  lyapcert::CertifyOptions o;
-  const std::string method = Get<std::string>(d, "method").value_or("neural");
-  const std::string optimizer = Get<std::string>(d, "optimizer").value_or("adam");
-  if (optimizer != "adam" && optimizer != "gd") {
-    throw lyapcert::InputError("", 0, "optimizer",
-                               "unknown optimizer '" + optimizer + "' (expected adam or gd)");
-  }
-  const auto gamma = Get<double>(d, "gamma");
-  const auto epochs = Get<int>(d, "epochs");
-  const auto restarts = Get<int>(d, "restarts");
-  const auto learning_rate = Get<double>(d, "learning_rate");
-  const auto hidden = Get<std::vector<int>>(d, "hidden").value_or(std::vector<int>{});
-  o.method = lyapcert::MethodFromString(method);
-  o.lambda = Get<double>(d, "lambda");
-  Set(d, "seed", &o.seed);
-  Set(d, "threads", &o.threads);
-  if (o.method == lyapcert::Method::kPaper) {
-    if (gamma) o.paper.gamma = *gamma;
-    if (epochs) o.paper.epochs = *epochs;
-    if (restarts) o.paper.max_restarts = *restarts;
-    if (learning_rate) o.paper.learning_rate = *learning_rate;
-    if (!hidden.empty()) o.paper.hidden = hidden;
-    if (o.lambda) o.paper.lambda = *o.lambda;
-  } else {
-    if (gamma) o.neural.gamma = *gamma;
-    if (epochs) o.neural.epochs = *epochs;
-    if (restarts) o.neural.restarts = *restarts;
-    if (learning_rate) o.neural.learning_rate = *learning_rate;
-    if (!hidden.empty()) o.neural.hidden = hidden;
-  }
-  o.neural.optimizer =
-      optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
-  Set(d, "violation_budget", &o.verify.violation_budget);
-  Set(d, "confidence", &o.verify.confidence);
-  o.cross_check = !Get<bool>(d, "no_cross_check").value_or(false);
-  return o;
+  lyapcert::CertifySettings s;
+  Set(d, "method", &s.method);
+  Set(d, "optimizer", &s.optimizer);
+  s.lambda = Get<double>(d, "lambda");
+  s.gamma = Get<double>(d, "gamma");
+  s.epochs = Get<int>(d, "epochs");
+  s.restarts = Get<int>(d, "restarts");
+  s.learning_rate = Get<double>(d, "learning_rate");
+  Set(d, "hidden", &s.hidden);
+  Set(d, "seed", &s.seed);
+  Set(d, "threads", &s.threads);
+  Set(d, "violation_budget", &s.violation_budget);
+  Set(d, "confidence", &s.confidence);
+  Set(d, "no_cross_check", &s.no_cross_check);
+  return s.Options();
 }
 
 // VerifyFlags of the CLI: this verifier's defaults unless given.

@@ -150,71 +150,36 @@ struct InputFlags {
 };
 
 struct LearnFlags {
-  std::string method = "neural";
-  std::optional<double> lambda;
-  std::optional<double> gamma;
-  std::optional<int> epochs;
-  std::optional<int> restarts;
-  std::optional<double> learning_rate;
-  std::vector<int> hidden;
-  std::string optimizer = "adam";
-  std::uint64_t seed = 1;
-  int threads = 0;
-  double violation_budget = lyapcert::VerifyOptions{}.violation_budget;
-  double confidence = lyapcert::VerifyOptions{}.confidence;
-  bool no_cross_check = false;
+  lyapcert::CertifySettings settings;
 
   void Add(CLI::App& app) {
-    app.add_option("--method", method,
+    app.add_option("--method", settings.method,
                    "learner: neural (default), paper (the reference method), convex")
         ->check(CLI::IsMember({"neural", "paper", "convex"}));
-    app.add_option("--lambda", lambda,
+    app.add_option("--lambda", settings.lambda,
                    "decay rate in 1/s (default: chosen from the data; see docs/verdict.md)");
-    app.add_option("--gamma", gamma,
+    app.add_option("--gamma", settings.gamma,
                    "hinge margin (neural: scaled units, default 0.01; paper: 1e-4)");
-    app.add_option("--epochs", epochs, "training epochs per restart (neural 300, paper 100)");
-    app.add_option("--restarts", restarts,
+    app.add_option("--epochs", settings.epochs,
+                   "training epochs per restart (neural 300, paper 100)");
+    app.add_option("--restarts", settings.restarts,
                    "restarts (neural: 4 in parallel; paper: up to 100 until accepted)");
-    app.add_option("--learning-rate", learning_rate, "step size (neural 1e-2, paper 1e-2)");
-    app.add_option("--hidden", hidden, "hidden layer widths, e.g. 32,32")->delimiter(',');
-    app.add_option("--optimizer", optimizer, "neural optimiser: adam (default) or gd")
+    app.add_option("--learning-rate", settings.learning_rate,
+                   "step size (neural 1e-2, paper 1e-2)");
+    app.add_option("--hidden", settings.hidden, "hidden layer widths, e.g. 32,32")->delimiter(',');
+    app.add_option("--optimizer", settings.optimizer, "neural optimiser: adam (default) or gd")
         ->check(CLI::IsMember({"adam", "gd"}));
-    app.add_option("--seed", seed, "master seed (every random stream derives from it)");
-    app.add_option("--threads", threads, "threads for restarts (0 = all cores)");
-    app.add_option("--violation-budget", violation_budget,
+    app.add_option("--seed", settings.seed, "master seed (every random stream derives from it)");
+    app.add_option("--threads", settings.threads, "threads for restarts (0 = all cores)");
+    app.add_option("--violation-budget", settings.violation_budget,
                    "allowed share of violations outside the claimed set");
-    app.add_option("--confidence", confidence, "confidence level of the violation-rate bound");
-    app.add_flag("--no-cross-check", no_cross_check,
+    app.add_option("--confidence", settings.confidence,
+                   "confidence level of the violation-rate bound");
+    app.add_flag("--no-cross-check", settings.no_cross_check,
                  "skip the exact convex optimum beside the learner");
   }
 
-  lyapcert::CertifyOptions Options() const {
-    lyapcert::CertifyOptions o;
-    o.method = lyapcert::MethodFromString(method);
-    o.lambda = lambda;
-    o.seed = seed;
-    o.threads = threads;
-    if (o.method == lyapcert::Method::kPaper) {
-      if (gamma) o.paper.gamma = *gamma;
-      if (epochs) o.paper.epochs = *epochs;
-      if (restarts) o.paper.max_restarts = *restarts;
-      if (learning_rate) o.paper.learning_rate = *learning_rate;
-      if (!hidden.empty()) o.paper.hidden = hidden;
-      if (lambda) o.paper.lambda = *lambda;
-    } else {
-      if (gamma) o.neural.gamma = *gamma;
-      if (epochs) o.neural.epochs = *epochs;
-      if (restarts) o.neural.restarts = *restarts;
-      if (learning_rate) o.neural.learning_rate = *learning_rate;
-      if (!hidden.empty()) o.neural.hidden = hidden;
-    }
-    o.neural.optimizer =
-        optimizer == "gd" ? lyapcert::Optimizer::kGradientDescent : lyapcert::Optimizer::kAdam;
-    o.verify.violation_budget = violation_budget;
-    o.verify.confidence = confidence;
-    o.cross_check = !no_cross_check;
-    return o;
-  }
+  lyapcert::CertifyOptions Options() const { return settings.Options(); }
 };
 
 // The verdict thresholds of `verify` and `report`: this verifier's defaults or

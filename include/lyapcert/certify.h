@@ -45,6 +45,29 @@ struct CertifyOptions {
   void Validate() const;
 };
 
+/// The learner's options as a user states them — the CLI's flags, the Python
+/// package's keywords: unset means the method's own default. Options() lays
+/// them out as CertifyOptions (gamma, epochs, ... go to the chosen method),
+/// so the CLI and the Python package map them in one place.
+struct CertifySettings {
+  std::string method = "neural";  ///< neural, paper or convex
+  std::optional<double> lambda;
+  std::optional<double> gamma;
+  std::optional<int> epochs;
+  std::optional<int> restarts;
+  std::optional<double> learning_rate;
+  std::vector<int> hidden;         ///< empty: the method's default
+  std::string optimizer = "adam";  ///< neural: adam or gd
+  std::uint64_t seed = 1;
+  int threads = 0;
+  double violation_budget = VerifyOptions{}.violation_budget;
+  double confidence = VerifyOptions{}.confidence;
+  bool no_cross_check = false;
+
+  /// Throws InputError on an unknown method or optimizer.
+  [[nodiscard]] CertifyOptions Options() const;
+};
+
 /// The exact convex optimum beside the learned certificate (docs/convex.md).
 struct ConvexCrossCheck {
   ConvexStatus status = ConvexStatus::kNotRun;

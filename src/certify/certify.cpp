@@ -225,6 +225,37 @@ void CertifyOptions::Validate() const {
   }
 }
 
+CertifyOptions CertifySettings::Options() const {
+  if (optimizer != "adam" && optimizer != "gd") {
+    throw InputError("", 0, "optimizer",
+                     "unknown optimizer '" + optimizer + "' (expected adam or gd)");
+  }
+  CertifyOptions o;
+  o.method = MethodFromString(method);
+  o.lambda = lambda;
+  o.seed = seed;
+  o.threads = threads;
+  if (o.method == Method::kPaper) {
+    if (gamma) o.paper.gamma = *gamma;
+    if (epochs) o.paper.epochs = *epochs;
+    if (restarts) o.paper.max_restarts = *restarts;
+    if (learning_rate) o.paper.learning_rate = *learning_rate;
+    if (!hidden.empty()) o.paper.hidden = hidden;
+    if (lambda) o.paper.lambda = *lambda;
+  } else {
+    if (gamma) o.neural.gamma = *gamma;
+    if (epochs) o.neural.epochs = *epochs;
+    if (restarts) o.neural.restarts = *restarts;
+    if (learning_rate) o.neural.learning_rate = *learning_rate;
+    if (!hidden.empty()) o.neural.hidden = hidden;
+  }
+  o.neural.optimizer = optimizer == "gd" ? Optimizer::kGradientDescent : Optimizer::kAdam;
+  o.verify.violation_budget = violation_budget;
+  o.verify.confidence = confidence;
+  o.cross_check = !no_cross_check;
+  return o;
+}
+
 std::string FormatQuadratic(const Eigen::MatrixXd& q, const std::vector<std::string>& axes) {
   const std::vector<std::string> names = StateNames(axes);
   std::ostringstream s;
