@@ -367,19 +367,24 @@ TEST(MonitorRun, TakesRowsOverTcpFromOneClientAfterAnother) {
   EXPECT_NE(human.str().find("ignoring this client"), std::string::npos) << human.str();
 }
 
-TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
-  TempDir dir;
-  const std::string path = dir.File("diverging.csv");
+// A loop with negative damping from t = 0 (e^{0.3 t}), 100 Hz, `duration` s.
+void WriteDivergingLog(const std::string& path, double duration) {
   SimulationSpec spec;
   spec.axes = {"x"};
   spec.stiffness = Eigen::MatrixXd::Constant(1, 1, 4.0);
   spec.damping = Eigen::MatrixXd::Constant(1, 1, -0.6);
-  spec.duration = 12;
+  spec.duration = duration;
   spec.sample_period = 0.01;
   spec.initial_error = Eigen::VectorXd::Constant(1, 0.5);
   spec.sensor_noise = 0.002;
   spec.seed = 9;
   WriteCsv(Simulate(spec), path);
+}
+
+TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
+  TempDir dir;
+  const std::string path = dir.File("diverging.csv");
+  WriteDivergingLog(path, 12);
   MonitorOptions options = Replay(path, 6);
   options.confirm = 0;  // the alert at the first not_certified window (see below for 4 s)
   const std::string out = dir.File("alerts.txt");
@@ -408,16 +413,7 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
 TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
   TempDir dir;
   const std::string path = dir.File("diverging.csv");
-  SimulationSpec spec;
-  spec.axes = {"x"};
-  spec.stiffness = Eigen::MatrixXd::Constant(1, 1, 4.0);
-  spec.damping = Eigen::MatrixXd::Constant(1, 1, -0.6);
-  spec.duration = 20;
-  spec.sample_period = 0.01;
-  spec.initial_error = Eigen::VectorXd::Constant(1, 0.5);
-  spec.sensor_noise = 0.002;
-  spec.seed = 9;
-  WriteCsv(Simulate(spec), path);
+  WriteDivergingLog(path, 20);
   MonitorOptions options = Replay(path, 2);
   options.confirm = 4;
   std::vector<MonitorEvaluation> seen;
