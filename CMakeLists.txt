@@ -27,6 +27,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Header-only (Boost.Math's exact binomial bounds): no link dependency to export.
+find_package(Boost 1.74 REQUIRED)
 
 # One version source: project(VERSION) -> generated header.
 configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/include/lyapcert/version.h @ONLY)
@@ -40,6 +42,7 @@ target_include_directories(lyapcert
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(lyapcert PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(lyapcert SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
 target_compile_options(lyapcert PRIVATE ${LYAPCERT_WARNINGS})
 # Each component adds its own sources (src/<component>/CMakeLists.txt).
 add_subdirectory(src)

@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 DEBIAN_PACKAGES := cmake g++ make libeigen3-dev nlohmann-json3-dev libcli11-dev \
   libcpp-httplib-dev libgtest-dev libgmock-dev libbenchmark-dev libdsdp-dev libssl-dev \
   libblas3 liblapack3 python3 python3-numpy python3-cvxopt chromium clang-format git \
-  python3-dev python3-pytest pybind11-dev
+  python3-dev python3-pytest pybind11-dev libboost-math-dev
 # Node.js and npm (for the report's chart library and the browser tests): Debian's
 # packages only where the machine has no node/npm of its own (a preinstalled Node
 # conflicts with Debian's npm package).

@@ -34,13 +34,14 @@ namespace {
 // glibc serves blocks above 128 kB (adaptively more) with fresh mmaps and
 // trims freed heap eagerly, so the N-sized buffers that the rate search and
 // the solver's rounds allocate over and over page-fault anew every time —
-// a third of a 10⁵-sample certify on a VM, where a fault is expensive. Blocks
-// up to 4 MB are kept in the heap and up to 64 MB of freed heap is kept for
-// reuse (the measured effect: docs/performance.md, "Page faults"). A process
-// setting, so the CLI's, not the library's.
+// most of a 10⁶-sample verification on a VM, where a fault is expensive.
+// Blocks up to 32 MB (glibc's largest threshold: 4·10⁶ doubles) are kept
+// in the heap and up to 256 MB of freed heap is kept for reuse (the
+// measured effect: docs/performance.md, "Page faults"). A process setting,
+// so the CLI's, not the library's.
 void TuneAllocator() {
-  mallopt(M_MMAP_THRESHOLD, 4 << 20);
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 // The library names an option by its field ("column 'idle_timeout': ..."); the

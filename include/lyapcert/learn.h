@@ -31,6 +31,11 @@ struct NeuralOptions {
   /// The network only defines the mean L̄, so a few hundred evenly spread
   /// inputs suffice; the cost per epoch is O(network_samples·width²).
   int network_samples = 256;
+  /// Most samples the hinge loss is evaluated on (an even stride of a longer
+  /// log, LossSamples). The learner only searches: the verifier reads every
+  /// sample, so a stride costs at most a less tuned Q, never a false claim.
+  /// Past ~10⁵ samples the loss of a constant Q̃ barely changes with more.
+  int loss_samples = 200000;
   double max_condition = 100;  ///< bound on cond(Q̃) in scaled coordinates
 };
 
@@ -65,6 +70,8 @@ struct TrainingRun {
 
 struct LearnResult {
   std::vector<TrainingRun> runs;
+  /// Samples the loss was evaluated on (neural: at most loss_samples; paper: all).
+  Eigen::Index loss_samples = 0;
 };
 
 /// Progress callback: fraction done in [0, 1]. Called from the calling thread only.
@@ -76,6 +83,10 @@ using ProgressFn = std::function<void(double)>;
 [[nodiscard]] LearnResult LearnNeural(const ScaledData& data, double lambda_scaled,
                                       const NeuralOptions& options, std::uint64_t seed, int threads,
                                       const ProgressFn& progress = {});
+
+/// At most `count` samples of `data`, an even stride (all of them when it
+/// holds no more): the samples LearnNeural's loss reads.
+[[nodiscard]] ScaledData LossSamples(const ScaledData& data, int count);
 
 /// The reference method on the physical (unscaled) data, with the correct
 /// Softplus derivative. Runs end at the first accepted restart; each run's

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lyapcert/dataset.h"
+#include "lyapcert/input_model.h"
 #include "lyapcert/verdict.h"
 
 namespace lyapcert {
@@ -146,6 +147,43 @@ struct Verification {
 [[nodiscard]] double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q,
                                      const VerifyOptions& options = {},
                                      const Eigen::MatrixXd& input_gain = {});
+
+/// Verifies many candidate Q on one log (the learner's restarts, the convex
+/// cross-check's Q): what does not depend on Q — the input's part Bw, the
+/// free motion fitted to the log, the derivative window, the largest errors —
+/// is computed once, at construction. `data` must outlive the Verifier.
+/// Verify and CertifiableRate above are one-shot uses of it.
+class Verifier {
+ public:
+  /// Throws InputError if the gain has the wrong size or a non-finite entry.
+  explicit Verifier(const Dataset& data, const Eigen::MatrixXd& input_gain = {});
+
+  /// As Verify(data, q, lambda, options, input_gain).
+  [[nodiscard]] Verification Verify(const Eigen::MatrixXd& q, double lambda,
+                                    const VerifyOptions& options = {}) const;
+
+  /// As CertifiableRate(data, q, options, input_gain). `hint`: a rate near
+  /// the answer (another candidate's, the training rate), where the search's
+  /// bracket starts. A good one saves most of the search; where the verdict
+  /// is monotone in λ the answer is the same to the search's 1e-3 relative
+  /// resolution.
+  [[nodiscard]] double CertifiableRate(const Eigen::MatrixXd& q, const VerifyOptions& options = {},
+                                       double hint = 0) const;
+
+  /// Q-independent parts of the evaluation (internal; public for the
+  /// verifier's own translation unit).
+  struct Context {
+    Eigen::MatrixXd bw;             ///< N x n: B w (empty without input)
+    AutonomousFit autonomous;       ///< the best linear model of ξ̇ − Bw
+    bool has_input = false;         ///< an input column with a non-zero gain
+    double window_samples = 1;      ///< samples per derivative window
+    Eigen::VectorXd max_abs_error;  ///< largest |e_k| per axis
+  };
+
+ private:
+  const Dataset& data_;
+  Context context_;
+};
 
 }  // namespace lyapcert
 

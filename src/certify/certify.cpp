@@ -81,26 +81,31 @@ int VerdictRank(Verdict v) {
 }
 
 // Best certifiable rates already searched, by exact Q: a rate search costs
-// ≈ 20 verdicts, and the same Q often comes back (the chosen candidate, the
-// convex cross-check's Q under --method convex).
+// ≈ 15 verdicts, and the same Q often comes back (the chosen candidate, the
+// convex cross-check's Q under --method convex). Each search starts from the
+// best rate found so far (the candidates' rates are alike), else `hint`.
 class RateMemo {
  public:
-  RateMemo(const Dataset& data, const VerifyOptions& options, const Eigen::MatrixXd& gain)
-      : data_(data), options_(options), gain_(gain) {}
+  RateMemo(const Verifier& verifier, const VerifyOptions& options, double hint)
+      : verifier_(verifier), options_(options), hint_(hint) {}
   double operator()(const Eigen::MatrixXd& q) {
     for (const auto& [known, rate] : known_) {
       if (known.rows() == q.rows() && known.cols() == q.cols() && known == q) return rate;
     }
-    const double rate = CertifiableRate(data_, q, options_, gain_);
+    const double rate = verifier_.CertifiableRate(q, options_, best_ > 0 ? best_ : hint_);
     Remember(q, rate);
     return rate;
   }
-  void Remember(const Eigen::MatrixXd& q, double rate) { known_.emplace_back(q, rate); }
+  void Remember(const Eigen::MatrixXd& q, double rate) {
+    known_.emplace_back(q, rate);
+    best_ = std::max(best_, rate);
+  }
 
  private:
-  const Dataset& data_;
+  const Verifier& verifier_;
   const VerifyOptions& options_;
-  const Eigen::MatrixXd& gain_;
+  double hint_ = 0;
+  double best_ = 0;
   std::vector<std::pair<Eigen::MatrixXd, double>> known_;
 };
 
@@ -158,7 +163,9 @@ ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, doubl
     ConvexOptions co = options.convex;
     co.objective = ConvexObjective::kHinge;
     co.hinge_gamma = options.neural.gamma;
-    const ConvexResult hinge = SolveConvex(scaled, lambda_scaled, co);
+    // The optimum of the loss the learner minimised: on the same samples.
+    const ConvexResult hinge =
+        SolveConvex(LossSamples(scaled, options.neural.loss_samples), lambda_scaled, co);
     check.hinge_status = hinge.status;
     check.hinge_optimum = hinge.objective_scaled;
     check.hinge_learned = lowest;
@@ -315,11 +322,18 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
 
   std::vector<Candidate> candidates;
   std::optional<ConvexResult> convex_max;  // reused by the cross-check
-  RateMemo rate_of(data, options.verify, gain);
+  const Verifier verifier(data, gain);
+  RateMemo rate_of(verifier, options.verify, lambda_train_scaled * scaled.rate_scale);
   switch (options.method) {
     case Method::kNeural: {
       result.learning = LearnNeural(scaled, lambda_train_scaled, options.neural, options.seed,
                                     result.timings.threads, options.progress);
+      if (result.learning.loss_samples < data.samples()) {
+        result.notes.push_back("neural: the loss read an even stride of " +
+                               std::to_string(result.learning.loss_samples) + " of the " +
+                               std::to_string(data.samples()) +
+                               " samples (the search); the verifier read every sample");
+      }
       for (std::size_t r = 0; r < result.learning.runs.size(); ++r) {
         const TrainingRun& run = result.learning.runs[r];
         if (run.diverged || !run.q_physical.allFinite()) continue;
@@ -412,7 +426,7 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     rank_options.compute_rate = false;
     for (Candidate& c : candidates) {
       if (lambda_given) {
-        c.verification = Verify(data, c.q, lambda_fixed, options.verify, gain);
+        c.verification = verifier.Verify(c.q, lambda_fixed, options.verify);
         c.rate = c.verification.lambda_max;
         rate_of.Remember(c.q, c.rate);
       } else {
@@ -446,7 +460,7 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
       result.verification = best->verification;
     } else {
       result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
-      result.verification = Verify(data, result.q, result.lambda, rank_options, gain);
+      result.verification = verifier.Verify(result.q, result.lambda, rank_options);
       result.verification.lambda_max = best->rate;
     }
     result.verdict = result.verification.verdict;

@@ -1,6 +1,7 @@
 #include "verify/statistics.h"
 
 #include <algorithm>
+#include <boost/math/distributions/binomial.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -62,39 +63,13 @@ double Quantile(std::vector<double>& values, double p) {
   return a + (pos - static_cast<double>(lo)) * (b - a);
 }
 
-namespace {
-
-// P(X ≤ k) for X ~ Binomial(n, p), summed in log space.
-double BinomialCdf(long k, long n, double p) {
-  if (p <= 0) return 1.0;
-  if (p >= 1) return k >= n ? 1.0 : 0.0;
-  const double lp = std::log(p);
-  const double lq = std::log1p(-p);
-  const double lgn = std::lgamma(static_cast<double>(n) + 1);
-  double sum = 0;
-  for (long i = 0; i <= k; ++i) {
-    const double lt = lgn - std::lgamma(static_cast<double>(i) + 1) -
-                      std::lgamma(static_cast<double>(n - i) + 1) + static_cast<double>(i) * lp +
-                      static_cast<double>(n - i) * lq;
-    sum += std::exp(lt);
-  }
-  return std::min(1.0, sum);
-}
-
-}  // namespace
-
 double ClopperPearsonUpper(long failures, long trials, double confidence) {
   if (trials <= 0) return 1.0;
   if (failures >= trials) return 1.0;
-  const double alpha = 1.0 - confidence;
-  // Upper bound p_u solves P(X ≤ k; n, p_u) = α; the CDF falls in p.
-  double lo = static_cast<double>(failures) / static_cast<double>(trials);
-  double hi = 1.0;
-  for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (BinomialCdf(failures, trials, mid) > alpha ? lo : hi) = mid;
-  }
-  return hi;
+  // The exact one-sided bound: p_u with P(X ≤ k; n, p_u) = 1 − confidence,
+  // i.e. the confidence quantile of Beta(k + 1, n − k).
+  return boost::math::binomial_distribution<double>::find_upper_bound_on_p(
+      static_cast<double>(trials), static_cast<double>(failures), 1.0 - confidence);
 }
 
 }  // namespace lyapcert

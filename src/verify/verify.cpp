@@ -111,7 +111,7 @@ double Threshold(double V, double vdot, double lambda) {
   return vdot > 0 ? V : -kInf;
 }
 
-void CheckQ(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd& gain) {
+void CheckQ(const Dataset& data, const Eigen::MatrixXd& q) {
   const int n = data.dimension();
   if (q.rows() != n || q.cols() != n) {
     std::ostringstream msg;
@@ -121,6 +121,10 @@ void CheckQ(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd
   if (!q.allFinite()) throw InputError("Q has a non-finite entry");
   Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (q + q.transpose()));
   if (llt.info() != Eigen::Success) throw InputError("Q is not positive definite");
+}
+
+void CheckGain(const Dataset& data, const Eigen::MatrixXd& gain) {
+  const int n = data.dimension();
   if (gain.size() > 0 || gain.cols() > 0) {
     if (gain.rows() != n || gain.cols() != data.input.cols()) {
       std::ostringstream msg;
@@ -183,6 +187,9 @@ struct Evaluated {
   std::vector<bool> axis_orbit;  // per axis: its own block's orbit does not shrink
   AutonomousFit autonomous;      // the best linear model of ξ̇ − Bw
   bool has_input = false;        // an input column with a non-zero gain
+  // ScanLevel's thresholds, kept between the rate search's ≈ 15 scans: a
+  // fresh N-sized buffer each time costs more in page faults than the scan.
+  mutable std::vector<double> scan_thresholds;
 };
 
 double NoiseStd(const Dataset& data, int k) {
@@ -298,22 +305,36 @@ GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q, const E
   return FindGrowth(data, vd, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options);
 }
 
-Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen::MatrixXd& gain,
+using Context = Verifier::Context;
+
+Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
+  CheckGain(data, gain);
+  Context ctx;
+  ctx.bw = InputRates(data, gain);
+  ctx.autonomous = IdentifyAutonomous(data, gain);
+  ctx.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
+  ctx.window_samples = WindowSamples(data);
+  const int m = data.axis_count();
+  ctx.max_abs_error = Eigen::VectorXd::Zero(m);
+  if (data.samples() > 0) {
+    for (int k = 0; k < m; ++k) ctx.max_abs_error[k] = data.xi.col(k).cwiseAbs().maxCoeff();
+  }
+  return ctx;
+}
+
+Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Context& ctx,
                    const VerifyOptions& options) {
-  CheckQ(data, q_in, gain);
+  CheckQ(data, q_in);
   Evaluated ev;
   ev.q = 0.5 * (q_in + q_in.transpose());
-  const Eigen::MatrixXd bw = InputRates(data, gain);
+  const Eigen::MatrixXd& bw = ctx.bw;
   ev.vd = EvaluateRates(data, ev.q, bw);
   ev.v_sorted = SortedDescending(ev.vd.col(0).data(), static_cast<std::size_t>(ev.vd.rows()));
   ev.q_inv = ev.q.llt().solve(Eigen::MatrixXd::Identity(ev.q.rows(), ev.q.cols()));
   const int m = data.axis_count();
-  ev.max_abs_error = Eigen::VectorXd::Zero(m);
-  if (data.samples() > 0) {
-    for (int k = 0; k < m; ++k) ev.max_abs_error[k] = data.xi.col(k).cwiseAbs().maxCoeff();
-  }
+  ev.max_abs_error = ctx.max_abs_error;
   ev.condition = ScaledCondition(data, ev.q);
-  ev.window_samples = WindowSamples(data);
+  ev.window_samples = ctx.window_samples;
   // The ellipse {V ≤ v} reaches sqrt(v (Q⁻¹)_kk) on axis k: it holds σ_k on
   // every axis once v ≥ max_k σ_k² / (Q⁻¹)_kk.
   for (int k = 0; k < m; ++k) {
@@ -333,8 +354,8 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Eigen
   }
   const auto lag_cap = static_cast<std::size_t>(std::ceil(4 * ev.window_samples)) + 10;
   ev.tau = std::min(IntegratedAutocorrelationTime(runs, lag_cap), ev.window_samples);
-  ev.autonomous = IdentifyAutonomous(data, gain);
-  ev.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
+  ev.autonomous = ctx.autonomous;
+  ev.has_input = ctx.has_input;
   ev.growth = FindGrowth(data, ev.vd, ev.v_sigma, options);
   for (int k = 0; k < m; ++k) {
     GrowthEvidence axis = AxisGrowth(data, ev.q, bw, k, options);
@@ -362,7 +383,8 @@ double Weight(const Evaluated& ev, double v) { return v >= ev.clean_level ? 1.0 
 
 LevelScan ScanLevel(const Evaluated& ev, double lambda, const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
-  std::vector<double> us;
+  std::vector<double>& us = ev.scan_thresholds;
+  us.clear();
   us.reserve(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     const double u = Threshold(ev.vd(i, 0), ev.vd(i, 1), lambda);
@@ -593,19 +615,38 @@ bool CertifiedAt(const Dataset& data, const Evaluated& ev, double lambda,
 }
 
 // The largest λ the level rule certifies (bisection; the level is
-// non-decreasing in λ).
-double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& options) {
+// non-decreasing in λ). The bracket grows from `hint` (a rate near the
+// answer) by doublings or halvings, so a good hint saves the dozen steps
+// down from the bracket's top, max(−V̇c/V), where a sample near V = 0 sits.
+double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
+                 double hint) {
   if (data.samples() == 0 || !CertifiedAt(data, ev, 0.0, options)) return 0.0;
   // Bracket: V̇c + λV ≥ 0 on every sample once λ ≥ max(−V̇c/V).
-  double hi = 0;
+  double top = 0;
   for (Eigen::Index i = 0; i < ev.vd.rows(); ++i) {
-    if (ev.vd(i, 0) > 0) hi = std::max(hi, -ev.vd(i, 1) / ev.vd(i, 0));
+    if (ev.vd(i, 0) > 0) top = std::max(top, -ev.vd(i, 1) / ev.vd(i, 0));
   }
-  if (!(hi > 0)) return 0.0;
-  while (CertifiedAt(data, ev, hi, options) && hi < 1e12) hi *= 2;
-  double lo = hi;
-  while (lo > 1e-12 * hi && !CertifiedAt(data, ev, lo, options)) lo *= 0.5;
-  if (!CertifiedAt(data, ev, lo, options)) return 0.0;
+  if (!(top > 0)) return 0.0;
+  constexpr double kHighest = 1e12;
+  double lo = 0, hi = 0;  // certified at lo, not at hi
+  const double start = hint > 0 && hint < top ? hint : top;
+  if (CertifiedAt(data, ev, start, options)) {
+    lo = start;
+    hi = 2 * start;
+    while (hi < kHighest && CertifiedAt(data, ev, hi, options)) {
+      lo = hi;
+      hi *= 2;
+    }
+    if (hi >= kHighest) return lo;
+  } else {
+    hi = start;
+    lo = 0.5 * start;
+    while (lo > 1e-12 * top && !CertifiedAt(data, ev, lo, options)) {
+      hi = lo;
+      lo *= 0.5;
+    }
+    if (!CertifiedAt(data, ev, lo, options)) return 0.0;
+  }
   // Relative resolution 1e-3: the rate is a figure of merit, not a bit pattern.
   while (hi - lo > 1e-3 * hi) {
     const double mid = std::sqrt(lo * hi);
@@ -667,9 +708,9 @@ struct Rates {
   double reported = 0;
 };
 
-Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& options) {
+Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& options, double hint) {
   Rates r;
-  r.level = LevelRate(data, ev, options);
+  r.level = LevelRate(data, ev, options, hint);
   if (!(r.level > 0)) return r;
   const double level = ScanLevel(ev, r.level, options).level;
   r.reported = std::min(r.level, ObservedRate(data, ev, level, options));
@@ -692,24 +733,37 @@ Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& 
   return vc;
 }
 
-Verification Verify(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
-                    const VerifyOptions& options, const Eigen::MatrixXd& input_gain) {
+Verifier::Verifier(const Dataset& data, const Eigen::MatrixXd& input_gain)
+    : data_(data), context_(MakeContext(data, input_gain)) {}
+
+Verification Verifier::Verify(const Eigen::MatrixXd& q, double lambda,
+                              const VerifyOptions& options) const {
   if (!(lambda >= 0) || !std::isfinite(lambda)) {
     throw InputError("lambda must be a finite number >= 0, got " + std::to_string(lambda));
   }
-  const Evaluated ev = Evaluate(data, q, input_gain, options);
-  Verification out = VerifyEvaluated(data, ev, lambda, options, true);
+  const Evaluated ev = Evaluate(data_, q, context_, options);
+  Verification out = VerifyEvaluated(data_, ev, lambda, options, true);
   if (options.compute_rate) {
-    const Rates r = RateOf(data, ev, options);
+    const Rates r = RateOf(data_, ev, options, lambda);
     out.lambda_level = r.level;
     out.lambda_max = r.reported;
   }
   return out;
 }
 
+double Verifier::CertifiableRate(const Eigen::MatrixXd& q, const VerifyOptions& options,
+                                 double hint) const {
+  return RateOf(data_, Evaluate(data_, q, context_, options), options, hint).reported;
+}
+
+Verification Verify(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
+                    const VerifyOptions& options, const Eigen::MatrixXd& input_gain) {
+  return Verifier(data, input_gain).Verify(q, lambda, options);
+}
+
 double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q, const VerifyOptions& options,
                        const Eigen::MatrixXd& input_gain) {
-  return RateOf(data, Evaluate(data, q, input_gain, options), options).reported;
+  return Verifier(data, input_gain).CertifiableRate(q, options);
 }
 
 }  // namespace lyapcert

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "lyapcert/error.h"
 #include "lyapcert/scaling.h"
@@ -90,10 +91,26 @@ double ReferenceRate(const Dataset& data, const Eigen::MatrixXd& q) {
     if (vd(i, 0) > 0) hi = std::max(hi, -vd(i, 1) / vd(i, 0));
   }
   if (!(hi > 0)) return 0.0;
-  while (certified(hi) && hi < 1e12) hi *= 2;
-  double lo = hi;  // (a bracket from the level rule's own start, as the library's)
-  while (lo > 1e-12 * hi && !certified(lo)) lo *= 0.5;
-  if (!certified(lo)) return 0.0;
+  // The bracket grows from the top (Verify's hint is the λ asked, 0 here)
+  // by doublings while certified, else by halvings until certified.
+  double lo = 0;
+  if (certified(hi)) {
+    lo = hi;
+    hi *= 2;
+    while (hi < 1e12 && certified(hi)) {
+      lo = hi;
+      hi *= 2;
+    }
+    if (hi >= 1e12) return lo;
+  } else {
+    const double top = hi;
+    lo = 0.5 * hi;
+    while (lo > 1e-12 * top && !certified(lo)) {
+      hi = lo;
+      lo *= 0.5;
+    }
+    if (!certified(lo)) return 0.0;
+  }
   while (hi - lo > 1e-3 * hi) {
     const double mid = std::sqrt(lo * hi);
     (certified(mid) ? lo : hi) = mid;
@@ -118,6 +135,13 @@ TEST(Verify, RateSearchEqualsTheVerdictBisectionOnTheLabelledSuite) {
       const double rate = v.lambda_level;
       EXPECT_EQ(rate, ReferenceRate(data, q)) << c.spec.name;
       EXPECT_LE(v.lambda_max, rate) << c.spec.name;
+      // A hint (the bracket's start) changes the cost, not the answer
+      // beyond the search's resolution.
+      const Verifier verifier(data);
+      for (double hint : {0.3 * rate, 3.0 * rate, 1e-6, 1e6}) {
+        EXPECT_NEAR(verifier.CertifiableRate(q, {}, hint), v.lambda_max, 2e-3 * v.lambda_max)
+            << c.spec.name << " hint " << hint;
+      }
       certified_somewhere += rate > 0;
     }
   }
@@ -242,6 +266,19 @@ TEST(Statistics, ClopperPearsonKnownValues) {
   EXPECT_NEAR(ClopperPearsonUpper(1, 10, 0.95), 0.39416, 1e-4);
   EXPECT_EQ(ClopperPearsonUpper(0, 0, 0.95), 1.0);
   EXPECT_EQ(ClopperPearsonUpper(5, 5, 0.95), 1.0);
+  // The long logs' regime: exact at k = 0 for n = 10⁶ ...
+  EXPECT_NEAR(ClopperPearsonUpper(0, 1000000, 0.95), 1 - std::pow(0.05, 1e-6), 1e-12);
+  // ... and P(X ≤ k; n, p_u) = α checked by an independent log-space sum.
+  for (const auto& [k, n] : {std::pair<long, long>{50, 1000}, {700, 20000}}) {
+    const double p = ClopperPearsonUpper(k, n, 0.95);
+    double cdf = 0;
+    for (long i = 0; i <= k; ++i) {
+      cdf += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) +
+                      static_cast<double>(i) * std::log(p) +
+                      static_cast<double>(n - i) * std::log1p(-p));
+    }
+    EXPECT_NEAR(cdf, 0.05, 1e-9) << k << " of " << n;
+  }
 }
 
 TEST(Statistics, SortedDescendingMatchesAComparisonSort) {

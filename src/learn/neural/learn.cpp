@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -82,6 +83,7 @@ void ValidateNeural(const NeuralOptions& o, int n, double lambda_scaled, int thr
   RequireOption(std::isfinite(o.gamma) && o.gamma >= 0, "neural.gamma", "finite and >= 0", o.gamma);
   RequireOption(o.restarts >= 1, "neural.restarts", ">= 1", o.restarts);
   RequireOption(o.network_samples >= 1, "neural.network_samples", ">= 1", o.network_samples);
+  RequireOption(o.loss_samples >= 1, "neural.loss_samples", ">= 1", o.loss_samples);
   internal::RequireMaxCondition("neural.max_condition", o.max_condition, n, false);
   RequireOption(std::isfinite(lambda_scaled) && lambda_scaled >= 0, "lambda (scaled)",
                 "finite and >= 0", lambda_scaled);
@@ -107,6 +109,20 @@ Eigen::MatrixXd StrideRows(const Eigen::MatrixXd& x, int count) {
   for (Eigen::Index r = 0; r < k; ++r) rows.row(r) = x.row(r * samples / k);
   return rows;
 }
+
+}  // namespace
+
+ScaledData LossSamples(const ScaledData& data, int count) {
+  if (data.xi.rows() <= count) return data;
+  ScaledData out;
+  out.xi = StrideRows(data.xi, count);
+  out.xi_dot = StrideRows(data.xi_dot, count);
+  out.scale = data.scale;
+  out.rate_scale = data.rate_scale;
+  return out;
+}
+
+namespace {
 
 struct Adam {
   static constexpr double kBeta1 = 0.9;
@@ -196,8 +212,12 @@ LearnResult LearnNeural(const ScaledData& data, double lambda_scaled, const Neur
   ValidateScaled(data);
   ValidateNeural(options, static_cast<int>(data.xi.cols()), lambda_scaled, threads);
 
-  const Eigen::MatrixXd network_inputs = StrideRows(data.xi, options.network_samples);
+  std::optional<ScaledData> strided;
+  if (data.xi.rows() > options.loss_samples) strided = LossSamples(data, options.loss_samples);
+  const ScaledData& train = strided ? *strided : data;
+  const Eigen::MatrixXd network_inputs = StrideRows(train.xi, options.network_samples);
   LearnResult result;
+  result.loss_samples = train.xi.rows();
   result.runs.resize(static_cast<std::size_t>(options.restarts));
   std::atomic<int> next_run{0};
   std::atomic<long> epochs_done{0};
@@ -210,7 +230,7 @@ LearnResult LearnNeural(const ScaledData& data, double lambda_scaled, const Neur
   auto worker = [&] {
     for (int r; (r = next_run.fetch_add(1)) < options.restarts;) {
       result.runs[static_cast<std::size_t>(r)] =
-          TrainNeural(data, network_inputs, lambda_scaled, options,
+          TrainNeural(train, network_inputs, lambda_scaled, options,
                       internal::SubSeed(seed, static_cast<std::uint64_t>(r)), &epochs_done);
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -257,6 +277,7 @@ LearnResult LearnPaper(const Dataset& data, const PaperOptions& options, std::ui
   internal::PaperObjective objective(data.xi, data.xi_dot, options.lambda, options.gamma,
                                      options.hidden);
   LearnResult result;
+  result.loss_samples = data.xi.rows();
   Eigen::VectorXd gradient(objective.mlp().parameter_count());
   for (int r = 0; r < options.max_restarts; ++r) {
     TrainingRun run;
