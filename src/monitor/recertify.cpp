@@ -127,7 +127,8 @@ std::optional<CertifyResult> Recertifier::TryQ(const Dataset& data, const Eigen:
   // computes that best rate; the hint (the previous stated rate) is tried
   // first and kept while it stays within 10 % of half of it.
   double lambda = options_.lambda.value_or(lambda_hint);
-  Verification verification = Verify(data, q, lambda, options_.verify, gain);
+  const Verifier verifier(data, gain);
+  Verification verification = verifier.Verify(q, lambda, options_.verify);
   if (!options_.lambda) {
     const double half = 0.5 * verification.lambda_max;
     if (!(half > 0) && certified_only) return std::nullopt;
@@ -138,7 +139,7 @@ std::optional<CertifyResult> Recertifier::TryQ(const Dataset& data, const Eigen:
       VerifyOptions at_half = options_.verify;
       at_half.compute_rate = false;
       const double lambda_max = verification.lambda_max;
-      verification = Verify(data, q, lambda, at_half, gain);
+      verification = verifier.Verify(q, lambda, at_half);
       verification.lambda_max = lambda_max;
     }
   }

@@ -422,190 +422,228 @@ std::string Join(const std::vector<std::string>& names) {
   return out;
 }
 
-// NOLINTNEXTLINE(readability-function-size): 169 lines, to split (issue 14, left)
-Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double lambda,
-                             const VerifyOptions& options, bool details) {
-  const int m = data.axis_count();
-  const Eigen::Index n_samples = data.samples();
-
-  Verification out;
-  out.lambda = lambda;
-  out.samples = n_samples;
-  out.confidence = options.confidence;
-  out.condition_scaled = ev.condition;
-  out.noise_level = ev.noise_level;
-  out.correlation_samples = ev.tau;
-  out.growth = ev.growth;
-  if (n_samples == 0) {
-    out.verdict = Verdict::kInconclusive;
-    out.reason = "the log holds no samples";
-    return out;
+// The decrease c_i = V̇c_i + λV_i's largest value and quantiles (the report's).
+void DescribeDecrease(const Evaluated& ev, double lambda, Verification* out) {
+  const Eigen::Index n = ev.vd.rows();
+  std::vector<double> cs(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cs[static_cast<std::size_t>(i)] = ev.vd(i, 1) + lambda * ev.vd(i, 0);
   }
-  const auto c = [&](Eigen::Index i) { return ev.vd(i, 1) + lambda * ev.vd(i, 0); };
-  out.v_max = ev.v_sorted.front();
-  if (details) {
-    std::vector<double> cs(static_cast<std::size_t>(n_samples));
-    for (Eigen::Index i = 0; i < n_samples; ++i) cs[static_cast<std::size_t>(i)] = c(i);
-    out.epsilon_max = *std::max_element(cs.begin(), cs.end());
-    out.epsilon_q50 = Quantile(cs, 0.50);
-    out.epsilon_q90 = Quantile(cs, 0.90);
-    out.epsilon_q99 = Quantile(cs, 0.99);
-  }
+  out->epsilon_max = *std::max_element(cs.begin(), cs.end());
+  out->epsilon_q50 = Quantile(cs, 0.50);
+  out->epsilon_q90 = Quantile(cs, 0.90);
+  out->epsilon_q99 = Quantile(cs, 0.99);
+}
 
-  const LevelScan scan = ScanLevel(ev, lambda, options);
-  out.level = scan.level;
-  out.epsilon = lambda * scan.level;
-  out.samples_outside = scan.outside;
-  out.violations = scan.violations;
-  out.violation_rate =
+// The claimed level and the violation accounting outside it.
+void RecordScan(const LevelScan& scan, double lambda, double confidence, Verification* out) {
+  out->level = scan.level;
+  out->epsilon = lambda * scan.level;
+  out->samples_outside = scan.outside;
+  out->violations = scan.violations;
+  out->violation_rate =
       scan.outside > 0 ? static_cast<double>(scan.violations) / static_cast<double>(scan.outside)
                        : 0.0;
-  out.effective_samples = scan.effective;
-  out.effective_violations = scan.effective_violations;
-  out.clean_samples = scan.clean;
-  out.violation_rate_upper = UpperViolationBound(scan, options.confidence);
+  out->effective_samples = scan.effective;
+  out->effective_violations = scan.effective_violations;
+  out->clean_samples = scan.clean;
+  out->violation_rate_upper = UpperViolationBound(scan, confidence);
+}
 
-  if (details) {
-    // The worst violations, and the share of V's growth the input explains.
-    std::vector<Eigen::Index> idx;
-    double growth = 0, unexplained = 0;
-    for (Eigen::Index i = 0; i < n_samples; ++i) {
-      if (!(ev.vd(i, 0) > scan.level)) continue;
-      if (Threshold(ev.vd(i, 0), ev.vd(i, 1), lambda) > scan.level) idx.push_back(i);
-      growth += std::max(0.0, ev.vd(i, 2));
-      unexplained += std::max(0.0, std::min(ev.vd(i, 2), ev.vd(i, 1)));
-    }
-    out.input_explained_share = growth > 0 ? std::clamp(1 - unexplained / growth, 0.0, 1.0) : 0.0;
-    const auto excess = [&](Eigen::Index i) { return c(i) - out.epsilon; };
-    const auto k = std::min<std::size_t>(
-        idx.size(), static_cast<std::size_t>(std::max(0, options.worst_count)));
-    std::partial_sort(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(k), idx.end(),
-                      [&](Eigen::Index a, Eigen::Index b) { return excess(a) > excess(b); });
-    for (std::size_t j = 0; j < k; ++j) {
-      const Eigen::Index i = idx[j];
-      out.worst.push_back({i, data.time[i], ev.vd(i, 0), excess(i)});
-    }
+// The worst violations, and the share of V's growth the input explains.
+void DescribeViolations(const Dataset& data, const Evaluated& ev, double lambda,
+                        const VerifyOptions& options, Verification* out) {
+  const double level = out->level;
+  std::vector<Eigen::Index> idx;
+  double growth = 0, unexplained = 0;
+  for (Eigen::Index i = 0; i < ev.vd.rows(); ++i) {
+    if (!(ev.vd(i, 0) > level)) continue;
+    if (Threshold(ev.vd(i, 0), ev.vd(i, 1), lambda) > level) idx.push_back(i);
+    growth += std::max(0.0, ev.vd(i, 2));
+    unexplained += std::max(0.0, std::min(ev.vd(i, 2), ev.vd(i, 1)));
   }
+  out->input_explained_share = growth > 0 ? std::clamp(1 - unexplained / growth, 0.0, 1.0) : 0.0;
+  const auto excess = [&](Eigen::Index i) {
+    return ev.vd(i, 1) + lambda * ev.vd(i, 0) - out->epsilon;
+  };
+  const auto k =
+      std::min<std::size_t>(idx.size(), static_cast<std::size_t>(std::max(0, options.worst_count)));
+  std::partial_sort(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(k), idx.end(),
+                    [&](Eigen::Index a, Eigen::Index b) { return excess(a) > excess(b); });
+  for (std::size_t j = 0; j < k; ++j) {
+    const Eigen::Index i = idx[j];
+    out->worst.push_back({i, data.time[i], ev.vd(i, 0), excess(i)});
+  }
+}
 
-  // Per axis: ultimate bound |e_k| ≤ sqrt(level · (Q⁻¹)_kk).
+// Axes whose bound is not shown, and axes that never left the noise floor.
+struct AxisSplit {
   std::vector<std::string> failing, quiet;
-  for (int k = 0; k < m; ++k) {
+};
+
+// Per axis: ultimate bound |e_k| ≤ sqrt(level · (Q⁻¹)_kk) against the largest error.
+AxisSplit JudgeAxes(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
+                    Verification* out) {
+  AxisSplit split;
+  for (int k = 0; k < data.axis_count(); ++k) {
     AxisEvidence axis;
     axis.name = data.axes[static_cast<std::size_t>(k)];
-    axis.ultimate_bound = std::sqrt(std::max(0.0, scan.level) * ev.q_inv(k, k));
+    axis.ultimate_bound = std::sqrt(std::max(0.0, out->level) * ev.q_inv(k, k));
     axis.max_abs_error = ev.max_abs_error[k];
     axis.bound_ratio = axis.max_abs_error > 0 ? axis.ultimate_bound / axis.max_abs_error : kInf;
     axis.noise_std = NoiseStd(data, k);
     axis.signal_to_noise = SignalToNoise(data, ev, k);
     if (axis.signal_to_noise < options.min_signal_to_noise) {
       axis.verdict = Verdict::kInconclusive;
-      quiet.push_back(axis.name);
+      split.quiet.push_back(axis.name);
     } else if (axis.bound_ratio <= options.max_bound_ratio) {
       axis.verdict = Verdict::kCertified;
     } else {
       axis.verdict = Verdict::kInconclusive;
-      failing.push_back(axis.name);
+      split.failing.push_back(axis.name);
     }
-    out.axes.push_back(axis);
+    out->axes.push_back(axis);
   }
-  const bool all_quiet = static_cast<int>(quiet.size()) == m;
-  const bool evidence = out.violation_rate_upper <= options.max_violation_bound;
+  return split;
+}
 
+// Growth no input explains, that the log never recovers from: not certified.
+void DecideGrowth(const GrowthEvidence& g, const VerifyOptions& options, Verification* out,
+                  std::ostringstream& reason) {
+  out->verdict = Verdict::kNotCertified;
+  for (AxisEvidence& axis : out->axes) {
+    if (axis.name == g.axis || (g.axis.empty() && axis.bound_ratio > options.max_bound_ratio))
+      axis.verdict = Verdict::kNotCertified;
+  }
+  reason << "growth no input explains" << (g.axis.empty() ? "" : " on " + g.axis)
+         << ": the error grew " << g.factor << "x from t = " << g.start_time
+         << " to its largest value at t = " << g.peak_time << " and the log never recovers";
+}
+
+// Under an input V's orbit holds the forced response, so only the free
+// motion's damping (a linear fit of ξ̇ − Bw) is evidence. Without one, a
+// stable loop's forced response to an unmeasured periodic reference also
+// keeps V up: V's orbit (whole or on a failing axis) counts only if the
+// fit does not contradict it.
+bool OrbitEvidence(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
+                   const Verification& out) {
+  const AutonomousFit& fit = ev.autonomous;
+  const bool damped_mode = fit.damping_ratio < -kOrbitMaxDamping;
+  if (ev.has_input) return fit.r_squared >= kOrbitMinRSquared && !damped_mode;
+  if (fit.r_squared >= kContradictMinRSquared && damped_mode) return false;
+  if (ev.growth.orbit) return true;
+  for (int k = 0; k < data.axis_count(); ++k) {
+    const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];
+    if (axis.verdict == Verdict::kInconclusive && !Quiet(data, ev, k, options) &&
+        ev.axis_orbit[static_cast<std::size_t>(k)])
+      return true;
+  }
+  return false;
+}
+
+// No contraction shown on `failing`: not certified on orbit evidence, else
+// inconclusive with what would settle it.
+void DecideNoContraction(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
+                         const std::vector<std::string>& failing, Verification* out,
+                         std::ostringstream& reason) {
+  const AutonomousFit& fit = ev.autonomous;
+  out->undamped_mode = fit.damping_ratio;
+  if (OrbitEvidence(data, ev, options, *out)) {
+    out->verdict = Verdict::kNotCertified;
+    for (AxisEvidence& axis : out->axes) {
+      if (axis.verdict == Verdict::kInconclusive && axis.bound_ratio > options.max_bound_ratio)
+        axis.verdict = Verdict::kNotCertified;
+    }
+    reason << "no contraction shown on " << Join(failing)
+           << ": the decrease condition fails up to the largest errors and ";
+    if (ev.has_input) {
+      reason << "the free motion fitted to the log (less the input's part) is undamped (R² "
+             << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
+    } else {
+      reason << "the orbit does not shrink (the last half of the log never comes near the "
+                "origin)";
+    }
+    return;
+  }
+  out->verdict = Verdict::kInconclusive;
+  reason << "no contraction shown on " << Join(failing) << " (the smallest set the decrease "
+         << "holds outside of reaches more than " << options.max_bound_ratio * 100
+         << "% of the largest error), but ";
+  if (ev.growth.recovered) {
+    reason << "the log recovers from its largest excursion";
+  } else {
+    reason << "nothing shows it does not contract: the log ends before its largest "
+              "excursion could decay, and the free motion fitted to it is not clearly "
+              "undamped (R² "
+           << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
+  }
+  reason << ": a disturbance the log does not measure may dominate; give the input or a "
+            "longer log";
+}
+
+// The verdict from the evidence, in the order docs/verdict.md gives it.
+void Decide(const Dataset& data, const Evaluated& ev, double lambda, const VerifyOptions& options,
+            const AxisSplit& axes, Verification* out) {
   std::ostringstream reason;
-  const GrowthEvidence& g = ev.growth;
-  if (all_quiet) {
-    out.verdict = Verdict::kInconclusive;
+  if (static_cast<int>(axes.quiet.size()) == data.axis_count()) {
+    out->verdict = Verdict::kInconclusive;
     reason << "the error never left its noise floor (largest |e| below "
            << options.min_signal_to_noise << " noise standard deviations on every axis): "
            << "a larger excursion would settle it";
-  } else if (g.decisive) {
-    out.verdict = Verdict::kNotCertified;
-    for (AxisEvidence& axis : out.axes) {
-      if (axis.name == g.axis || (g.axis.empty() && axis.bound_ratio > options.max_bound_ratio))
-        axis.verdict = Verdict::kNotCertified;
-    }
-    reason << "growth no input explains" << (g.axis.empty() ? "" : " on " + g.axis)
-           << ": the error grew " << g.factor << "x from t = " << g.start_time
-           << " to its largest value at t = " << g.peak_time << " and the log never recovers";
-  } else if (!failing.empty()) {
-    // Under an input V's orbit holds the forced response, so only the free
-    // motion's damping (a linear fit of ξ̇ − Bw) is evidence. Without one, a
-    // stable loop's forced response to an unmeasured periodic reference also
-    // keeps V up: V's orbit (whole or on a failing axis) counts only if the
-    // fit does not contradict it.
-    const AutonomousFit& fit = ev.autonomous;
-    const bool damped_mode = fit.damping_ratio < -kOrbitMaxDamping;
-    const bool undamped = fit.r_squared >= kOrbitMinRSquared && !damped_mode;
-    const bool contradicted = fit.r_squared >= kContradictMinRSquared && damped_mode;
-    bool orbit = false;
-    if (ev.has_input) {
-      orbit = undamped;
-    } else if (!contradicted) {
-      orbit = g.orbit;
-      for (int k = 0; k < m; ++k) {
-        const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];
-        if (axis.verdict == Verdict::kInconclusive && !Quiet(data, ev, k, options) &&
-            ev.axis_orbit[static_cast<std::size_t>(k)])
-          orbit = true;
-      }
-    }
-    out.undamped_mode = ev.autonomous.damping_ratio;
-    if (orbit) {
-      out.verdict = Verdict::kNotCertified;
-      for (AxisEvidence& axis : out.axes) {
-        if (axis.verdict == Verdict::kInconclusive && axis.bound_ratio > options.max_bound_ratio)
-          axis.verdict = Verdict::kNotCertified;
-      }
-      reason << "no contraction shown on " << Join(failing)
-             << ": the decrease condition fails up to the largest errors and ";
-      if (ev.has_input) {
-        reason << "the free motion fitted to the log (less the input's part) is undamped (R² "
-               << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
-      } else {
-        reason << "the orbit does not shrink (the last half of the log never comes near the "
-                  "origin)";
-      }
-    } else {
-      out.verdict = Verdict::kInconclusive;
-      reason << "no contraction shown on " << Join(failing) << " (the smallest set the decrease "
-             << "holds outside of reaches more than " << options.max_bound_ratio * 100
-             << "% of the largest error), but ";
-      if (g.recovered) {
-        reason << "the log recovers from its largest excursion";
-      } else {
-        reason << "nothing shows it does not contract: the log ends before its largest "
-                  "excursion could decay, and the free motion fitted to it is not clearly "
-                  "undamped (R² "
-               << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
-      }
-      reason << ": a disturbance the log does not measure may dominate; give the input or a "
-                "longer log";
-    }
-  } else if (out.condition_scaled > options.max_condition) {
+  } else if (ev.growth.decisive) {
+    DecideGrowth(ev.growth, options, out, reason);
+  } else if (!axes.failing.empty()) {
+    DecideNoContraction(data, ev, options, axes.failing, out, reason);
+  } else if (out->condition_scaled > options.max_condition) {
     // A badly conditioned Q certifies nothing (an axis could hide behind it,
     // trap 6), but it says nothing about the loop either.
-    out.verdict = Verdict::kInconclusive;
-    reason << "Q is too ill-conditioned in scaled coordinates (" << out.condition_scaled << " > "
+    out->verdict = Verdict::kInconclusive;
+    reason << "Q is too ill-conditioned in scaled coordinates (" << out->condition_scaled << " > "
            << options.max_condition << "): an axis could hide; it certifies nothing";
-  } else if (!evidence) {
-    out.verdict = Verdict::kInconclusive;
-    reason << "contraction into V <= " << out.level
-           << " is seen, but the evidence is thin: " << out.effective_samples
-           << " independent samples outside that set, " << out.effective_violations
+  } else if (!(out->violation_rate_upper <= options.max_violation_bound)) {
+    out->verdict = Verdict::kInconclusive;
+    reason << "contraction into V <= " << out->level
+           << " is seen, but the evidence is thin: " << out->effective_samples
+           << " independent samples outside that set, " << out->effective_violations
            << " violating (at " << options.confidence * 100
-           << "% confidence the decrease may fail on up to " << out.violation_rate_upper * 100
+           << "% confidence the decrease may fail on up to " << out->violation_rate_upper * 100
            << "% of them, limit " << options.max_violation_bound * 100
            << "%); a longer log or a larger excursion would settle it";
-  } else if (!quiet.empty()) {
-    out.verdict = Verdict::kInconclusive;
-    reason << Join(quiet) << " never left the noise floor; the other axes contract";
+  } else if (!axes.quiet.empty()) {
+    out->verdict = Verdict::kInconclusive;
+    reason << Join(axes.quiet) << " never left the noise floor; the other axes contract";
   } else {
-    out.verdict = Verdict::kCertified;
-    reason << "the error contracts into V <= " << out.level << " at rate " << lambda << "/s, with "
-           << out.violations << " violations among " << out.samples_outside
+    out->verdict = Verdict::kCertified;
+    reason << "the error contracts into V <= " << out->level << " at rate " << lambda << "/s, with "
+           << out->violations << " violations among " << out->samples_outside
            << " samples outside that set";
   }
-  out.reason = reason.str();
+  out->reason = reason.str();
+}
+
+// The verdict at one λ. `details`: also the report's descriptions (the rate
+// search asks only for the verdict).
+Verification VerifyEvaluated(const Dataset& data, const Evaluated& ev, double lambda,
+                             const VerifyOptions& options, bool details) {
+  Verification out;
+  out.lambda = lambda;
+  out.samples = data.samples();
+  out.confidence = options.confidence;
+  out.condition_scaled = ev.condition;
+  out.noise_level = ev.noise_level;
+  out.correlation_samples = ev.tau;
+  out.growth = ev.growth;
+  if (data.samples() == 0) {
+    out.verdict = Verdict::kInconclusive;
+    out.reason = "the log holds no samples";
+    return out;
+  }
+  out.v_max = ev.v_sorted.front();
+  if (details) DescribeDecrease(ev, lambda, &out);
+  RecordScan(ScanLevel(ev, lambda, options), lambda, options.confidence, &out);
+  if (details) DescribeViolations(data, ev, lambda, options, &out);
+  const AxisSplit axes = JudgeAxes(data, ev, options, &out);
+  Decide(data, ev, lambda, options, axes, &out);
   return out;
 }
 
