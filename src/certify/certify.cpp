@@ -288,7 +288,196 @@ std::string FormatQuadratic(const Eigen::MatrixXd& q, const std::vector<std::str
   return s.str();
 }
 
-// NOLINTNEXTLINE(readability-function-size): 195 lines, to split (issue 14, left)
+namespace {
+
+// The rate the learners train at: the user's λ, the reference method's
+// own fixed question (λ = 0.1 /s), or a default in scaled units.
+struct TrainingRate {
+  bool given = false;
+  double fixed = 0;   // the given λ (physical)
+  double scaled = 0;  // λ̃ the learners use
+};
+
+TrainingRate ChooseTrainingRate(const CertifyOptions& options, const ScaledData& scaled) {
+  const std::optional<double> given =
+      options.lambda
+          ? options.lambda
+          : (options.method == Method::kPaper ? std::optional<double>(options.paper.lambda)
+                                              : std::nullopt);
+  // A plain pair of values from here on (GCC 12 misreads the optional as
+  // maybe-uninitialised once the ranking lambda is inlined).
+  TrainingRate rate;
+  rate.given = given.has_value();
+  rate.fixed = given.value_or(0.0);
+  rate.scaled = rate.given ? rate.fixed / scaled.rate_scale : kDefaultTrainingRateScaled;
+  return rate;
+}
+
+std::vector<Candidate> NeuralCandidates(const ScaledData& scaled, double lambda_scaled,
+                                        const CertifyOptions& options, const Dataset& data,
+                                        CertifyResult* result) {
+  result->learning = LearnNeural(scaled, lambda_scaled, options.neural, options.seed,
+                                 result->timings.threads, options.progress);
+  if (result->learning.loss_samples < data.samples()) {
+    result->notes.push_back("neural: the loss read an even stride of " +
+                            std::to_string(result->learning.loss_samples) + " of the " +
+                            std::to_string(data.samples()) +
+                            " samples (the search); the verifier read every sample");
+  }
+  std::vector<Candidate> candidates;
+  for (std::size_t r = 0; r < result->learning.runs.size(); ++r) {
+    const TrainingRun& run = result->learning.runs[r];
+    if (run.diverged || !run.q_physical.allFinite()) continue;
+    Candidate c;
+    c.q = run.q_physical;
+    c.run = static_cast<int>(r);
+    if (!run.loss.empty()) c.final_loss = run.loss.back();
+    candidates.push_back(std::move(c));
+  }
+  return candidates;
+}
+
+// The reference reports the Q of its accepted run (else of its last try).
+std::vector<Candidate> PaperCandidates(const Dataset& data, const CertifyOptions& options,
+                                       CertifyResult* result) {
+  result->learning = LearnPaper(data, options.paper, options.seed, options.progress);
+  int chosen = -1;
+  for (std::size_t r = 0; r < result->learning.runs.size(); ++r) {
+    if (result->learning.runs[r].accepted) chosen = static_cast<int>(r);
+  }
+  if (chosen < 0) {
+    chosen = static_cast<int>(result->learning.runs.size()) - 1;
+    result->notes.push_back("paper: no restart passed the reference's acceptance test");
+  } else {
+    result->notes.push_back("paper: restart " + std::to_string(chosen + 1) +
+                            " passed the reference's acceptance test");
+  }
+  std::vector<Candidate> candidates;
+  if (chosen >= 0) {
+    const TrainingRun& run = result->learning.runs[static_cast<std::size_t>(chosen)];
+    if (!run.diverged && run.q_physical.allFinite()) {
+      Candidate c;
+      c.q = run.q_physical;
+      c.run = chosen;
+      candidates.push_back(std::move(c));
+    } else {
+      result->notes.push_back("paper: training diverged (NaN/Inf) on the raw data");
+    }
+  }
+  return candidates;
+}
+
+// Both the paper's max criterion and its CVaR relaxation at the violation
+// budget; the verifier picks (docs/convex.md). `convex_max`: the max
+// solve, reused by the cross-check.
+std::vector<Candidate> ConvexCandidates(const Dataset& data, const ScaledData& scaled,
+                                        const TrainingRate& rate, const CertifyOptions& options,
+                                        std::optional<ConvexResult>* convex_max,
+                                        CertifyResult* result) {
+  std::vector<Candidate> candidates;
+  for (ConvexObjective objective : {ConvexObjective::kMax, ConvexObjective::kCvar}) {
+    ConvexOptions co = options.convex;
+    co.objective = objective;
+    co.cvar_beta = std::max(options.verify.violation_budget, 1e-3);
+    ConvexResult convex = SolveConvex(scaled, data.time, rate.scaled, co);
+    if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
+      Candidate c;
+      c.q = ToPhysical(scaled, convex.q_scaled);
+      c.final_loss = convex.objective_scaled;
+      candidates.push_back(std::move(c));
+    }
+    if (objective == ConvexObjective::kMax) *convex_max = convex;
+    if (convex.status != ConvexStatus::kOptimal) {
+      result->notes.push_back(
+          std::string("convex (") + (objective == ConvexObjective::kMax ? "max" : "cvar") +
+          "): " + std::string(to_string(convex.status)) + ": " + convex.message);
+    }
+  }
+  // Without a given λ the question is the best rate: the Q of the exact
+  // rate programme (Dinkelbach) is a candidate too. On clean data it
+  // attains the best quadratic rate, which a Q optimal at one fixed λ need not.
+  if (!rate.given) {
+    const ConvexRate best = SolveConvexRate(scaled, options.convex);
+    if (best.q_scaled.size() > 0 && best.q_scaled.allFinite() && best.lambda_scaled > 0) {
+      Candidate c;
+      c.q = ToPhysical(scaled, best.q_scaled);
+      c.final_loss = -best.lambda_scaled;
+      candidates.push_back(std::move(c));
+    }
+  }
+  return candidates;
+}
+
+// Nothing to verify: an honest "not certified" with the reason.
+void NoCandidate(const Dataset& data, const TrainingRate& rate, const ScaledData& scaled,
+                 CertifyResult* result) {
+  result->verdict = Verdict::kNotCertified;
+  result->verification.verdict = Verdict::kNotCertified;
+  result->verification.reason = "the learner produced no usable Q (diverged or failed)";
+  result->lambda = rate.given ? rate.fixed : rate.scaled * scaled.rate_scale;
+  result->q = Eigen::MatrixXd::Zero(data.dimension(), data.dimension());
+  result->l = result->q;
+}
+
+// The best verified candidate wins: by verdict and bound at a given λ,
+// else by certifiable rate; then by loss.
+void ChooseCandidate(std::vector<Candidate>& candidates, const TrainingRate& rate,
+                     const ScaledData& scaled, const Verifier& verifier, RateMemo& rate_of,
+                     const CertifyOptions& options, CertifyResult* result) {
+  for (Candidate& c : candidates) {
+    if (rate.given) {
+      c.verification = verifier.Verify(c.q, rate.fixed, options.verify);
+      c.rate = c.verification.lambda_max;
+      rate_of.Remember(c.q, c.rate);
+    } else {
+      c.rate = rate_of(c.q);
+    }
+  }
+  const auto better = [&](const Candidate& a, const Candidate& b) {
+    if (rate.given) {
+      const int ra = VerdictRank(a.verification.verdict);
+      const int rb = VerdictRank(b.verification.verdict);
+      if (ra != rb) return ra < rb;
+      const double wa = WorstBoundRatio(a.verification);
+      const double wb = WorstBoundRatio(b.verification);
+      if (wa != wb) return wa < wb;
+    } else if (a.rate != b.rate) {
+      return a.rate > b.rate;
+    }
+    return a.final_loss < b.final_loss;
+  };
+  const Candidate* best = &candidates.front();
+  for (const Candidate& c : candidates) {
+    if (better(c, *best)) best = &c;
+  }
+  result->best_run = best->run;
+  result->q = best->q;
+  result->verify_options = options.verify;
+  if (rate.given) {
+    result->lambda = rate.fixed;
+    result->verification = best->verification;
+  } else {
+    // Without a given λ the certificate is stated at half the best
+    // certifiable rate: a margin on the rate and a tighter bound (docs/verdict.md).
+    VerifyOptions rank_options = options.verify;
+    rank_options.compute_rate = false;
+    result->lambda = best->rate > 0 ? 0.5 * best->rate : rate.scaled * scaled.rate_scale;
+    result->verification = verifier.Verify(result->q, result->lambda, rank_options);
+    result->verification.lambda_max = best->rate;
+  }
+  result->verdict = result->verification.verdict;
+  result->l = result->q.llt().matrixL();
+  if (options.method == Method::kPaper) {
+    std::ostringstream note;
+    note << "paper: the reference would report epsilon = max(0, max_i c_i) = "
+         << std::max(0.0, result->verification.epsilon_max) << " at lambda = " << result->lambda
+         << " /s; the verdict above is lyapcert's verifier on the reference's (last-sample) Q";
+    result->notes.push_back(note.str());
+  }
+}
+
+}  // namespace
+
 CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   options.Validate();
   const auto t0 = Clock::now();
@@ -307,177 +496,38 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   if (gain.cols() > 0) compensated = WithoutInput(data, gain);
   const Dataset& learn_data = compensated ? *compensated : data;
   ScaledData scaled = Scale(learn_data);
-  // The reference method asks its own fixed question (λ = 0.1 /s) unless told otherwise.
-  const std::optional<double> given_lambda =
-      options.lambda
-          ? options.lambda
-          : (options.method == Method::kPaper ? std::optional<double>(options.paper.lambda)
-                                              : std::nullopt);
-  const double lambda_train_scaled =
-      given_lambda ? *given_lambda / scaled.rate_scale : kDefaultTrainingRateScaled;
-  // A plain pair of values from here on (GCC 12 misreads the optional as
-  // maybe-uninitialised once the ranking lambda is inlined).
-  const bool lambda_given = given_lambda.has_value();
-  const double lambda_fixed = given_lambda.value_or(0.0);
+  const TrainingRate rate = ChooseTrainingRate(options, scaled);
 
+  // Search: the learner's candidates.
   std::vector<Candidate> candidates;
   std::optional<ConvexResult> convex_max;  // reused by the cross-check
-  const Verifier verifier(data, gain);
-  RateMemo rate_of(verifier, options.verify, lambda_train_scaled * scaled.rate_scale);
   switch (options.method) {
-    case Method::kNeural: {
-      result.learning = LearnNeural(scaled, lambda_train_scaled, options.neural, options.seed,
-                                    result.timings.threads, options.progress);
-      if (result.learning.loss_samples < data.samples()) {
-        result.notes.push_back("neural: the loss read an even stride of " +
-                               std::to_string(result.learning.loss_samples) + " of the " +
-                               std::to_string(data.samples()) +
-                               " samples (the search); the verifier read every sample");
-      }
-      for (std::size_t r = 0; r < result.learning.runs.size(); ++r) {
-        const TrainingRun& run = result.learning.runs[r];
-        if (run.diverged || !run.q_physical.allFinite()) continue;
-        Candidate c;
-        c.q = run.q_physical;
-        c.run = static_cast<int>(r);
-        if (!run.loss.empty()) c.final_loss = run.loss.back();
-        candidates.push_back(std::move(c));
-      }
+    case Method::kNeural:
+      candidates = NeuralCandidates(scaled, rate.scaled, options, data, &result);
       break;
-    }
-    case Method::kPaper: {
-      result.learning = LearnPaper(data, options.paper, options.seed, options.progress);
-      // The reference reports the Q of its accepted run (else of its last try).
-      int chosen = -1;
-      for (std::size_t r = 0; r < result.learning.runs.size(); ++r) {
-        if (result.learning.runs[r].accepted) chosen = static_cast<int>(r);
-      }
-      if (chosen < 0) {
-        chosen = static_cast<int>(result.learning.runs.size()) - 1;
-        result.notes.push_back("paper: no restart passed the reference's acceptance test");
-      } else {
-        result.notes.push_back("paper: restart " + std::to_string(chosen + 1) +
-                               " passed the reference's acceptance test");
-      }
-      if (chosen >= 0) {
-        const TrainingRun& run = result.learning.runs[static_cast<std::size_t>(chosen)];
-        if (!run.diverged && run.q_physical.allFinite()) {
-          Candidate c;
-          c.q = run.q_physical;
-          c.run = chosen;
-          candidates.push_back(std::move(c));
-        } else {
-          result.notes.push_back("paper: training diverged (NaN/Inf) on the raw data");
-        }
-      }
+    case Method::kPaper:
+      candidates = PaperCandidates(data, options, &result);
       break;
-    }
-    case Method::kConvex: {
-      // Both the paper's max criterion and its CVaR relaxation at the
-      // violation budget; the verifier picks (docs/convex.md).
-      for (ConvexObjective objective : {ConvexObjective::kMax, ConvexObjective::kCvar}) {
-        ConvexOptions co = options.convex;
-        co.objective = objective;
-        co.cvar_beta = std::max(options.verify.violation_budget, 1e-3);
-        ConvexResult convex = SolveConvex(scaled, data.time, lambda_train_scaled, co);
-        if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
-          Candidate c;
-          c.q = ToPhysical(scaled, convex.q_scaled);
-          c.final_loss = convex.objective_scaled;
-          candidates.push_back(std::move(c));
-        }
-        if (objective == ConvexObjective::kMax) convex_max = convex;
-        if (convex.status != ConvexStatus::kOptimal) {
-          result.notes.push_back(
-              std::string("convex (") + (objective == ConvexObjective::kMax ? "max" : "cvar") +
-              "): " + std::string(to_string(convex.status)) + ": " + convex.message);
-        }
-      }
-      // Without a given λ the question is the best rate: the Q of the
-      // exact rate programme (Dinkelbach) is a candidate too. On clean data
-      // it attains the best quadratic rate, which a Q optimal at one fixed λ
-      // need not.
-      if (!lambda_given) {
-        const ConvexRate rate = SolveConvexRate(scaled, options.convex);
-        if (rate.q_scaled.size() > 0 && rate.q_scaled.allFinite() && rate.lambda_scaled > 0) {
-          Candidate c;
-          c.q = ToPhysical(scaled, rate.q_scaled);
-          c.final_loss = -rate.lambda_scaled;
-          candidates.push_back(std::move(c));
-        }
-      }
+    case Method::kConvex:
+      candidates = ConvexCandidates(data, scaled, rate, options, &convex_max, &result);
       break;
-    }
   }
   const auto t1 = Clock::now();
   result.timings.learn_seconds = Seconds(t0, t1);
 
+  // Verification: every candidate on the whole log.
+  const Verifier verifier(data, gain);
+  RateMemo rate_of(verifier, options.verify, rate.scaled * scaled.rate_scale);
   if (candidates.empty()) {
-    // Nothing to verify: an honest "not certified" with the reason.
-    result.verdict = Verdict::kNotCertified;
-    result.verification.verdict = Verdict::kNotCertified;
-    result.verification.reason = "the learner produced no usable Q (diverged or failed)";
-    result.lambda = (lambda_given ? lambda_fixed : lambda_train_scaled * scaled.rate_scale);
-    result.q = Eigen::MatrixXd::Zero(data.dimension(), data.dimension());
-    result.l = result.q;
+    NoCandidate(data, rate, scaled, &result);
   } else {
-    // The best verified candidate wins.
-    VerifyOptions rank_options = options.verify;
-    rank_options.compute_rate = false;
-    for (Candidate& c : candidates) {
-      if (lambda_given) {
-        c.verification = verifier.Verify(c.q, lambda_fixed, options.verify);
-        c.rate = c.verification.lambda_max;
-        rate_of.Remember(c.q, c.rate);
-      } else {
-        c.rate = rate_of(c.q);
-      }
-    }
-    const auto better = [&](const Candidate& a, const Candidate& b) {
-      if (lambda_given) {
-        const int ra = VerdictRank(a.verification.verdict);
-        const int rb = VerdictRank(b.verification.verdict);
-        if (ra != rb) return ra < rb;
-        const double wa = WorstBoundRatio(a.verification);
-        const double wb = WorstBoundRatio(b.verification);
-        if (wa != wb) return wa < wb;
-      } else if (a.rate != b.rate) {
-        return a.rate > b.rate;
-      }
-      return a.final_loss < b.final_loss;
-    };
-    const Candidate* best = &candidates.front();
-    for (const Candidate& c : candidates) {
-      if (better(c, *best)) best = &c;
-    }
-    result.best_run = best->run;
-    result.q = best->q;
-    // Without a given λ the certificate is stated at half the best
-    // certifiable rate: a margin on the rate and a tighter bound (docs/verdict.md).
-    result.verify_options = options.verify;
-    if (lambda_given) {
-      result.lambda = lambda_fixed;
-      result.verification = best->verification;
-    } else {
-      result.lambda = best->rate > 0 ? 0.5 * best->rate : lambda_train_scaled * scaled.rate_scale;
-      result.verification = verifier.Verify(result.q, result.lambda, rank_options);
-      result.verification.lambda_max = best->rate;
-    }
-    result.verdict = result.verification.verdict;
-    result.l = result.q.llt().matrixL();
-    if (options.method == Method::kPaper) {
-      std::ostringstream note;
-      note << "paper: the reference would report epsilon = max(0, max_i c_i) = "
-           << std::max(0.0, result.verification.epsilon_max) << " at lambda = " << result.lambda
-           << " /s; the verdict above is lyapcert's verifier on the reference's (last-sample) Q";
-      result.notes.push_back(note.str());
-    }
+    ChooseCandidate(candidates, rate, scaled, verifier, rate_of, options, &result);
   }
-  result.lambda_train = lambda_train_scaled * scaled.rate_scale;
+  result.lambda_train = rate.scaled * scaled.rate_scale;
   const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
   if (options.cross_check && work <= options.cross_check_max_work) {
-    result.convex = CrossCheck(learn_data, scaled, lambda_train_scaled, result.q, options,
-                               convex_max, rate_of, result.learning);
+    result.convex = CrossCheck(learn_data, scaled, rate.scaled, result.q, options, convex_max,
+                               rate_of, result.learning);
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +
