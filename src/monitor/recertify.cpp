@@ -208,93 +208,132 @@ void Recertifier::AdoptLearning() {
   job_ = {};
 }
 
-// NOLINTNEXTLINE(readability-function-size): 170 lines, to split (issue 14, left)
-MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptions& load) {
-  MonitorEvaluation evaluation;
-  AdoptLearning();
+Recertifier::Window Recertifier::PrepareWindow(const RawSeries& series, const LoadOptions& load) {
+  Window w;
+  w.series = &series;
   gain_cache_data_ = nullptr;
   // The differentiator window is chosen from the data when learning and
   // kept for the evaluations in between (choosing it is most of the cost
   // of building a dataset; noise and sampling rate change slowly).
-  LoadOptions fixed = load;
-  if (!load.smooth_seconds && smooth_seconds_ > 0) fixed.smooth_seconds = smooth_seconds_;
-  dataset_ = MakeDataset(series, fixed);
+  w.fixed = load;
+  if (!load.smooth_seconds && smooth_seconds_ > 0) w.fixed.smooth_seconds = smooth_seconds_;
+  dataset_ = MakeDataset(series, w.fixed);
   if (!load.smooth_seconds && !(smooth_seconds_ > 0)) smooth_seconds_ = dataset_->smoothing_window;
-  fixed.smooth_seconds = load.smooth_seconds ? load.smooth_seconds : smooth_seconds_;
+  w.fixed.smooth_seconds = load.smooth_seconds ? load.smooth_seconds : smooth_seconds_;
   const Dataset& data = *dataset_;
   if (fresh_ && fresh_->q.rows() != data.dimension()) fresh_.reset();
   if (certified_ && certified_->q.rows() != data.dimension()) certified_.reset();
   if (failed_ && failed_->q.rows() != data.dimension()) failed_.reset();
-  const double t_end = data.samples() > 0 ? data.time(data.samples() - 1) : 0;
-  const double t_begin = data.samples() > 0 ? data.time(0) : 0;
-  evaluation.judged_until = t_end;
-  std::optional<Dataset> guarded_dataset;
-  double head_guard = -1;
-  std::optional<Dataset> head;
+  w.t_end = data.samples() > 0 ? data.time(data.samples() - 1) : 0;
+  w.t_begin = data.samples() > 0 ? data.time(0) : 0;
+  w.judged_until = w.t_end;
+  return w;
+}
 
-  // A window that ends in a fresh excursion (a setpoint step, a gust) holds
-  // large-V samples whose decay has not happened yet: no quadratic V can be
-  // shown to decrease there. Before calling that an alarm, the window is
-  // judged without its newest `guard` seconds; the result says so.
-  const auto guarded = [&](const Candidate& c) -> std::optional<CertifyResult> {
-    const double guard = GuardSeconds(c.lambda);
-    if (!(guard > 0) || t_end - guard - t_begin < kMinGuardedShare * (t_end - t_begin)) {
+// A window that ends in a fresh excursion (a setpoint step, a gust) holds
+// large-V samples whose decay has not happened yet: no quadratic V can be
+// shown to decrease there. Before calling that an alarm, the window is
+// judged without its newest `guard` seconds; the result says so.
+std::optional<CertifyResult> Recertifier::TryGuarded(const Candidate& c, Window& w) {
+  const double guard = GuardSeconds(c.lambda);
+  if (!(guard > 0) || w.t_end - guard - w.t_begin < kMinGuardedShare * (w.t_end - w.t_begin)) {
+    return std::nullopt;
+  }
+  // Derivatives are estimated afresh on the shorter window: the fresh
+  // excursion must not leak into them through the local fits.
+  if (guard != w.head_guard) {
+    w.head_guard = guard;
+    w.head.reset();
+    try {
+      w.head = MakeDataset(HeadSeries(*w.series, w.t_end - guard), w.fixed);
+    } catch (const InputError&) {
       return std::nullopt;
     }
-    // Derivatives are estimated afresh on the shorter window: the fresh
-    // excursion must not leak into them through the local fits.
-    if (guard != head_guard) {
-      head_guard = guard;
-      head.reset();
-      try {
-        head = MakeDataset(HeadSeries(series, t_end - guard), fixed);
-      } catch (const InputError&) {
-        return std::nullopt;
-      }
-    }
-    if (!head) return std::nullopt;
-    std::optional<CertifyResult> result = TryQ(*head, c.q, c.lambda, true);
-    if (result) {
-      evaluation.judged_until = head->time(head->samples() - 1);
-      guarded_dataset = *head;
-      result->notes.push_back("monitor: the newest " +
-                              std::to_string(t_end - evaluation.judged_until) +
-                              " s (a fresh excursion) are not judged yet");
-    }
-    return result;
-  };
+  }
+  if (!w.head) return std::nullopt;
+  std::optional<CertifyResult> result = TryQ(*w.head, c.q, c.lambda, true);
+  if (result) {
+    w.judged_until = w.head->time(w.head->samples() - 1);
+    w.guarded = *w.head;
+    result->notes.push_back("monitor: the newest " + std::to_string(w.t_end - w.judged_until) +
+                            " s (a fresh excursion) are not judged yet");
+  }
+  return result;
+}
 
-  // Every candidate is judged on this window by the verifier; the first that
-  // certifies wins, else the newest candidate's verdict stands.
+std::optional<CertifyResult> Recertifier::JudgeCandidates(Window& w, const Candidate** chosen) {
+  *chosen = nullptr;
   // At most two: the failed candidate only stands in for a missing one.
   std::vector<Candidate*> candidates;
   for (std::optional<Candidate>* c : {&fresh_, &certified_, &failed_}) {
     if (*c && candidates.size() < 2) candidates.push_back(&**c);
   }
-  std::optional<CertifyResult> result;
   std::optional<CertifyResult> primary;
-  const Candidate* chosen = nullptr;
   for (Candidate* c : candidates) {
-    std::optional<CertifyResult> r = TryQ(data, c->q, c->lambda, false);
+    std::optional<CertifyResult> r = TryQ(*dataset_, c->q, c->lambda, false);
     if (!r) continue;
     if (r->verdict == Verdict::kCertified) {
-      result = std::move(r);
-      chosen = c;
-      break;
+      *chosen = c;
+      return r;
     }
     // The trailing guard is tried with the newest candidate only (each
     // try costs a dataset and a verification).
     const bool newest = !primary;
     if (!primary) primary = std::move(r);
     if (!newest) continue;
-    if (std::optional<CertifyResult> g = guarded(*c)) {
-      result = std::move(g);
-      chosen = c;
-      break;
+    if (std::optional<CertifyResult> g = TryGuarded(*c, w)) {
+      *chosen = c;
+      return g;
     }
   }
+  return primary;
+}
+
+void Recertifier::ScheduleLearning(bool certified, bool was_fresh, bool no_candidates,
+                                   const RawSeries& series, const LoadOptions& load) {
+  if (job_.valid()) return;
+  if (!certified) {
+    if (no_candidates || cold_wait_ == 0) {
+      StartLearning(series, load);
+    } else if (!was_fresh) {
+      --cold_wait_;
+    }
+  } else if (relearn_every_ > 0 && since_learning_ >= relearn_every_) {
+    StartLearning(series, load);
+  }
+}
+
+void Recertifier::ApplyPersistence(bool provisional, double t_end, MonitorEvaluation* evaluation) {
+  if (evaluation->status == Verdict::kNotCertified) {
+    if (!not_certified_since_) not_certified_since_ = t_end;
+  } else {
+    not_certified_since_.reset();
+  }
+  if (provisional) {
+    evaluation->status = Verdict::kInconclusive;
+    evaluation->reason = "the previous certificate fails here (" + evaluation->reason +
+                         "); a Q is being learned on this window to confirm";
+  } else if (evaluation->status == Verdict::kNotCertified &&
+             t_end - *not_certified_since_ < confirm_seconds_) {
+    evaluation->status = Verdict::kInconclusive;
+    evaluation->reason = "not certified since t = " + FormatTime(*not_certified_since_) + " (" +
+                         evaluation->reason + "); an alert needs it to last " +
+                         FormatTime(confirm_seconds_) + " s";
+  }
+  last_status_ = evaluation->status;
+}
+
+MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptions& load) {
+  MonitorEvaluation evaluation;
+  AdoptLearning();
+  Window w = PrepareWindow(series, load);
+  const bool no_candidates = !fresh_ && !certified_ && !failed_;
+  const bool certified_first = !fresh_ && certified_.has_value();
   const bool was_fresh = fresh_.has_value();
-  const bool certified = result.has_value();
+
+  const Candidate* chosen = nullptr;
+  std::optional<CertifyResult> result = JudgeCandidates(w, &chosen);
+  const bool certified = chosen != nullptr;
   if (certified) {
     evaluation.warm = !(was_fresh && chosen == &*fresh_);
     certified_ = Candidate{chosen->q, result->lambda, chosen->what};
@@ -304,20 +343,17 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     backoff_ = 0;
     cold_wait_ = 0;
     ++since_learning_;
-  } else if (primary) {
+  } else if (result) {
     evaluation.warm = !was_fresh;
-    result = std::move(primary);
   }
   // A turn to not_certified decided by a Q learned on an older window (the
   // last certified one) is confirmed, at the next evaluation, by a Q learned
   // on this window: until then it is inconclusive (one evaluation of delay).
   bool provisional = false;
   if (!certified && result && result->verdict == Verdict::kNotCertified && !was_fresh &&
-      last_status_ != Verdict::kNotCertified && certified_ && candidates.front() == &*certified_) {
+      last_status_ != Verdict::kNotCertified && certified_first) {
     provisional = true;
-    if (!job_.valid()) {
-      cold_wait_ = 0;  // the confirmation needs a learning now
-    }
+    if (!job_.valid()) cold_wait_ = 0;  // the confirmation needs a learning now
   }
   if (was_fresh) {
     // The fresh candidate has been tried: it certified (it is now the
@@ -329,58 +365,29 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     }
     fresh_.reset();
   }
-
-  // Learning, off the evaluation path: when nothing certifies (after the
-  // back-off), or every relearn_every evaluations.
-  if (!job_.valid()) {
-    if (!certified) {
-      if (candidates.empty() || cold_wait_ == 0) {
-        StartLearning(series, load);
-      } else if (!was_fresh) {
-        --cold_wait_;
-      }
-    } else if (relearn_every_ > 0 && since_learning_ >= relearn_every_) {
-      StartLearning(series, load);
-    }
-  }
+  ScheduleLearning(certified, was_fresh, no_candidates, series, load);
   evaluation.learning = job_.valid();
 
+  evaluation.samples = dataset_->samples();
+  evaluation.judged_until = w.judged_until;
   if (!result) {
     evaluation.status = Verdict::kInconclusive;
     evaluation.reason = "no certificate to verify yet: the first one is being learned";
-    evaluation.samples = data.samples();
     window_dataset_.reset();
     return evaluation;
   }
   FillEvaluation(*result, &evaluation);
-  if (evaluation.status == Verdict::kNotCertified) {
-    if (!not_certified_since_) not_certified_since_ = t_end;
-  } else {
-    not_certified_since_.reset();
-  }
-  if (provisional) {
-    evaluation.status = Verdict::kInconclusive;
-    evaluation.reason = "the previous certificate fails here (" + evaluation.reason +
-                        "); a Q is being learned on this window to confirm";
-  } else if (evaluation.status == Verdict::kNotCertified &&
-             t_end - *not_certified_since_ < confirm_seconds_) {
-    evaluation.status = Verdict::kInconclusive;
-    evaluation.reason = "not certified since t = " + FormatTime(*not_certified_since_) + " (" +
-                        evaluation.reason + "); an alert needs it to last " +
-                        FormatTime(confirm_seconds_) + " s";
-  }
-  last_status_ = evaluation.status;
-  if (evaluation.judged_until < t_end && evaluation.status == Verdict::kCertified) {
+  ApplyPersistence(provisional, w.t_end, &evaluation);
+  if (evaluation.judged_until < w.t_end && evaluation.status == Verdict::kCertified) {
     evaluation.reason = "certified up to t = " + FormatTime(evaluation.judged_until) +
-                        "; the newest " + FormatTime(t_end - evaluation.judged_until) +
+                        "; the newest " + FormatTime(w.t_end - evaluation.judged_until) +
                         " s hold a fresh excursion, not judged yet";
   }
-  evaluation.samples = data.samples();
   last_ = std::move(result);
   // The certificate file describes the data its verdict rests on.
-  if (evaluation.judged_until < t_end && guarded_dataset) {
+  if (evaluation.judged_until < w.t_end && w.guarded) {
     window_dataset_ = std::move(dataset_);
-    dataset_ = std::move(guarded_dataset);
+    dataset_ = std::move(w.guarded);
   } else {
     window_dataset_.reset();
   }

@@ -99,6 +99,31 @@ class Recertifier {
   void StartLearning(const RawSeries& series, const LoadOptions& load);
   void AdoptLearning();
 
+  // One evaluation's working state (docs/monitor.md, "Each evaluation").
+  struct Window {
+    const RawSeries* series = nullptr;
+    LoadOptions fixed;  // the load options with the differentiator window kept
+    double t_begin = 0, t_end = 0;
+    double head_guard = -1;          // the guard `head` was built for
+    std::optional<Dataset> head;     // the window without its newest seconds
+    std::optional<Dataset> guarded;  // the head, when a verdict rests on it
+    double judged_until = 0;
+  };
+  // Builds the window's dataset with the kept differentiator window.
+  Window PrepareWindow(const RawSeries& series, const LoadOptions& load);
+  // The window judged without its newest seconds (a fresh excursion), if
+  // that certifies.
+  std::optional<CertifyResult> TryGuarded(const Candidate& c, Window& w);
+  // Every candidate on the window; the first that certifies wins, else the
+  // newest one's verdict (`chosen` = nullptr).
+  std::optional<CertifyResult> JudgeCandidates(Window& w, const Candidate** chosen);
+  // Learning off the evaluation path, when nothing certifies (after the
+  // back-off) or every relearn_every evaluations.
+  void ScheduleLearning(bool certified, bool was_fresh, bool no_candidates, const RawSeries& series,
+                        const LoadOptions& load);
+  // The persistence rule: a not_certified status stands once it lasted.
+  void ApplyPersistence(bool provisional, double t_end, MonitorEvaluation* evaluation);
+
   CertifyOptions options_;
   int relearn_every_;
   double guard_seconds_;
