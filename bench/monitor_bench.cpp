@@ -18,6 +18,7 @@
 #include "lyapcert/verify.h"
 #include "monitor/recertify.h"
 #include "monitor/scenario.h"
+#include "support/allocator.h"
 
 namespace {
 
@@ -214,4 +215,13 @@ BENCHMARK(BM_MonitorEveryEvaluation)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// With the CLI's allocator settings: the benchmark measures what `lyapcert
+// monitor` does.
+int main(int argc, char** argv) {
+  lyapcert::support::TuneAllocator();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,7 +1,6 @@
 // lyapcert command-line tool: a thin client of the public API.
 // Exit codes: 0 certified / certificate holds, 1 not certified, inconclusive
 // or certificate does not hold, 2 usage or input error.
-#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -28,21 +27,9 @@
 #include "lyapcert/ulog.h"
 #include "lyapcert/version.h"
 #include "stop_signal.h"
+#include "support/allocator.h"
 
 namespace {
-
-// glibc serves blocks above 128 kB (adaptively more) with fresh mmaps and
-// trims freed heap eagerly, so the N-sized buffers that the rate search and
-// the solver's rounds allocate over and over page-fault anew every time —
-// most of a 10⁶-sample verification on a VM, where a fault is expensive.
-// Blocks up to 32 MB (glibc's largest threshold: 4·10⁶ doubles) are kept
-// in the heap and up to 256 MB of freed heap is kept for reuse (the
-// measured effect: docs/performance.md, "Page faults"). A process setting,
-// so the CLI's, not the library's.
-void TuneAllocator() {
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-}
 
 // The library names an option by its field ("column 'idle_timeout': ..."); the
 // CLI names the flag that sets it ("--idle-timeout: ..."), where the
@@ -467,7 +454,7 @@ int RunMonitorCommand(const InputFlags& in, const LearnFlags& learn, lyapcert::M
 }  // namespace
 
 int main(int argc, char** argv) {
-  TuneAllocator();
+  lyapcert::support::TuneAllocator();
   CLI::App app{"lyapcert: certify from logged data that a black-box controller is stabilising"};
   app.set_version_flag("--version", std::string("lyapcert ") + lyapcert::kVersion);
   app.require_subcommand(1);

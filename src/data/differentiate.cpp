@@ -91,8 +91,17 @@ void FitSet(const Eigen::VectorXd& t, const Segment& s, Eigen::Index i, double w
 }
 
 // Scratch buffers for one fit: scaled times and the three weight vectors.
+// On evenly sampled stretches consecutive fits see the same stencil (the
+// same sample offsets around the centre): its weights are kept and reused
+// (`stencil_*`), which skips the moments, the solve and the weights — most
+// of a fit.
 struct Scratch {
   std::vector<double> s, w0, w1, w2;
+  Eigen::Index stencil_left = -1;  // i − a of the kept weights (−1: none)
+  Eigen::Index stencil_size = 0;   // b − a
+  double stencil_step = 0;         // the even step they were computed for
+  double stencil_scale = 0;
+  double stencil_leverage = 0;
   void Reserve(Eigen::Index n) {
     const auto size = static_cast<std::size_t>(n);
     if (s.size() < size) {
@@ -104,6 +113,51 @@ struct Scratch {
   }
 };
 
+// Relative deviation from an even step below which two stencils are the
+// same (a log's time stamps are printed to ~15 digits; the fit's weights
+// move by this relative amount at most).
+constexpr double kEvenStepTolerance = 1e-9;
+
+// Whether t[a..b) is evenly spaced with step `step`.
+bool EvenlySpaced(const Eigen::VectorXd& t, Eigen::Index a, Eigen::Index b, double step) {
+  const double tolerance = kEvenStepTolerance * step;
+  const double t0 = t[a];
+  for (Eigen::Index j = 1; j < b - a; ++j) {
+    if (std::abs(t[a + j] - t0 - static_cast<double>(j) * step) > tolerance) return false;
+  }
+  return true;
+}
+
+// Value, slope and curvature at sample i from the weights in `scratch`
+// (of the samples [a, a + n)); writes `row` of `fit`.
+void ApplyWeights(const Eigen::Ref<const Eigen::MatrixXd>& values, Eigen::Index i, Eigen::Index a,
+                  Eigen::Index n, Eigen::Index row, double scale, double leverage,
+                  const Scratch& scratch, LocalFit* fit) {
+  const double* w0 = scratch.w0.data();
+  const double* w1 = scratch.w1.data();
+  const double* w2 = scratch.w2.data();
+  fit->leverage[row] = leverage;
+  const double inv_scale = 1.0 / scale;
+  const double to_first = inv_scale;
+  const double to_second = 2.0 * inv_scale * inv_scale;
+  for (Eigen::Index k = 0; k < values.cols(); ++k) {
+    // The weights reproduce constants (sum w0 = 1, sum w1 = sum w2 = 0), so
+    // fitting y - y_i instead of y avoids cancellation on large offsets.
+    const double* y = values.col(k).data() + a;
+    const double yi = values(i, k);
+    double v = 0, d1 = 0, d2 = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double dy = y[j] - yi;
+      v += w0[j] * dy;
+      d1 += w1[j] * dy;
+      d2 += w2[j] * dy;
+    }
+    fit->value(row, k) = yi + v;
+    fit->first(row, k) = to_first * d1;
+    fit->second(row, k) = to_second * d2;
+  }
+}
+
 // Fits the degree-D polynomial around sample i over [a, b); writes `row` of
 // `fit`. Cost O((b - a) · (D + columns)); fixed sizes let the compiler unroll.
 template <int D>
@@ -111,6 +165,15 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::MatrixXd>& v
             Eigen::Index i, Eigen::Index a, Eigen::Index b, Eigen::Index row, Scratch* scratch,
             LocalFit* fit) {
   const Eigen::Index n = b - a;
+  const double step = n > 1 ? (t[b - 1] - t[a]) / static_cast<double>(n - 1) : 0;
+  const bool same_stencil = scratch->stencil_left == i - a && scratch->stencil_size == n && n > 1 &&
+                            std::abs(step - scratch->stencil_step) <= kEvenStepTolerance * step &&
+                            EvenlySpaced(t, a, b, step);
+  if (same_stencil) {
+    ApplyWeights(values, i, a, n, row, scratch->stencil_scale, scratch->stencil_leverage, *scratch,
+                 fit);
+    return;
+  }
   scratch->Reserve(n);
   double* s = scratch->s.data();
   // Time origin on the sample, scaled to |s| <= 1 for conditioning.
@@ -158,25 +221,17 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::MatrixXd>& v
     w1[j] = p1;
     w2[j] = p2;
   }
-  fit->leverage[row] = c(0, 0);
-  const double to_first = inv_scale;
-  const double to_second = 2.0 * inv_scale * inv_scale;
-  for (Eigen::Index k = 0; k < values.cols(); ++k) {
-    // The weights reproduce constants (sum w0 = 1, sum w1 = sum w2 = 0), so
-    // fitting y - y_i instead of y avoids cancellation on large offsets.
-    const double* y = values.col(k).data() + a;
-    const double yi = values(i, k);
-    double v = 0, d1 = 0, d2 = 0;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double dy = y[j] - yi;
-      v += w0[j] * dy;
-      d1 += w1[j] * dy;
-      d2 += w2[j] * dy;
-    }
-    fit->value(row, k) = yi + v;
-    fit->first(row, k) = to_first * d1;
-    fit->second(row, k) = to_second * d2;
+  // An evenly spaced stencil is kept for the next centre.
+  if (n > 1 && EvenlySpaced(t, a, b, step)) {
+    scratch->stencil_left = i - a;
+    scratch->stencil_size = n;
+    scratch->stencil_step = step;
+    scratch->stencil_scale = scale;
+    scratch->stencil_leverage = c(0, 0);
+  } else {
+    scratch->stencil_left = -1;
   }
+  ApplyWeights(values, i, a, n, row, scale, c(0, 0), *scratch, fit);
 }
 
 using FitFunction = void (*)(const Eigen::VectorXd&, const Eigen::Ref<const Eigen::MatrixXd>&,
