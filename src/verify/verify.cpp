@@ -52,6 +52,14 @@ constexpr double kContradictMinRSquared = 0.5;
 constexpr double kOrbitMaxDamping = 0.02;
 // Growth is decisive only where the input explains less than this share of it.
 constexpr double kDecisiveMaxExplained = 0.1;
+// Below this R² the fitted free motion explains almost nothing of ë: the
+// error moves with something the log does not hold (a slow, large load on a
+// stiff loop, trap 14), so neither its growth nor its orbit is evidence
+// against contraction — unless the growth is overwhelming
+// (kUnfittedDecisiveFactor in |e|). An unstable loop's own motion fits
+// with R² above 0.9 once it shows (the labelled suite: 0.945–1.0).
+constexpr double kUninformativeRSquared = 0.1;
+constexpr double kUnfittedDecisiveFactor = 10;
 
 double AllowedViolations(double budget, double outside, double min_outside) {
   return budget * std::max(outside, min_outside);
@@ -356,9 +364,17 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   ev.tau = std::min(IntegratedAutocorrelationTime(runs, lag_cap), ev.window_samples);
   ev.autonomous = ctx.autonomous;
   ev.has_input = ctx.has_input;
-  ev.growth = FindGrowth(data, ev.vd, ev.v_sigma, options);
+  const bool uninformative = ev.autonomous.r_squared < kUninformativeRSquared;
+  const auto gate = [&](GrowthEvidence g) {
+    if (uninformative) {
+      g.decisive = g.decisive && g.factor >= kUnfittedDecisiveFactor;
+      g.orbit = false;
+    }
+    return g;
+  };
+  ev.growth = gate(FindGrowth(data, ev.vd, ev.v_sigma, options));
   for (int k = 0; k < m; ++k) {
-    GrowthEvidence axis = AxisGrowth(data, ev.q, bw, k, options);
+    GrowthEvidence axis = gate(AxisGrowth(data, ev.q, bw, k, options));
     ev.axis_orbit.push_back(axis.orbit);
     if (axis.decisive && !ev.growth.decisive && !Quiet(data, ev, k, options)) {
       ev.growth = axis;
@@ -571,6 +587,10 @@ void DecideNoContraction(const Dataset& data, const Evaluated& ev, const VerifyO
          << "% of the largest error), but ";
   if (ev.growth.recovered) {
     reason << "the log recovers from its largest excursion";
+  } else if (fit.r_squared < kUninformativeRSquared) {
+    reason << "the error's growth is no evidence either: the free motion fitted to the log "
+              "explains almost none of its acceleration (R² "
+           << fit.r_squared << "), so it moves with something the log does not hold";
   } else {
     reason << "nothing shows it does not contract: the log ends before its largest "
               "excursion could decay, and the free motion fitted to it is not clearly "

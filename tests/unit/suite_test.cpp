@@ -32,21 +32,29 @@ enum class Mode { kPositions, kErrors, kErrorsWithInputs, kGivenDerivatives };
 
 bool Extended(std::size_t index) { return index >= LabelledSuite().size(); }
 
-// Known misses of the current rule, listed in docs/labelled-suite.md: skipped
-// (visibly) rather than asserted either way. None certifies an unstable log.
-bool KnownMiss(const std::string& name, Mode mode) {
-  if (name == "disturbance_dominated_joint") return true;  // trap 14: read as growth
+// Known misses of the current rule, listed in docs/labelled-suite.md: the
+// exact verdict is skipped (visibly), what still holds is asserted.
+enum class Miss {
+  kNone,
+  kAny,       // an unstable log is still never certified
+  kNotAlarm,  // a stable log: inconclusive at worst, never not_certified
+};
+
+Miss KnownMiss(const std::string& name, Mode mode) {
+  // trap 14: the error wanders with the unmeasured load; inconclusive
+  if (name == "disturbance_dominated_joint") return Miss::kNotAlarm;
   if (name == "sine_reference_stable")  // forced orbit without the input: read as an orbit
-    return mode == Mode::kErrors || mode == Mode::kGivenDerivatives;
-  if (name == "adsb_capture_sparse") return true;  // inconclusive: 12.5 samples above 10 σ
-  return false;
+    return mode == Mode::kErrors || mode == Mode::kGivenDerivatives ? Miss::kAny : Miss::kNone;
+  if (name == "adsb_capture_sparse") return Miss::kNotAlarm;  // inconclusive: thin evidence
+  return Miss::kNone;
 }
 
 void ExpectVerdict(std::size_t index, Mode mode, const LabelledCase& c, const CertifyResult& r) {
   const std::string why = c.spec.name + ": " + c.description + "\n" + r.FullReport();
-  if (KnownMiss(c.spec.name, mode)) {
+  if (const Miss miss = KnownMiss(c.spec.name, mode); miss != Miss::kNone) {
     // Whatever it is, an unstable log is never certified.
     if (c.expected != Verdict::kCertified) EXPECT_NE(r.verdict, Verdict::kCertified) << why;
+    if (miss == Miss::kNotAlarm) EXPECT_NE(r.verdict, Verdict::kNotCertified) << why;
     if (r.verdict != c.expected)
       GTEST_SKIP() << "known miss: " << c.spec.name << " gets " << to_string(r.verdict);
     return;
