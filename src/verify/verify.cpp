@@ -45,10 +45,11 @@ constexpr Eigen::Index kRateMinSamples = 10;
 // biases the least-squares fit towards an undamped mode, but then leaves a
 // large share unexplained: stable loops under gusts fit with R² 0.5–0.8, a
 // loop that lost its damping with R² above 0.9 once its oscillation shows.
-// A fit that explains half the variance is enough to contradict V's orbit
-// (a damped free motion). Only ever used where no contraction is shown.
+// Without an input V's orbit must agree with such a fit: a stable loop's
+// steady response to a sine reference the log does not hold is an orbit
+// too (R² 0.80 with the forcing unexplained). Only ever used where no
+// contraction is shown.
 constexpr double kOrbitMinRSquared = 0.85;
-constexpr double kContradictMinRSquared = 0.5;
 constexpr double kOrbitMaxDamping = 0.02;
 // Growth is decisive only where the input explains less than this share of it.
 constexpr double kDecisiveMaxExplained = 0.1;
@@ -544,9 +545,9 @@ void DecideGrowth(const GrowthEvidence& g, const VerifyOptions& options, Verific
 bool OrbitEvidence(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
                    const Verification& out) {
   const AutonomousFit& fit = ev.autonomous;
-  const bool damped_mode = fit.damping_ratio < -kOrbitMaxDamping;
-  if (ev.has_input) return fit.r_squared >= kOrbitMinRSquared && !damped_mode;
-  if (fit.r_squared >= kContradictMinRSquared && damped_mode) return false;
+  const bool undamped_fit =
+      fit.r_squared >= kOrbitMinRSquared && fit.damping_ratio >= -kOrbitMaxDamping;
+  if (ev.has_input || !undamped_fit) return undamped_fit;
   if (ev.growth.orbit) return true;
   for (int k = 0; k < data.axis_count(); ++k) {
     const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];

@@ -43,8 +43,9 @@ enum class Miss {
 Miss KnownMiss(const std::string& name, Mode mode) {
   // trap 14: the error wanders with the unmeasured load; inconclusive
   if (name == "disturbance_dominated_joint") return Miss::kNotAlarm;
-  if (name == "sine_reference_stable")  // forced orbit without the input: read as an orbit
-    return mode == Mode::kErrors || mode == Mode::kGivenDerivatives ? Miss::kAny : Miss::kNone;
+  // without the input its forced orbit looks like an undamped one: inconclusive
+  if (name == "sine_reference_stable")
+    return mode == Mode::kErrors || mode == Mode::kGivenDerivatives ? Miss::kNotAlarm : Miss::kNone;
   if (name == "adsb_capture_sparse") return Miss::kNotAlarm;  // inconclusive: thin evidence
   return Miss::kNone;
 }
