@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "certify/digest.h"
@@ -81,6 +82,186 @@ json EvidenceJson(const Verification& v) {
             {"orbit", g.orbit}}}};
 }
 
+// What the certificate claims: the verdict and why, and V̇ + λV ≤ ε = λ·level
+// outside {V ≤ level} (docs/certificate.md, the first rows of the table).
+void PutClaim(const CertifyResult& r, json& doc) {
+  const Verification& v = r.verification;
+  doc["schema_version"] = kSchemaVersion;
+  doc["version"] = kVersion;
+  doc["certified"] = r.verdict == Verdict::kCertified;
+  doc["verdict"] = std::string(to_string(r.verdict));
+  doc["reason"] = v.reason;
+  doc["method"] = std::string(to_string(r.method));
+  doc["lambda"] = Num(r.lambda);
+  doc["lambda_max"] = Num(v.lambda_max);
+  doc["epsilon"] = Num(v.epsilon);
+  doc["epsilon_max"] = Num(v.epsilon_max);
+  doc["epsilon_quantiles"] = {
+      {"q50", Num(v.epsilon_q50)}, {"q90", Num(v.epsilon_q90)}, {"q99", Num(v.epsilon_q99)}};
+  doc["level"] = Num(v.level);
+  doc["v_max"] = Num(v.v_max);
+}
+
+// The state ξ = [e_1..e_m, ė_1..ė_m] and V = ξᵀQξ on it: Q = L Lᵀ, cond(Q)
+// in unit-RMS coordinates.
+void PutState(const CertifyResult& r, const Dataset& data, json& doc) {
+  doc["dimension"] = data.dimension();
+  doc["axes"] = Strings(data.axes);
+  std::vector<std::string> state;
+  for (const auto& a : data.axes) state.push_back("e_" + a);
+  for (const auto& a : data.axes) state.push_back("de_" + a);
+  doc["state"] = state;
+  doc["Q"] = Matrix(r.q);
+  doc["L"] = Matrix(r.l);
+  doc["condition_number"] = Num(r.verification.condition_scaled);
+}
+
+json ViolationsJson(const Verification& v) {
+  json worst = json::array();
+  for (const auto& w : v.worst) {
+    worst.push_back({{"time", Num(w.time)}, {"V", Num(w.V)}, {"excess", Num(w.excess)}});
+  }
+  return {{"count", v.violations}, {"samples_outside", v.samples_outside}, {"worst", worst}};
+}
+
+json ConfidenceJson(const Verification& v, const VerifyOptions& o) {
+  return {{"level", v.confidence},
+          {"violation_rate_upper", Num(v.violation_rate_upper)},
+          {"effective_samples", Num(v.effective_samples)},
+          {"statement", ConfidenceStatement(v, o)}};
+}
+
+json UltimateBoundJson(const Verification& v) {
+  json bounds = json::array();
+  for (const auto& a : v.axes) {
+    bounds.push_back({{"axis", a.name},
+                      {"bound", Num(a.ultimate_bound)},
+                      {"max_abs_error", Num(a.max_abs_error)},
+                      {"ratio", Num(a.bound_ratio)},
+                      {"noise_std", Num(a.noise_std)},
+                      {"signal_to_noise", Num(a.signal_to_noise)},
+                      {"verdict", std::string(to_string(a.verdict))}});
+  }
+  return bounds;
+}
+
+json LearningJson(const CertifyResult& r) {
+  json runs = json::array();
+  for (const auto& run : r.learning.runs) {
+    json loss = json::array();
+    for (double x : run.loss) loss.push_back(Num(x));
+    runs.push_back({{"seed", run.seed},
+                    {"accepted", run.accepted},
+                    {"diverged", run.diverged},
+                    {"loss", loss}});
+  }
+  return {{"best_run", r.best_run}, {"runs", runs}};
+}
+
+// The convex cross-check: its optimum at the training rate, the learner's
+// loss against it, and the dual witness.
+json ConvexJson(const CertifyResult& r) {
+  const ConvexCrossCheck& c = r.convex;
+  json witness = json::array();
+  for (const auto& w : c.witness) {
+    witness.push_back({{"begin", Num(w.begin)}, {"end", Num(w.end)}, {"weight", Num(w.weight)}});
+  }
+  return {{"status", std::string(to_string(c.status))},
+          {"message", c.message},
+          {"lambda", Num(r.lambda_train)},
+          {"epsilon", Num(c.epsilon_scaled)},
+          {"gap", Num(c.gap_scaled)},
+          {"Q", Matrix(c.q)},
+          {"lambda_max", Num(c.lambda_max)},
+          {"hinge_loss", Num(c.hinge_loss)},
+          {"hinge_status", std::string(to_string(c.hinge_status))},
+          {"hinge_optimum", Num(c.hinge_optimum)},
+          {"hinge_learned", Num(c.hinge_learned)},
+          {"lambda_strict", Num(c.lambda_strict)},
+          {"witness_bound", Num(c.witness_bound)},
+          {"witness", witness}};
+}
+
+json LearnerOptionsJson(const NeuralOptions& o) {
+  return {{"hidden", o.hidden},
+          {"epochs", o.epochs},
+          {"optimizer", o.optimizer == Optimizer::kAdam ? "adam" : "gd"},
+          {"learning_rate", o.learning_rate},
+          {"gamma", o.gamma},
+          {"restarts", o.restarts},
+          {"network_samples", o.network_samples},
+          {"max_condition", o.max_condition}};
+}
+
+json LearnerOptionsJson(const PaperOptions& o) {
+  return {{"hidden", o.hidden}, {"epochs", o.epochs}, {"learning_rate", o.learning_rate},
+          {"gamma", o.gamma},   {"lambda", o.lambda}, {"max_restarts", o.max_restarts}};
+}
+
+json ColumnsJson(const ColumnSpec& c) {
+  return {{"time", c.time},
+          {"reference", c.reference},
+          {"state", c.state},
+          {"error", c.error},
+          {"error_rate", c.error_rate},
+          {"error_accel", c.error_accel},
+          {"reference_rate", c.reference_rate},
+          {"reference_accel", c.reference_accel},
+          {"input", c.input}};
+}
+
+json Optional(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+json LoadOptionsJson(const LoadOptions& l) {
+  return {{"delimiter", l.delimiter ? std::string(1, l.delimiter) : std::string()},
+          {"smooth_seconds", Optional(l.smooth_seconds)},
+          {"from", Optional(l.from)},
+          {"to", Optional(l.to)},
+          {"skip_bad_rows", l.skip_bad_rows},
+          {"allow_extra_fields", l.allow_extra_fields},
+          {"gap_factor", l.gap_factor}};
+}
+
+// Every option that affects the result; the columns and the load options
+// when the data came from a file read with them.
+json OptionsJson(const CertifyOptions& o, const ColumnSpec* columns, const LoadOptions* load) {
+  json options;
+  options["method"] = std::string(to_string(o.method));
+  options["lambda"] = Optional(o.lambda);
+  options["neural"] = LearnerOptionsJson(o.neural);
+  options["paper"] = LearnerOptionsJson(o.paper);
+  options["cross_check"] = o.cross_check;
+  options["convex"] = {{"max_condition", o.convex.max_condition},
+                       {"tolerance", o.convex.tolerance},
+                       {"max_iterations", o.convex.max_iterations}};
+  options["verify"] = VerifyOptionsJson(o.verify);
+  if (columns) options["columns"] = ColumnsJson(*columns);
+  if (load) options["load"] = LoadOptionsJson(*load);
+  return options;
+}
+
+json InputJson(const Dataset& data) {
+  json input;
+  input["file"] = data.source;
+  input["sha256"] = data.input_sha256;
+  input["rows_read"] = data.rows_read;
+  input["rows_skipped"] = data.rows_skipped;
+  input["rows_outside_window"] = data.rows_outside_window;
+  input["segments"] = data.segments.size();
+  input["smoothing_window"] = Num(data.smoothing_window);
+  input["time_span"] = data.samples() > 0
+                           ? json::array({Num(data.time[0]), Num(data.time[data.samples() - 1])})
+                           : json::array();
+  return input;
+}
+
+// May differ between runs; outside the digest.
+json RunInfoJson(const CertifyTimings& t) {
+  return {{"timings",
+           {{"learn", t.learn_seconds}, {"verify", t.verify_seconds}, {"total", t.total_seconds}}},
+          {"threads", t.threads}};
+}
+
 [[noreturn]] void Bad(const std::string& path, const std::string& field, const std::string& what) {
   throw InputError(path, 0, field, what);
 }
@@ -131,167 +312,28 @@ std::vector<std::string> GetStrings(const json& doc, const char* name) {
 
 }  // namespace
 
-// NOLINTNEXTLINE(readability-function-size): 164 lines, to split (issue 14, left)
 std::string CertificateJson(const CertifyResult& r, const Dataset& data, const CertifyOptions& o,
                             const ColumnSpec* columns, const LoadOptions* load) {
   const Verification& v = r.verification;
   json doc;
-  doc["schema_version"] = kSchemaVersion;
-  doc["version"] = kVersion;
-  doc["certified"] = r.verdict == Verdict::kCertified;
-  doc["verdict"] = std::string(to_string(r.verdict));
-  doc["reason"] = v.reason;
-  doc["method"] = std::string(to_string(r.method));
-  doc["lambda"] = Num(r.lambda);
-  doc["lambda_max"] = Num(v.lambda_max);
-  doc["epsilon"] = Num(v.epsilon);
-  doc["epsilon_max"] = Num(v.epsilon_max);
-  doc["epsilon_quantiles"] = {
-      {"q50", Num(v.epsilon_q50)}, {"q90", Num(v.epsilon_q90)}, {"q99", Num(v.epsilon_q99)}};
-  doc["level"] = Num(v.level);
-  doc["v_max"] = Num(v.v_max);
-  doc["dimension"] = data.dimension();
-  doc["axes"] = Strings(data.axes);
-  {
-    std::vector<std::string> state;
-    for (const auto& a : data.axes) state.push_back("e_" + a);
-    for (const auto& a : data.axes) state.push_back("de_" + a);
-    doc["state"] = state;
-  }
-  doc["Q"] = Matrix(r.q);
-  doc["L"] = Matrix(r.l);
-  doc["condition_number"] = Num(v.condition_scaled);
+  PutClaim(r, doc);
+  PutState(r, data, doc);
   doc["samples"] = v.samples;
   doc["violation_rate"] = Num(v.violation_rate);
-  {
-    json worst = json::array();
-    for (const auto& w : v.worst) {
-      worst.push_back({{"time", Num(w.time)}, {"V", Num(w.V)}, {"excess", Num(w.excess)}});
-    }
-    doc["violations"] = {
-        {"count", v.violations}, {"samples_outside", v.samples_outside}, {"worst", worst}};
-  }
-  doc["confidence"] = {{"level", v.confidence},
-                       {"violation_rate_upper", Num(v.violation_rate_upper)},
-                       {"effective_samples", Num(v.effective_samples)},
-                       {"statement", ConfidenceStatement(v, o.verify)}};
+  doc["violations"] = ViolationsJson(v);
+  doc["confidence"] = ConfidenceJson(v, o.verify);
   doc["input_model"] = InputModelJson(r);
   doc["evidence"] = EvidenceJson(v);
-  {
-    json bounds = json::array();
-    for (const auto& a : v.axes) {
-      bounds.push_back({{"axis", a.name},
-                        {"bound", Num(a.ultimate_bound)},
-                        {"max_abs_error", Num(a.max_abs_error)},
-                        {"ratio", Num(a.bound_ratio)},
-                        {"noise_std", Num(a.noise_std)},
-                        {"signal_to_noise", Num(a.signal_to_noise)},
-                        {"verdict", std::string(to_string(a.verdict))}});
-    }
-    doc["ultimate_bound"] = bounds;
-  }
-  if (!r.learning.runs.empty()) {
-    json runs = json::array();
-    for (const auto& run : r.learning.runs) {
-      json loss = json::array();
-      for (double x : run.loss) loss.push_back(Num(x));
-      runs.push_back({{"seed", run.seed},
-                      {"accepted", run.accepted},
-                      {"diverged", run.diverged},
-                      {"loss", loss}});
-    }
-    doc["learning"] = {{"best_run", r.best_run}, {"runs", runs}};
-  }
-  if (r.convex.status != ConvexStatus::kNotRun) {
-    const ConvexCrossCheck& c = r.convex;
-    json witness = json::array();
-    for (const auto& w : c.witness) {
-      witness.push_back({{"begin", Num(w.begin)}, {"end", Num(w.end)}, {"weight", Num(w.weight)}});
-    }
-    doc["convex"] = {{"status", std::string(to_string(c.status))},
-                     {"message", c.message},
-                     {"lambda", Num(r.lambda_train)},
-                     {"epsilon", Num(c.epsilon_scaled)},
-                     {"gap", Num(c.gap_scaled)},
-                     {"Q", Matrix(c.q)},
-                     {"lambda_max", Num(c.lambda_max)},
-                     {"hinge_loss", Num(c.hinge_loss)},
-                     {"hinge_status", std::string(to_string(c.hinge_status))},
-                     {"hinge_optimum", Num(c.hinge_optimum)},
-                     {"hinge_learned", Num(c.hinge_learned)},
-                     {"lambda_strict", Num(c.lambda_strict)},
-                     {"witness_bound", Num(c.witness_bound)},
-                     {"witness", witness}};
-  }
+  doc["ultimate_bound"] = UltimateBoundJson(v);
+  if (!r.learning.runs.empty()) doc["learning"] = LearningJson(r);
+  if (r.convex.status != ConvexStatus::kNotRun) doc["convex"] = ConvexJson(r);
   doc["lambda_train"] = Num(r.lambda_train);
   doc["notes"] = r.notes;
   doc["seed"] = o.seed;
-  {
-    json options;
-    options["method"] = std::string(to_string(o.method));
-    options["lambda"] = o.lambda ? json(*o.lambda) : json(nullptr);
-    options["neural"] = {{"hidden", o.neural.hidden},
-                         {"epochs", o.neural.epochs},
-                         {"optimizer", o.neural.optimizer == Optimizer::kAdam ? "adam" : "gd"},
-                         {"learning_rate", o.neural.learning_rate},
-                         {"gamma", o.neural.gamma},
-                         {"restarts", o.neural.restarts},
-                         {"network_samples", o.neural.network_samples},
-                         {"max_condition", o.neural.max_condition}};
-    options["paper"] = {{"hidden", o.paper.hidden},
-                        {"epochs", o.paper.epochs},
-                        {"learning_rate", o.paper.learning_rate},
-                        {"gamma", o.paper.gamma},
-                        {"lambda", o.paper.lambda},
-                        {"max_restarts", o.paper.max_restarts}};
-    options["cross_check"] = o.cross_check;
-    options["convex"] = {{"max_condition", o.convex.max_condition},
-                         {"tolerance", o.convex.tolerance},
-                         {"max_iterations", o.convex.max_iterations}};
-    options["verify"] = VerifyOptionsJson(o.verify);
-    if (columns) {
-      options["columns"] = {{"time", columns->time},
-                            {"reference", columns->reference},
-                            {"state", columns->state},
-                            {"error", columns->error},
-                            {"error_rate", columns->error_rate},
-                            {"error_accel", columns->error_accel},
-                            {"reference_rate", columns->reference_rate},
-                            {"reference_accel", columns->reference_accel},
-                            {"input", columns->input}};
-    }
-    if (load) {
-      options["load"] = {
-          {"delimiter", load->delimiter ? std::string(1, load->delimiter) : std::string()},
-          {"smooth_seconds", load->smooth_seconds ? json(*load->smooth_seconds) : json(nullptr)},
-          {"from", load->from ? json(*load->from) : json(nullptr)},
-          {"to", load->to ? json(*load->to) : json(nullptr)},
-          {"skip_bad_rows", load->skip_bad_rows},
-          {"allow_extra_fields", load->allow_extra_fields},
-          {"gap_factor", load->gap_factor}};
-    }
-    doc["options"] = options;
-  }
-  {
-    json input;
-    input["file"] = data.source;
-    input["sha256"] = data.input_sha256;
-    input["rows_read"] = data.rows_read;
-    input["rows_skipped"] = data.rows_skipped;
-    input["rows_outside_window"] = data.rows_outside_window;
-    input["segments"] = data.segments.size();
-    input["smoothing_window"] = Num(data.smoothing_window);
-    input["time_span"] = data.samples() > 0
-                             ? json::array({Num(data.time[0]), Num(data.time[data.samples() - 1])})
-                             : json::array();
-    doc["input"] = input;
-  }
+  doc["options"] = OptionsJson(o, columns, load);
+  doc["input"] = InputJson(data);
   doc["input_sha256"] = data.input_sha256;
-  doc["run_info"] = {{"timings",
-                      {{"learn", r.timings.learn_seconds},
-                       {"verify", r.timings.verify_seconds},
-                       {"total", r.timings.total_seconds}}},
-                     {"threads", r.timings.threads}};
+  doc["run_info"] = RunInfoJson(r.timings);
   // Stamped on the document as a reader will parse it back.
   doc = json::parse(doc.dump());
   certify::StampDigest(doc);
