@@ -301,166 +301,223 @@ ScaledData EveryKth(const ScaledData& data, Index stride, const VectorXd* weight
   return coarse;
 }
 
-// min_Q max_i w_i c_i(Q) on F by constraint generation (or one full solve).
-// NOLINTNEXTLINE(readability-function-size): 156 lines, to split (issue 14, left)
-ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions& options,
-                      WorkingSet& set, const VectorXd* weights, bool economical) {
-  const int n = static_cast<int>(data.xi.cols());
-  const Index count = data.xi.rows();
-  const int packed = n * (n + 1) / 2;
-  const internal::SdpParams params = Params(n, options);
-  ConvexResult result;
-  if (set.member.empty()) {
-    set.member.assign(count, 0);
-    set.dropped.assign(count, 0);
+// min_Q max_i w_i c_i(Q) on F by constraint generation (docs/convex.md,
+// "Constraint generation", kMax) or, without it, one full solve: a start
+// (the coarse level's samples, or the worst at Q̃ = I and an even spread),
+// then rounds of Solve → Evaluate all samples → Prune and add the violated,
+// and the Result with its certified gap.
+class MaxSolver {
+ public:
+  MaxSolver(const ScaledData& data, double lambda, const ConvexOptions& options, WorkingSet& set,
+            const VectorXd* weights, bool economical)
+      : data_(data),
+        lambda_(lambda),
+        options_(options),
+        set_(set),
+        weights_(weights),
+        economical_(economical),
+        n_(static_cast<int>(data.xi.cols())),
+        count_(data.xi.rows()),
+        packed_(n_ * (n_ + 1) / 2),
+        params_(Params(n_, options)) {}
+
+  ConvexResult Solve() {
+    if (set_.member.empty()) {
+      set_.member.assign(count_, 0);
+      set_.dropped.assign(count_, 0);
+    }
+    if (!options_.constraint_generation) {
+      for (Index i = 0; i < count_; ++i) {
+        if (InProgramme(i)) set_.Add(i);
+      }
+    }
+    MatrixXd start_q = MatrixXd::Identity(n_, n_);
+    if (options_.constraint_generation && set_.samples.empty()) start_q = Start();
+    if (result_.rounds > 0) solution_.q = start_q;  // warm start from the coarse level
+    for (int round = result_.rounds + 1;; ++round) {
+      SolveRound(round);
+      if (!Usable(solution_.status)) break;
+      if (!options_.constraint_generation) break;  // every sample is in the programme
+      if (!AddViolated(round)) break;
+    }
+    return Result();
   }
 
-  if (!options.constraint_generation) {
-    for (Index i = 0; i < count; ++i) {
-      if (weights == nullptr || (*weights)(i) > 0) set.Add(i);
-    }
+ private:
+  // A zero weight removes the sample from the programme.
+  bool InProgramme(Index i) const { return weights_ == nullptr || (*weights_)(i) > 0; }
+  double Weight(Index i) const { return weights_ ? (*weights_)(i) : 1.0; }
+  std::size_t Added() const {
+    return static_cast<std::size_t>(kAddPerUnknown) * static_cast<std::size_t>(packed_);
   }
-  MatrixXd start_q = MatrixXd::Identity(n, n);
-  if (options.constraint_generation && set.samples.empty()) {
-    const auto usable_sample = [&](Index i) { return weights == nullptr || (*weights)(i) > 0; };
-    const std::size_t initial =
-        static_cast<std::size_t>(kAddPerUnknown) * static_cast<std::size_t>(packed) + 16;
-    std::vector<Index> all(count);
-    std::iota(all.begin(), all.end(), Index{0});
-    if (economical && count > kCoarseAbove) {
-      // Coarse level: the same programme on every kCoarseStride-th sample
-      // (recursively) gives a near-optimal Q̃ and the samples that matter
-      // there, so that the rounds over all N samples (each a pass over the
-      // data) only add what the coarse log lacked.
-      VectorXd coarse_weights;
-      const ScaledData coarse = EveryKth(data, kCoarseStride, weights, &coarse_weights);
-      WorkingSet coarse_set;
-      const ConvexResult level = SolveMax(coarse, lambda, options, coarse_set,
-                                          weights != nullptr ? &coarse_weights : nullptr, true);
-      result.rounds += level.rounds;
-      result.iterations += level.iterations;
-      if (Usable(level.status) && level.q_scaled.size() > 0) {
-        start_q = level.q_scaled;
-        for (Index r : coarse_set.samples) set.Add(r * kCoarseStride);
-      }
-    }
-    const VectorXd c = Evaluate(data, start_q, lambda, weights);
-    if (set.samples.empty()) {
+
+  // Step 1: the first working set, and the Q̃ it was chosen at.
+  MatrixXd Start() {
+    MatrixXd start_q = MatrixXd::Identity(n_, n_);
+    if (economical_ && count_ > kCoarseAbove) StartFromCoarseLevel(start_q);
+    const VectorXd c = Evaluate(data_, start_q, lambda_, weights_);
+    const std::size_t initial = Added() + 16;
+    if (set_.samples.empty()) {
       // Start from the samples worst for Q = I, and an even spread of the log.
+      std::vector<Index> all(count_);
+      std::iota(all.begin(), all.end(), Index{0});
       for (Index i : Largest(c, all, initial)) {
-        if (usable_sample(i)) set.Add(i);
+        if (InProgramme(i)) set_.Add(i);
       }
-      const Index stride = std::max<Index>(1, count / static_cast<Index>(initial));
-      for (Index i = 0; i < count; i += stride) {
-        if (usable_sample(i)) set.Add(i);
+      const Index stride = std::max<Index>(1, count_ / static_cast<Index>(initial));
+      for (Index i = 0; i < count_; i += stride) {
+        if (InProgramme(i)) set_.Add(i);
       }
     } else {
       // From the coarse optimum: its samples and the most violated others.
       std::vector<Index> others;
-      for (Index i = 0; i < count; ++i) {
-        if (!set.member[i] && usable_sample(i)) others.push_back(i);
+      for (Index i = 0; i < count_; ++i) {
+        if (!set_.member[i] && InProgramme(i)) others.push_back(i);
       }
-      for (Index i : LargestSpread(c, std::move(others), initial)) set.Add(i);
+      for (Index i : LargestSpread(c, std::move(others), initial)) set_.Add(i);
+    }
+    return start_q;
+  }
+
+  // Coarse level: the same programme on every kCoarseStride-th sample
+  // (recursively) gives a near-optimal Q̃ and the samples that matter there,
+  // so that the rounds over all N samples (each a pass over the data) only
+  // add what the coarse log lacked.
+  void StartFromCoarseLevel(MatrixXd& start_q) {
+    VectorXd coarse_weights;
+    const ScaledData coarse = EveryKth(data_, kCoarseStride, weights_, &coarse_weights);
+    WorkingSet coarse_set;
+    const ConvexResult level = MaxSolver(coarse, lambda_, options_, coarse_set,
+                                         weights_ != nullptr ? &coarse_weights : nullptr, true)
+                                   .Solve();
+    result_.rounds += level.rounds;
+    result_.iterations += level.iterations;
+    if (Usable(level.status) && level.q_scaled.size() > 0) {
+      start_q = level.q_scaled;
+      for (Index r : coarse_set.samples) set_.Add(r * kCoarseStride);
     }
   }
 
-  Eigen::MatrixXd rows;
-  Index rows_built = 0;
-  VectorXd c;
-  internal::SdpSolution solution;
-  if (result.rounds > 0) solution.q = start_q;  // warm start from the coarse level
-  for (int round = result.rounds + 1;; ++round) {
+  // Step 2: the programme on the working set, warm-started at the previous Q̃.
+  void SolveRound(int round) {
     // Rows are appended: samples only ever join the working set.
-    const Index k = static_cast<Index>(set.samples.size());
-    rows.conservativeResize(k, packed);
-    for (Index r = rows_built; r < k; ++r) {
-      const Index i = set.samples[r];
-      PackRow(data, i, lambda, weights ? (*weights)(i) : 1.0, rows.row(r));
+    const Index k = static_cast<Index>(set_.samples.size());
+    rows_.conservativeResize(k, packed_);
+    for (Index r = rows_built_; r < k; ++r) {
+      const Index i = set_.samples[r];
+      PackRow(data_, i, lambda_, Weight(i), rows_.row(r));
     }
-    rows_built = k;
-    if (!options.constraint_generation) {
+    rows_built_ = k;
+    if (!options_.constraint_generation) {
       // The reference: DSDP on every sample, independent of the interior
       // point below.
-      solution = internal::SolveEpigraph(rows, params);
+      solution_ = internal::SolveEpigraph(rows_, params_);
     } else {
-      internal::SdpParams round_params = params;
-      const MatrixXd previous = solution.q;
-      if (economical && previous.size() > 0) round_params.start = &previous;
-      solution = internal::SolveInteriorPoint(rows, ConvexObjective::kMax, 0, 0, round_params);
-      if (!Usable(solution.status)) {
+      internal::SdpParams round_params = params_;
+      const MatrixXd previous = solution_.q;
+      if (economical_ && previous.size() > 0) round_params.start = &previous;
+      solution_ = internal::SolveInteriorPoint(rows_, ConvexObjective::kMax, 0, 0, round_params);
+      if (!Usable(solution_.status)) {
         // Should not happen; DSDP (dual scaling) is the safety net.
-        result.iterations += solution.iterations;
-        solution = internal::SolveEpigraph(rows, params);
+        result_.iterations += solution_.iterations;
+        solution_ = internal::SolveEpigraph(rows_, params_);
       }
     }
-    result.rounds = round;
-    result.iterations += solution.iterations;
-    result.working_set = k;
-    c.resize(0);  // of the previous Q̃
-    if (!Usable(solution.status)) break;
-
-    if (!options.constraint_generation) break;  // every sample is in the programme
-    const double threshold =
-        solution.primal + kViolationSlack * options.tolerance * (1 + std::abs(solution.primal));
-    c = Evaluate(data, solution.q, lambda, weights);
-    std::vector<Index> violated;
-    for (Index i = 0; i < count; ++i) {
-      if (!set.member[i] && c(i) > threshold) violated.push_back(i);
-    }
-    if (violated.empty()) break;
-    if (round >= options.max_rounds) {
-      solution.status = ConvexStatus::kIterationLimit;
-      solution.message =
-          "constraint generation: " + std::to_string(violated.size()) +
-          " samples still violated after max_rounds = " + std::to_string(options.max_rounds) +
-          " rounds";
-      break;
-    }
-    // Keep the working set at O(n²) rows: drop rows with no dual weight that
-    // are clearly slack (they can rejoin later if violated again).
-    if (economical && static_cast<Index>(set.samples.size()) > kPruneAbove * packed) {
-      const double mu_max = solution.mu.size() > 0 ? solution.mu.maxCoeff() : 0.0;
-      const double slack_floor = solution.primal - kPruneSlack * (1 + std::abs(solution.primal));
-      std::vector<Index> kept;
-      for (std::size_t r = 0; r < set.samples.size(); ++r) {
-        const Index i = set.samples[r];
-        const bool active = static_cast<Index>(r) < solution.mu.size() &&
-                            solution.mu(static_cast<Index>(r)) > 1e-6 * mu_max;
-        if (active || c(i) > slack_floor || set.dropped[i]) {
-          kept.push_back(i);
-        } else {
-          set.member[i] = 0;
-          set.dropped[i] = 1;
-        }
-      }
-      set.samples = std::move(kept);
-      rows_built = 0;  // rebuild the rows in the new order
-    }
-    for (Index i : LargestSpread(
-             c, std::move(violated),
-             static_cast<std::size_t>(kAddPerUnknown) * static_cast<std::size_t>(packed))) {
-      set.Add(i);
-    }
+    result_.rounds = round;
+    result_.iterations += solution_.iterations;
+    result_.working_set = k;
+    c_.resize(0);  // of the previous Q̃
   }
 
-  result.status = solution.status;
-  result.message = solution.message;
-  if (solution.q.size() == 0 || !solution.q.allFinite()) {
-    result.status = ConvexStatus::kNumericalError;
-    if (result.message.empty()) result.message = "the interior point returned no finite solution";
+  // Step 3: c̃_i at the new Q̃ for all N samples; adds the most violated
+  // outside the working set (pruning it first). False: stop.
+  bool AddViolated(int round) {
+    const double primal = solution_.primal;
+    const double threshold = primal + kViolationSlack * options_.tolerance * (1 + std::abs(primal));
+    c_ = Evaluate(data_, solution_.q, lambda_, weights_);
+    std::vector<Index> violated;
+    for (Index i = 0; i < count_; ++i) {
+      if (!set_.member[i] && c_(i) > threshold) violated.push_back(i);
+    }
+    if (violated.empty()) return false;
+    if (round >= options_.max_rounds) {
+      solution_.status = ConvexStatus::kIterationLimit;
+      solution_.message =
+          "constraint generation: " + std::to_string(violated.size()) +
+          " samples still violated after max_rounds = " + std::to_string(options_.max_rounds) +
+          " rounds";
+      return false;
+    }
+    if (economical_ && static_cast<Index>(set_.samples.size()) > kPruneAbove * packed_) Prune();
+    for (Index i : LargestSpread(c_, std::move(violated), Added())) set_.Add(i);
+    return true;
+  }
+
+  // Keeps the working set at O(n²) rows: drops rows with no dual weight that
+  // are clearly slack (they can rejoin later if violated again).
+  void Prune() {
+    const VectorXd& mu = solution_.mu;
+    const double mu_max = mu.size() > 0 ? mu.maxCoeff() : 0.0;
+    const double slack_floor = solution_.primal - kPruneSlack * (1 + std::abs(solution_.primal));
+    std::vector<Index> kept;
+    for (std::size_t r = 0; r < set_.samples.size(); ++r) {
+      const Index i = set_.samples[r];
+      const bool active =
+          static_cast<Index>(r) < mu.size() && mu(static_cast<Index>(r)) > 1e-6 * mu_max;
+      if (active || c_(i) > slack_floor || set_.dropped[i]) {
+        kept.push_back(i);
+      } else {
+        set_.member[i] = 0;
+        set_.dropped[i] = 1;
+      }
+    }
+    set_.samples = std::move(kept);
+    rows_built_ = 0;  // rebuild the rows in the new order
+  }
+
+  // ε over all N samples at the last Q̃, the dual witness, and the certified gap.
+  ConvexResult Result() {
+    ConvexResult& result = result_;
+    result.status = solution_.status;
+    result.message = solution_.message;
+    if (solution_.q.size() == 0 || !solution_.q.allFinite()) {
+      result.status = ConvexStatus::kNumericalError;
+      if (result.message.empty()) result.message = "the interior point returned no finite solution";
+      return result;
+    }
+    result.q_scaled = solution_.q;
+    if (c_.size() != count_) c_ = Evaluate(data_, solution_.q, lambda_, weights_);
+    result.epsilon_scaled = c_.maxCoeff();
+    result.objective_scaled = result.epsilon_scaled;
+    result.dual_weights.assign(count_, 0.0);
+    const Index weighted =
+        std::min<Index>(static_cast<Index>(set_.samples.size()), solution_.mu.size());
+    for (Index r = 0; r < weighted; ++r) result.dual_weights[set_.samples[r]] = solution_.mu(r);
+    WitnessFromDual(data_, lambda_, params_, weights_, result);
+    JudgeGap(options_, solution_.message, result);
     return result;
   }
-  result.q_scaled = solution.q;
-  if (c.size() != count) c = Evaluate(data, solution.q, lambda, weights);
-  result.epsilon_scaled = c.maxCoeff();
-  result.objective_scaled = result.epsilon_scaled;
-  result.dual_weights.assign(count, 0.0);
-  for (Index r = 0; r < static_cast<Index>(set.samples.size()) && r < solution.mu.size(); ++r) {
-    result.dual_weights[set.samples[r]] = solution.mu(r);
-  }
-  WitnessFromDual(data, lambda, params, weights, result);
-  JudgeGap(options, solution.message, result);
-  return result;
+
+  const ScaledData& data_;
+  const double lambda_;
+  const ConvexOptions& options_;
+  WorkingSet& set_;
+  const VectorXd* const weights_;
+  const bool economical_;
+  const int n_;
+  const Index count_;
+  const int packed_;
+  const internal::SdpParams params_;
+  ConvexResult result_;
+  MatrixXd rows_;  // the working set's packed rows, in its order
+  Index rows_built_ = 0;
+  VectorXd c_;  // c̃ of all samples at the last Q̃ (empty: not evaluated)
+  internal::SdpSolution solution_;
+};
+
+ConvexResult SolveMax(const ScaledData& data, double lambda, const ConvexOptions& options,
+                      WorkingSet& set, const VectorXd* weights, bool economical) {
+  return MaxSolver(data, lambda, options, set, weights, economical).Solve();
 }
 
 // Pruning and warm starts make most solves several times faster but can
