@@ -431,17 +431,10 @@ VectorXd SampleTimes(const SimulationSpec& spec) {
   return time;
 }
 
-}  // namespace
-
-SimulatedLog SimulateWithTruth(const SimulationSpec& spec) {
-  Validate(spec);
-  const Index m = static_cast<Index>(spec.axes.size());
-
-  std::vector<ReferenceStep> steps = spec.steps;
-  std::stable_sort(steps.begin(), steps.end(),
-                   [](const ReferenceStep& a, const ReferenceStep& b) { return a.time < b.time; });
-  const Motion motion(spec, m);
-
+// The largest RK4 step: kStepsPerSample per sample interval, and
+// kStepTimesOmega of the fastest time scale (the loop before and after a
+// change, the van der Pol term, the moving reference).
+double MaxStep(const SimulationSpec& spec, const Motion& motion) {
   const MatrixXd& stiffness_after =
       spec.stiffness_after.size() > 0 ? spec.stiffness_after : spec.stiffness;
   const MatrixXd& damping_after = spec.damping_after.size() > 0 ? spec.damping_after : spec.damping;
@@ -455,7 +448,11 @@ SimulatedLog SimulateWithTruth(const SimulationSpec& spec) {
   if (motion.active()) omega_max = std::max(omega_max, motion.fastest_rate());
   double max_step = spec.sample_period / kStepsPerSample;
   if (omega_max > 0) max_step = std::min(max_step, kStepTimesOmega / omega_max);
+  return max_step;
+}
 
+// The log's series at the sample times, to be filled sample by sample.
+SimulatedLog EmptyLog(const SimulationSpec& spec, Index m) {
   SimulatedLog log;
   RawSeries& series = log.positions;
   series.source = spec.name;
@@ -469,105 +466,158 @@ SimulatedLog SimulateWithTruth(const SimulationSpec& spec) {
   log.error_accel.resize(count, m);
   log.reference_rate.resize(count, m);
   log.reference_accel.resize(count, m);
+  return log;
+}
 
-  Dynamics dynamics(spec, motion, m);
-  Integrator integrator(dynamics, m);
-  internal::RandomStream noise(spec.seed, internal::Stream::kSensorNoise);
-  internal::RandomStream gusts(spec.seed, internal::Stream::kDisturbance);
-
-  VectorXd e = CheckedVector(spec, "initial_error", spec.initial_error, m);
-  VectorXd rate = CheckedVector(spec, "initial_error_rate", spec.initial_error_rate, m);
-  VectorXd reference = VectorXd::Constant(m, spec.reference_offset);
-  VectorXd gust = VectorXd::Zero(m);
-  // Start the gust filter in its stationary distribution (no start-up transient).
-  if (spec.disturbance > 0) {
-    for (Index i = 0; i < m; ++i) gust(i) = spec.disturbance * gusts.Normal();
+// The loop's state (e, ė, the step reference, the gust) carried from sample
+// to sample: events (reference steps, the change of dynamics) at their own
+// times, RK4 substeps of at most MaxStep in between, and each sample
+// measured as the sensor sees it.
+class Simulation {
+ public:
+  Simulation(const SimulationSpec& spec, const Motion& motion, Index m)
+      : spec_(spec),
+        motion_(motion),
+        m_(m),
+        steps_(spec.steps),
+        max_step_(MaxStep(spec, motion)),
+        dynamics_(spec, motion, m),
+        integrator_(dynamics_, m),
+        noise_(spec.seed, internal::Stream::kSensorNoise),
+        gusts_(spec.seed, internal::Stream::kDisturbance),
+        e_(CheckedVector(spec, "initial_error", spec.initial_error, m)),
+        rate_(CheckedVector(spec, "initial_error_rate", spec.initial_error_rate, m)),
+        reference_(VectorXd::Constant(m, spec.reference_offset)),
+        gust_(VectorXd::Zero(m)),
+        moving_(m),
+        reference_rate_(m),
+        reference_accel_(m),
+        accel_(m) {
+    std::stable_sort(
+        steps_.begin(), steps_.end(),
+        [](const ReferenceStep& a, const ReferenceStep& b) { return a.time < b.time; });
+    // Start the gust filter in its stationary distribution (no start-up transient).
+    if (spec.disturbance > 0) {
+      for (Index i = 0; i < m; ++i) gust_(i) = spec.disturbance * gusts_.Normal();
+    }
   }
-  bool changed = false;
-  std::size_t next_step = 0, next_break = 0;
-  double t = 0;
 
-  // e = r − x with x continuous: a reference step makes e jump by its value.
-  // Steps are right-continuous (a sample at the step time sees the new r).
-  const auto apply_events = [&](double now) {
-    while (next_step < steps.size() && steps[next_step].time <= now) {
-      const ReferenceStep& step = steps[next_step++];
-      e(step.axis) += step.value;
-      reference(step.axis) += step.value;
-    }
-    if (!changed && spec.change_time <= now) {
-      if (spec.damping_after.size() > 0) dynamics.set_damping(spec.damping_after);
-      if (spec.stiffness_after.size() > 0) dynamics.set_stiffness(spec.stiffness_after);
-      if (spec.push_after.size() > 0) dynamics.set_push(spec.push_after);
-      changed = true;
-    }
-  };
-
-  const auto advance = [&](double until) {
-    const Index substeps =
-        std::max<Index>(1, static_cast<Index>(std::ceil((until - t) / max_step)));
-    const double h = (until - t) / static_cast<double>(substeps);
-    // Exact discretisation of the first-order gust filter
-    // dw = −β w dt + σ √(2β) dW over one step h (stationary std σ).
-    const double phi = std::exp(-spec.disturbance_bandwidth * h);
-    const double innovation = spec.disturbance * std::sqrt(std::max(0.0, 1.0 - phi * phi));
-    const double start = t;
-    for (Index s = 0; s < substeps; ++s) {
-      integrator.Step(e, rate, gust, start + static_cast<double>(s) * h, h);
-      if (spec.disturbance > 0) {
-        for (Index i = 0; i < m; ++i) gust(i) = phi * gust(i) + innovation * gusts.Normal();
-      }
-    }
-    t = until;
-  };
-
-  const std::vector<double>& breaks = motion.breaks();
-  VectorXd moving(m), reference_rate(m), reference_accel(m), accel(m);
-  for (Index k = 0; k < count; ++k) {
-    const double target = series.time(k);
-    apply_events(t);
-    while (t < target) {
+  // Integrates up to `target`, splitting at every event on the way.
+  void AdvanceTo(double target) {
+    ApplyEvents(t_);
+    const std::vector<double>& breaks = motion_.breaks();
+    while (t_ < target) {
       // Integrate up to the next event exactly, so a step between two
       // samples happens at its own time, not at the next sample; likewise
       // to every instant where r̈ jumps, so no RK4 step straddles one.
       double until = target;
-      if (next_step < steps.size() && steps[next_step].time > t) {
-        until = std::min(until, steps[next_step].time);
+      if (next_step_ < steps_.size() && steps_[next_step_].time > t_) {
+        until = std::min(until, steps_[next_step_].time);
       }
-      if (!changed && spec.change_time > t) until = std::min(until, spec.change_time);
-      while (next_break < breaks.size() && breaks[next_break] <= t) ++next_break;
-      if (next_break < breaks.size()) until = std::min(until, breaks[next_break]);
-      advance(until);
-      apply_events(t);
+      if (!changed_ && spec_.change_time > t_) until = std::min(until, spec_.change_time);
+      while (next_break_ < breaks.size() && breaks[next_break_] <= t_) ++next_break_;
+      if (next_break_ < breaks.size()) until = std::min(until, breaks[next_break_]);
+      Advance(until);
+      ApplyEvents(t_);
     }
-    if (!e.allFinite() || !rate.allFinite()) {
-      Fail(spec, "the simulated error is no longer finite at t = " + Num(target) +
-                     "; shorten the duration or slow the divergence");
+  }
+
+  // Sample k at time `target`: the truth (e, ė, ë, ṙ, r̈) and the measured
+  // position r − e with sensor noise, quantised.
+  void Record(Index k, double target, SimulatedLog& log) {
+    if (!e_.allFinite() || !rate_.allFinite()) {
+      Fail(spec_, "the simulated error is no longer finite at t = " + Num(target) +
+                      "; shorten the duration or slow the divergence");
     }
-    if (motion.active()) {
-      motion.At(target, target, moving, reference_rate, reference_accel);
+    if (motion_.active()) {
+      motion_.At(target, target, moving_, reference_rate_, reference_accel_);
     } else {
-      moving.setZero();
-      reference_rate.setZero();
-      reference_accel.setZero();
+      moving_.setZero();
+      reference_rate_.setZero();
+      reference_accel_.setZero();
     }
-    dynamics.Acceleration(target, target, e, rate, gust, accel);
-    for (Index i = 0; i < m; ++i) {
+    dynamics_.Acceleration(target, target, e_, rate_, gust_, accel_);
+    for (Index i = 0; i < m_; ++i) {
       // Without moves or sines r is the step reference itself (no + 0.0,
       // which would turn a −0 into +0).
-      const double r = motion.active() ? reference(i) + moving(i) : reference(i);
-      double measured = r - e(i);
-      if (spec.sensor_noise > 0) measured += spec.sensor_noise * noise.Normal();
-      if (spec.quantization > 0)
-        measured = std::round(measured / spec.quantization) * spec.quantization;
-      series.reference(k, i) = r;
-      series.state(k, i) = measured;
+      const double r = motion_.active() ? reference_(i) + moving_(i) : reference_(i);
+      double measured = r - e_(i);
+      if (spec_.sensor_noise > 0) measured += spec_.sensor_noise * noise_.Normal();
+      if (spec_.quantization > 0)
+        measured = std::round(measured / spec_.quantization) * spec_.quantization;
+      log.positions.reference(k, i) = r;
+      log.positions.state(k, i) = measured;
     }
-    log.error.row(k) = e.transpose();
-    log.error_rate.row(k) = rate.transpose();
-    log.error_accel.row(k) = accel.transpose();
-    log.reference_rate.row(k) = reference_rate.transpose();
-    log.reference_accel.row(k) = reference_accel.transpose();
+    log.error.row(k) = e_.transpose();
+    log.error_rate.row(k) = rate_.transpose();
+    log.error_accel.row(k) = accel_.transpose();
+    log.reference_rate.row(k) = reference_rate_.transpose();
+    log.reference_accel.row(k) = reference_accel_.transpose();
+  }
+
+ private:
+  // e = r − x with x continuous: a reference step makes e jump by its value.
+  // Steps are right-continuous (a sample at the step time sees the new r).
+  void ApplyEvents(double now) {
+    while (next_step_ < steps_.size() && steps_[next_step_].time <= now) {
+      const ReferenceStep& step = steps_[next_step_++];
+      e_(step.axis) += step.value;
+      reference_(step.axis) += step.value;
+    }
+    if (!changed_ && spec_.change_time <= now) {
+      if (spec_.damping_after.size() > 0) dynamics_.set_damping(spec_.damping_after);
+      if (spec_.stiffness_after.size() > 0) dynamics_.set_stiffness(spec_.stiffness_after);
+      if (spec_.push_after.size() > 0) dynamics_.set_push(spec_.push_after);
+      changed_ = true;
+    }
+  }
+
+  void Advance(double until) {
+    const Index substeps =
+        std::max<Index>(1, static_cast<Index>(std::ceil((until - t_) / max_step_)));
+    const double h = (until - t_) / static_cast<double>(substeps);
+    // Exact discretisation of the first-order gust filter
+    // dw = −β w dt + σ √(2β) dW over one step h (stationary std σ).
+    const double phi = std::exp(-spec_.disturbance_bandwidth * h);
+    const double innovation = spec_.disturbance * std::sqrt(std::max(0.0, 1.0 - phi * phi));
+    const double start = t_;
+    for (Index s = 0; s < substeps; ++s) {
+      integrator_.Step(e_, rate_, gust_, start + static_cast<double>(s) * h, h);
+      if (spec_.disturbance > 0) {
+        for (Index i = 0; i < m_; ++i) gust_(i) = phi * gust_(i) + innovation * gusts_.Normal();
+      }
+    }
+    t_ = until;
+  }
+
+  const SimulationSpec& spec_;
+  const Motion& motion_;
+  const Index m_;
+  std::vector<ReferenceStep> steps_;  // by time
+  const double max_step_;
+  Dynamics dynamics_;
+  Integrator integrator_;
+  internal::RandomStream noise_;
+  internal::RandomStream gusts_;
+  VectorXd e_, rate_, reference_, gust_;
+  VectorXd moving_, reference_rate_, reference_accel_, accel_;
+  bool changed_ = false;
+  std::size_t next_step_ = 0, next_break_ = 0;
+  double t_ = 0;
+};
+
+}  // namespace
+
+SimulatedLog SimulateWithTruth(const SimulationSpec& spec) {
+  Validate(spec);
+  const Index m = static_cast<Index>(spec.axes.size());
+  const Motion motion(spec, m);
+  SimulatedLog log = EmptyLog(spec, m);
+  Simulation simulation(spec, motion, m);
+  for (Index k = 0; k < log.positions.time.size(); ++k) {
+    const double target = log.positions.time(k);
+    simulation.AdvanceTo(target);
+    simulation.Record(k, target, log);
   }
   return log;
 }
