@@ -1,11 +1,6 @@
 # Runs clang-format --dry-run --Werror over the tracked *.h/*.cpp (script mode).
-execute_process(COMMAND ${GIT} ls-files -- "*.h" "*.cpp"
-                WORKING_DIRECTORY ${SOURCE_DIR} OUTPUT_VARIABLE files RESULT_VARIABLE rc
-                OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "git ls-files failed")
-endif()
-string(REPLACE "\n" ";" files "${files}")
+include(${CMAKE_CURRENT_LIST_DIR}/git_files.cmake)
+lyapcert_git_files(files "*.h" "*.cpp")
 execute_process(COMMAND ${CLANG_FORMAT} --dry-run --Werror ${files}
                 WORKING_DIRECTORY ${SOURCE_DIR} RESULT_VARIABLE rc ERROR_VARIABLE diagnostics)
 if(NOT rc EQUAL 0)

@@ -10,13 +10,8 @@
 # working tree; default: the merge base with `main`, else HEAD~1), and
 # `-DLYAPCERT_TIDY_ALL=ON` at configure time checks all of them.
 cmake_minimum_required(VERSION 3.22)  # script mode: IN_LIST and the other new policies
-execute_process(COMMAND ${GIT} ls-files -- "src/*.cpp" "apps/*.cpp"
-                WORKING_DIRECTORY ${SOURCE_DIR} OUTPUT_VARIABLE all RESULT_VARIABLE rc
-                OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "git ls-files failed")
-endif()
-string(REPLACE "\n" ";" all "${all}")
+include(${CMAKE_CURRENT_LIST_DIR}/git_files.cmake)
+lyapcert_git_files(all "src/*.cpp" "apps/*.cpp")
 if(ALL)
   set(files ${all})
 else()
