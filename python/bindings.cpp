@@ -2,14 +2,14 @@
 // python/lyapcert/__init__.py checks and normalises the arguments (NumPy arrays,
 // option types) and passes plain dicts; this file maps them onto RawSeries,
 // LoadOptions, CertifyOptions and VerifyOptions the way apps/lyapcert/main.cpp
-// maps its flags, so that the same data and options give the CLI's results.
+// maps its flags, so that the same data and options give the CLI's results
+// (and the CLI's printed texts: CertifySummary, VerifySummary).
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <cstdint>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -118,59 +118,6 @@ void WriteReport(const ReportRequest& r, const std::string& json, const lyapcert
   if (!r.plots.empty()) (void)lyapcert::WritePlots(r.plots, json, data, r.options);
 }
 
-// The CLI's PrintSummary.
-std::string Summary(const lyapcert::CertifyResult& result, const lyapcert::Dataset& data,
-                    bool full) {
-  std::ostringstream s;
-  s << "lyapcert " << lyapcert::kVersion << " — " << data.source << ": " << data.samples()
-    << " samples, " << data.axis_count() << " axis" << (data.axis_count() == 1 ? "" : "es");
-  if (data.rows_skipped > 0) s << ", " << data.rows_skipped << " bad rows skipped";
-  s << "\n" << (full ? result.FullReport() : result.BriefReport());
-  return s.str();
-}
-
-// The CLI's Thresholds.
-std::string Thresholds(const lyapcert::VerifyOptions& t) {
-  std::ostringstream s;
-  s << "violation budget " << t.violation_budget << ", confidence " << t.confidence
-    << ", max bound ratio " << t.max_bound_ratio << ", max condition " << t.max_condition
-    << ", min signal-to-noise " << t.min_signal_to_noise << ", certifying limit "
-    << t.max_violation_bound;
-  return s.str();
-}
-
-// What RunVerify of the CLI prints.
-std::string VerifySummary(const lyapcert::StoredCertificate& cert, const lyapcert::Dataset& data,
-                          const lyapcert::Reverification& r, const std::string& label) {
-  const lyapcert::Verification& v = r.verification;
-  std::ostringstream s;
-  s << "lyapcert " << lyapcert::kVersion << " — verify " << label << " on " << data.source << " ("
-    << data.samples() << " samples)\n";
-  s << "certificate " << (r.holds() ? "holds" : "does not hold") << ": "
-    << lyapcert::to_string(v.verdict) << "\n  why: " << v.reason << "\n";
-  if (r.issued_verdict != v.verdict) {
-    s << "  the certificate file claims: " << lyapcert::to_string(r.issued_verdict)
-      << " (not used: the verdict above is this verifier's)\n";
-  }
-  s << "  lambda = " << cert.lambda << " /s, level on this data " << v.level << " (certificate "
-    << cert.level << "), violations " << v.violations << " of " << v.samples_outside << "\n";
-  for (const auto& a : v.axes) {
-    s << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
-      << a.max_abs_error << ")\n";
-  }
-  s << "  judged with this verifier's thresholds: " << Thresholds(r.thresholds) << "\n";
-  if (r.threshold_differences.empty()) {
-    s << "  the certificate was issued with the same thresholds\n";
-  } else {
-    s << "  the certificate was issued with other thresholds (not used):\n";
-    for (const auto& d : r.threshold_differences) s << "    " << d << "\n";
-  }
-  if (!cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256) {
-    s << "  same input as the certificate (sha256 matches)\n";
-  }
-  return s.str();
-}
-
 py::dict ThresholdsDict(const lyapcert::VerifyOptions& t) {
   py::dict d;
   d["violation_budget"] = t.violation_budget;
@@ -218,7 +165,7 @@ py::dict VerificationDict(const lyapcert::StoredCertificate& cert, const lyapcer
   d["issued_thresholds"] = ThresholdsDict(r.issued);
   d["threshold_differences"] = r.threshold_differences;
   d["same_input"] = !cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256;
-  d["summary"] = VerifySummary(cert, data, r, label);
+  d["summary"] = lyapcert::VerifySummary(cert, data, r, label);
   return d;
 }
 
@@ -239,8 +186,8 @@ py::dict CertifyArrays(const py::dict& series_in, const py::dict& load_in,
     // Columns are not recorded: a certificate from arrays names none (a
     // `lyapcert verify` of it on a CSV file needs its column flags).
     json = lyapcert::CertificateJson(result, data, options, nullptr, &load);
-    brief = Summary(result, data, false);
-    full = Summary(result, data, true);
+    brief = lyapcert::CertifySummary(result, data, false);
+    full = lyapcert::CertifySummary(result, data, true);
     WriteReport(report, json, data);
     if (!json_path.empty()) lyapcert::WriteFileAtomically(json_path, json);
   }

@@ -12,7 +12,6 @@
 #include <iostream>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -197,15 +196,6 @@ struct VerifyFlags {
   }
 };
 
-std::string Thresholds(const lyapcert::VerifyOptions& t) {
-  std::ostringstream s;
-  s << "violation budget " << t.violation_budget << ", confidence " << t.confidence
-    << ", max bound ratio " << t.max_bound_ratio << ", max condition " << t.max_condition
-    << ", min signal-to-noise " << t.min_signal_to_noise << ", certifying limit "
-    << t.max_violation_bound;
-  return s.str();
-}
-
 bool StderrIsTerminal() { return ::isatty(STDERR_FILENO) != 0; }
 
 lyapcert::ProgressFn TerminalProgress(bool quiet) {
@@ -219,17 +209,6 @@ lyapcert::ProgressFn TerminalProgress(bool quiet) {
 
 int ExitFor(lyapcert::Verdict v) {
   return v == lyapcert::Verdict::kCertified ? kExitOk : kExitNegative;
-}
-
-void PrintSummary(const lyapcert::CertifyResult& result, const lyapcert::Dataset& data, bool full) {
-  std::cout << "lyapcert " << lyapcert::kVersion << " — " << data.source << ": " << data.samples()
-            << " samples, " << data.axis_count() << " axis" << (data.axis_count() == 1 ? "" : "es");
-  if (data.rows_skipped > 0) std::cout << ", " << data.rows_skipped << " bad rows skipped";
-  if (data.samples_before_reference > 0) {
-    std::cout << ", " << data.samples_before_reference
-              << " state samples before the first reference/input sample dropped";
-  }
-  std::cout << "\n" << (full ? result.FullReport() : result.BriefReport());
 }
 
 // Flags of the HTML report and the figures (docs/report.md).
@@ -285,7 +264,7 @@ int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string&
   const std::string json = lyapcert::CertificateJson(result, data, options, &in.columns, &load);
   if (!json_path.empty()) lyapcert::WriteFileAtomically(json_path, json);
   if (!quiet) {
-    PrintSummary(result, data, full);
+    std::cout << lyapcert::CertifySummary(result, data, full);
     if (!json_path.empty()) std::cout << "certificate: " << json_path << "\n";
   }
   report.Write(json, data, quiet);
@@ -315,36 +294,8 @@ int RunVerify(const std::string& cert_path, const InputFlags& in, const VerifyFl
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   const lyapcert::Reverification r = lyapcert::Reverify(cert, data, flags.thresholds);
-  const lyapcert::Verification& v = r.verification;
-  const bool holds = r.holds();
-  if (!quiet) {
-    std::cout << "lyapcert " << lyapcert::kVersion << " — verify " << cert_path << " on "
-              << data.source << " (" << data.samples() << " samples)\n";
-    std::cout << "certificate " << (holds ? "holds" : "does not hold") << ": "
-              << lyapcert::to_string(v.verdict) << "\n  why: " << v.reason << "\n";
-    if (r.issued_verdict != v.verdict) {
-      std::cout << "  the certificate file claims: " << lyapcert::to_string(r.issued_verdict)
-                << " (not used: the verdict above is this verifier's)\n";
-    }
-    std::cout << "  lambda = " << cert.lambda << " /s, level on this data " << v.level
-              << " (certificate " << cert.level << "), violations " << v.violations << " of "
-              << v.samples_outside << "\n";
-    for (const auto& a : v.axes) {
-      std::cout << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound
-                << " (largest seen " << a.max_abs_error << ")\n";
-    }
-    std::cout << "  judged with this verifier's thresholds: " << Thresholds(r.thresholds) << "\n";
-    if (r.threshold_differences.empty()) {
-      std::cout << "  the certificate was issued with the same thresholds\n";
-    } else {
-      std::cout << "  the certificate was issued with other thresholds (not used):\n";
-      for (const auto& d : r.threshold_differences) std::cout << "    " << d << "\n";
-    }
-    if (!cert.input_sha256.empty() && cert.input_sha256 == data.input_sha256) {
-      std::cout << "  same input as the certificate (sha256 matches)\n";
-    }
-  }
-  return holds ? kExitOk : kExitNegative;
+  if (!quiet) std::cout << lyapcert::VerifySummary(cert, data, r, cert_path);
+  return r.holds() ? kExitOk : kExitNegative;
 }
 
 // `lyapcert report CERT.json FILE`: the HTML report of an existing

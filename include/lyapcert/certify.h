@@ -134,6 +134,13 @@ struct CertifyResult {
 /// options or data too small to learn from.
 [[nodiscard]] CertifyResult Certify(const Dataset& data, const CertifyOptions& options = {});
 
+/// What `lyapcert certify` prints (and the Python package's summary()): a
+/// line naming this lyapcert's version and the data (source, samples, axes,
+/// bad rows skipped, state samples dropped before the first reference), then
+/// BriefReport(), or FullReport() if `full`.
+[[nodiscard]] std::string CertifySummary(const CertifyResult& result, const Dataset& data,
+                                         bool full = false);
+
 /// "V = 1.2 e² + 0.3 e·ė + ..." with the axis names, physical units.
 [[nodiscard]] std::string FormatQuadratic(const Eigen::MatrixXd& q,
                                           const std::vector<std::string>& axes);

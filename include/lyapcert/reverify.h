@@ -46,4 +46,13 @@ void ValidateThresholds(const VerifyOptions& thresholds);
 [[nodiscard]] Reverification Reverify(const StoredCertificate& certificate, const Dataset& data,
                                       const VerifyOptions& thresholds = {});
 
+/// What `lyapcert verify` prints (and the Python Verification's summary()):
+/// the verdict and why, the file's claim where it differs, λ and the level
+/// on this data, each axis' ultimate bound, the thresholds used and each
+/// difference from the issued ones, and whether `data` is the certificate's
+/// input (same sha256). `certificate_name` names the certificate (its path).
+[[nodiscard]] std::string VerifySummary(const StoredCertificate& certificate, const Dataset& data,
+                                        const Reverification& reverification,
+                                        const std::string& certificate_name);
+
 }  // namespace lyapcert

@@ -2,5 +2,6 @@ target_sources(lyapcert PRIVATE
   certify.cpp
   certificate.cpp
   reverify.cpp
+  summary.cpp
   digest.cpp
   json_read.cpp)
