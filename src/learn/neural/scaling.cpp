@@ -6,13 +6,12 @@
 #include <string>
 
 #include "lyapcert/error.h"
+#include "support/unit_rms.h"
 
 namespace lyapcert {
 namespace {
 
-double Rms(const Eigen::Ref<const Eigen::VectorXd>& column) {
-  return std::sqrt(column.squaredNorm() / static_cast<double>(column.size()));
-}
+using internal::Rms;
 
 bool UsableScale(double s) { return std::isfinite(s) && s > 0; }
 
@@ -47,12 +46,7 @@ ScaledData Scale(const Dataset& data) {
   const Eigen::Index m = n / 2;
 
   ScaledData out;
-  out.scale.resize(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double s = Rms(data.xi.col(j));
-    // A constant-zero component carries no unit information: leave it as is.
-    out.scale(j) = UsableScale(s) ? s : 1.0;
-  }
+  out.scale = internal::UnitRmsScale(data.xi);
 
   // Time unit: the loop's own rate RMS(ė)/RMS(e), averaged over the axes
   // where both are non-zero; 1 when no axis moves.
