@@ -71,7 +71,7 @@ void BM_NeuralEpoch(benchmark::State& state) {
   SetCounters(state, samples, 1.0);
 }
 
-// The hinge loss of a constant Q and its gradient (public HingeLoss; includes
+// The hinge loss of a constant Q and its gradient (internal::HingeLoss; includes
 // building the N x n(n+1)/2 feature matrix each call). Args: N, axes.
 void BM_HingeLoss(benchmark::State& state) {
   const Eigen::Index samples = state.range(0);
@@ -80,9 +80,10 @@ void BM_HingeLoss(benchmark::State& state) {
   const Eigen::MatrixXd q = Eigen::MatrixXd::Identity(2 * axes, 2 * axes);
   Eigen::MatrixXd gradient;
   // Each call builds its own feature matrix: that cost is part of HingeLoss.
-  benchmark::DoNotOptimize(lyapcert::HingeLoss(data, q, kLambdaScaled, 1e-2, &gradient));
+  benchmark::DoNotOptimize(lyapcert::internal::HingeLoss(data, q, kLambdaScaled, 1e-2, &gradient));
   for (auto _ : state) {
-    benchmark::DoNotOptimize(lyapcert::HingeLoss(data, q, kLambdaScaled, 1e-2, &gradient));
+    benchmark::DoNotOptimize(
+        lyapcert::internal::HingeLoss(data, q, kLambdaScaled, 1e-2, &gradient));
   }
   SetCounters(state, samples, 1.0);
 }

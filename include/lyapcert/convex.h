@@ -38,7 +38,7 @@ enum class ConvexObjective {
   /// (1−β)-quantile, i.e. on what a violation budget β forgives.
   kCvar,
   /// (1/N) Σ_i max(0, c̃_i + γ), γ = hinge_gamma: the neural learner's loss
-  /// (HingeLoss in learn.h; its Q̃ = a·P/tr P + δI spans exactly F), so
+  /// (docs/learner.md; its Q̃ = a·P/tr P + δI spans exactly F), so
   /// its optimum is the best that learner's optimiser could reach.
   kHinge
 };

@@ -10,9 +10,9 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
+#include "learn/neural/objectives.h"
 #include "lyapcert/convex.h"
 #include "lyapcert/error.h"
-#include "lyapcert/learn.h"
 
 namespace lyapcert {
 namespace {
@@ -257,7 +257,7 @@ void ExpectProvenOptimum(const Log& log, double lambda, const ConvexOptions& opt
   EXPECT_NEAR(result.epsilon_scaled, c.maxCoeff(), 1e-9 * std::max(1.0, c.maxCoeff()));
   const auto objective = [&](const MatrixXd& q) {
     if (options.objective == ConvexObjective::kHinge) {
-      return HingeLoss(log.data, q, lambda, options.hinge_gamma);
+      return internal::HingeLoss(log.data, q, lambda, options.hinge_gamma);
     }
     // CVaR_β: mean of the βN largest (βN is an integer in these tests).
     VectorXd values = Constraints(log.data, q, lambda);
@@ -292,7 +292,8 @@ TEST(ConvexSolve, HingeEqualsFullSolveAndNeuralLoss) {
     options.objective = ConvexObjective::kMax;
     options.constraint_generation = true;
     const ConvexResult max = SolveConvex(log.data, lambda, options);
-    EXPECT_LE(working.objective_scaled, HingeLoss(log.data, max.q_scaled, lambda, 0.05) + 1e-9);
+    EXPECT_LE(working.objective_scaled,
+              internal::HingeLoss(log.data, max.q_scaled, lambda, 0.05) + 1e-9);
   }
 }
 

@@ -242,7 +242,7 @@ TEST(HingeLossGradient, MatchesFiniteDifferencesInEveryRegime) {
     ASSERT_GT((kept_c.array() + gamma < 0).count(), 10);
 
     Eigen::MatrixXd gradient;
-    const double loss = HingeLoss(data, q, kLambda, gamma, &gradient);
+    const double loss = internal::HingeLoss(data, q, kLambda, gamma, &gradient);
     EXPECT_NEAR(loss, (kept_c.array() + gamma).max(0.0).mean(), 1e-12 * typical);
     EXPECT_EQ(gradient, gradient.transpose());
 
@@ -260,7 +260,8 @@ TEST(HingeLossGradient, MatchesFiniteDifferencesInEveryRegime) {
     ExpectGradientMatches(
         [&](const Eigen::VectorXd& v, Eigen::VectorXd* g) {
           Eigen::MatrixXd gq;
-          const double value = HingeLoss(data, unflatten(v), kLambda, gamma, g ? &gq : nullptr);
+          const double value =
+              internal::HingeLoss(data, unflatten(v), kLambda, gamma, g ? &gq : nullptr);
           if (g != nullptr) {
             g->resize(v.size());
             for (std::size_t t = 0; t < order.size(); ++t) {
@@ -280,7 +281,7 @@ TEST(HingeLoss, RejectsAQOfTheWrongSize) {
   data.xi_dot = Eigen::MatrixXd::Ones(5, 2);
   data.scale = Eigen::VectorXd::Ones(2);
   try {
-    (void)HingeLoss(data, Eigen::MatrixXd::Identity(3, 3), 0.1, 0.01);
+    (void)internal::HingeLoss(data, Eigen::MatrixXd::Identity(3, 3), 0.1, 0.01);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "HingeLoss: Q is 3 x 3, the data has n = 2");
@@ -294,11 +295,11 @@ TEST(HingeLoss, OfAStrictlyDecreasingSampleIsZeroWithZeroGradient) {
   data.xi_dot = -data.xi;
   data.scale = Eigen::VectorXd::Ones(2);
   Eigen::MatrixXd gradient;
-  EXPECT_EQ(HingeLoss(data, Eigen::MatrixXd::Identity(2, 2), 0.5, 0.1, &gradient), 0.0);
+  EXPECT_EQ(internal::HingeLoss(data, Eigen::MatrixXd::Identity(2, 2), 0.5, 0.1, &gradient), 0.0);
   EXPECT_EQ(gradient, Eigen::MatrixXd::Zero(2, 2));
   // With λ = 3 every c is positive: ψ = mean(ξᵀξ) + γ.
-  EXPECT_NEAR(HingeLoss(data, Eigen::MatrixXd::Identity(2, 2), 3.0, 0.1), 0.5 * (5 + 9.25) + 0.1,
-              1e-14);
+  EXPECT_NEAR(internal::HingeLoss(data, Eigen::MatrixXd::Identity(2, 2), 3.0, 0.1),
+              0.5 * (5 + 9.25) + 0.1, 1e-14);
 }
 
 }  // namespace

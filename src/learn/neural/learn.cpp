@@ -310,8 +310,8 @@ LearnResult LearnPaper(const Dataset& data, const PaperOptions& options, std::ui
   return result;
 }
 
-double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda_scaled,
-                 double gamma, Eigen::MatrixXd* gradient) {
+double internal::HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda_scaled,
+                           double gamma, Eigen::MatrixXd* gradient) {
   ValidateSamples(data.xi, data.xi_dot, "HingeLoss");
   const Eigen::Index n = data.xi.cols();
   if (q.rows() != n || q.cols() != n) {
@@ -336,6 +336,11 @@ double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda
          (2.0 * data.xi_dot.col(j).array() + lambda_scaled * data.xi.col(j).array());
   }
   return c.max(0.0).sum() / static_cast<double>(c.size());
+}
+
+double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda_scaled,
+                 double gamma, Eigen::MatrixXd* gradient) {
+  return internal::HingeLoss(data, q, lambda_scaled, gamma, gradient);
 }
 
 }  // namespace lyapcert

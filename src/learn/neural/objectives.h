@@ -7,8 +7,17 @@
 #include <vector>
 
 #include "learn/neural/mlp.h"
+#include "lyapcert/scaling.h"
 
 namespace lyapcert::internal {
+
+/// The neural learner's loss at a constant Q̃: the mean hinge
+/// ψ = (1/N)Σ max(0, c̃_i + γ) on scaled data and, if `gradient`, ∂ψ/∂Q̃ as
+/// a symmetric G with dψ = ⟨G, dQ̃⟩ (an asymmetric Q̃ is read as its
+/// symmetric part). For Certify's cross-check (the learner's loss at the
+/// convex optimum), the tests and the benchmarks.
+double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda_scaled,
+                 double gamma, Eigen::MatrixXd* gradient = nullptr);
 
 /// Entries of a lower-triangular n x n matrix in network-output order: the
 /// n diagonal entries first (Softplus outputs), then the strictly lower ones
