@@ -2,20 +2,13 @@
 #include "lyapcert/reverify.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "lyapcert/error.h"
 #include "lyapcert/input_model.h"
+#include "support/option_check.h"
 
 namespace lyapcert {
 namespace {
-
-std::string Number(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
 
 // One threshold: its name in words, and which way is stricter.
 struct Threshold {
@@ -39,28 +32,24 @@ constexpr Threshold kThresholds[] = {
 }  // namespace
 
 void ValidateThresholds(const VerifyOptions& t) {
-  const auto fail = [](const char* field, const std::string& what) {
-    throw InputError("", 0, field, what);
-  };
-  if (!(t.violation_budget >= 0 && t.violation_budget < 1))
-    fail("violation_budget", "must be in [0, 1), got " + Number(t.violation_budget));
-  if (!(t.confidence > 0 && t.confidence < 1))
-    fail("confidence", "must be in (0, 1), got " + Number(t.confidence));
-  if (!(t.max_bound_ratio > 0 && std::isfinite(t.max_bound_ratio)))
-    fail("max_bound_ratio", "must be a finite number > 0, got " + Number(t.max_bound_ratio));
-  if (!(t.max_condition > 1 && std::isfinite(t.max_condition)))
-    fail("max_condition", "must be a finite number > 1, got " + Number(t.max_condition));
-  if (!(t.min_signal_to_noise >= 0 && std::isfinite(t.min_signal_to_noise)))
-    fail("min_signal_to_noise",
-         "must be a finite number >= 0, got " + Number(t.min_signal_to_noise));
-  if (!(t.max_violation_bound > 0 && t.max_violation_bound <= 1))
-    fail("max_violation_bound", "must be in (0, 1], got " + Number(t.max_violation_bound));
-  if (!(t.floor_sigmas >= 0 && std::isfinite(t.floor_sigmas)))
-    fail("floor_sigmas", "must be a finite number >= 0, got " + Number(t.floor_sigmas));
-  if (!(t.clean_sigmas > 0 && std::isfinite(t.clean_sigmas)))
-    fail("clean_sigmas", "must be a finite number > 0, got " + Number(t.clean_sigmas));
-  if (!(t.growth_factor > 1 && std::isfinite(t.growth_factor)))
-    fail("growth_factor", "must be a finite number > 1, got " + Number(t.growth_factor));
+  using internal::RequireOption;
+  RequireOption(t.violation_budget >= 0 && t.violation_budget < 1, "violation_budget", "in [0, 1)",
+                t.violation_budget);
+  RequireOption(t.confidence > 0 && t.confidence < 1, "confidence", "in (0, 1)", t.confidence);
+  RequireOption(t.max_bound_ratio > 0 && std::isfinite(t.max_bound_ratio), "max_bound_ratio",
+                "a finite number > 0", t.max_bound_ratio);
+  RequireOption(t.max_condition > 1 && std::isfinite(t.max_condition), "max_condition",
+                "a finite number > 1", t.max_condition);
+  RequireOption(t.min_signal_to_noise >= 0 && std::isfinite(t.min_signal_to_noise),
+                "min_signal_to_noise", "a finite number >= 0", t.min_signal_to_noise);
+  RequireOption(t.max_violation_bound > 0 && t.max_violation_bound <= 1, "max_violation_bound",
+                "in (0, 1]", t.max_violation_bound);
+  RequireOption(t.floor_sigmas >= 0 && std::isfinite(t.floor_sigmas), "floor_sigmas",
+                "a finite number >= 0", t.floor_sigmas);
+  RequireOption(t.clean_sigmas > 0 && std::isfinite(t.clean_sigmas), "clean_sigmas",
+                "a finite number > 0", t.clean_sigmas);
+  RequireOption(t.growth_factor > 1 && std::isfinite(t.growth_factor), "growth_factor",
+                "a finite number > 1", t.growth_factor);
 }
 
 std::vector<std::string> ThresholdDifferences(const VerifyOptions& issued,
@@ -71,8 +60,9 @@ std::vector<std::string> ThresholdDifferences(const VerifyOptions& issued,
     const double b = used.*t.field;
     if (a == b) continue;
     const bool stricter = t.smaller_is_stricter ? b < a : b > a;
-    out.push_back(std::string(t.words) + ": issued with " + Number(a) + ", judged with " +
-                  Number(b) + (stricter ? " (stricter here)" : " (looser here)"));
+    out.push_back(std::string(t.words) + ": issued with " + internal::OptionValue(a) +
+                  ", judged with " + internal::OptionValue(b) +
+                  (stricter ? " (stricter here)" : " (looser here)"));
   }
   return out;
 }

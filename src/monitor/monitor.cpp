@@ -22,6 +22,7 @@
 #include "monitor/row_parser.h"
 #include "monitor/source.h"
 #include "monitor/window.h"
+#include "support/option_check.h"
 
 namespace lyapcert {
 namespace {
@@ -473,10 +474,7 @@ std::string MonitorEvaluationJson(const MonitorEvaluation& evaluation,
 }
 
 void MonitorOptions::Validate() const {
-  // The option field by name, its rule and value (the CLI names the flag).
-  auto bad = [](const std::string& field, const std::string& rule, double value) {
-    throw InputError("", 0, field, "must be " + rule + ", got " + FormatNumber(value, 6));
-  };
+  using internal::RequireOption;
   if (source.empty() && listen.empty()) {
     throw InputError("", 0, "source",
                      "give a file to follow, '-' for stdin, or a listen address HOST:PORT");
@@ -484,22 +482,20 @@ void MonitorOptions::Validate() const {
   if (!source.empty() && !listen.empty()) {
     throw InputError("", 0, "listen", "give either a source file or a listen address, not both");
   }
-  if (!(window > 0) || !std::isfinite(window))
-    bad("window", "a positive number of seconds", window);
-  if (!(every > 0) || !std::isfinite(every)) bad("every", "a positive number of seconds", every);
-  if (!(confirm >= 0) || !std::isfinite(confirm))
-    bad("confirm", "a number of seconds >= 0", confirm);
-  if (replay && !(*replay > 0)) bad("replay", "a positive speed or infinity", *replay);
+  RequireOption(window > 0 && std::isfinite(window), "window", "a positive number of seconds",
+                window);
+  RequireOption(every > 0 && std::isfinite(every), "every", "a positive number of seconds", every);
+  RequireOption(confirm >= 0 && std::isfinite(confirm), "confirm", "a number of seconds >= 0",
+                confirm);
+  if (replay) RequireOption(*replay > 0, "replay", "a positive speed or infinity", *replay);
   if (replay && !listen.empty()) {
     throw InputError("", 0, "replay", "a TCP stream cannot be replayed; it needs a file or '-'");
   }
-  if (max_window_samples < 16) {
-    bad("max_window_samples", ">= 16", static_cast<double>(max_window_samples));
-  }
-  if (!(idle_timeout >= 0) || !std::isfinite(idle_timeout)) {
-    bad("idle_timeout", ">= 0 seconds", idle_timeout);
-  }
-  if (relearn_every < 0) bad("relearn_every", ">= 0", relearn_every);
+  RequireOption(max_window_samples >= 16, "max_window_samples", ">= 16",
+                static_cast<double>(max_window_samples));
+  RequireOption(idle_timeout >= 0 && std::isfinite(idle_timeout), "idle_timeout", ">= 0 seconds",
+                idle_timeout);
+  RequireOption(relearn_every >= 0, "relearn_every", ">= 0", static_cast<double>(relearn_every));
   certify.Validate();
 }
 
