@@ -63,8 +63,9 @@ struct ConvexOptions {
   /// Solve on a working set of samples: for kMax the most violated samples
   /// join until none exceeds ε; for kCvar and kHinge the samples whose term
   /// can be positive (c̃_i above t, resp. −γ) join until no other one is.
-  /// False: one DSDP solve with every sample in the programme (for tests;
-  /// slow for large N, and for kCvar/kHinge one variable per sample).
+  /// False: one DSDP solve with every sample in the programme (the
+  /// reference the working set is checked against; slow for large N, and
+  /// for kCvar/kHinge one variable per sample).
   bool constraint_generation = true;
   /// Most constraint-generation rounds (working-set solves).
   int max_rounds = 400;

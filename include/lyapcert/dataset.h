@@ -131,8 +131,9 @@ struct RawSeries {
   std::vector<std::string> input_names;  ///< p names (default input1..p)
 };
 
-/// Builds a Dataset from in-memory series (used by `monitor`, tests and the
-/// simulator): validates, segments and differentiates as LoadCsv does.
+/// Builds a Dataset from in-memory series (the monitor's windows, the Python
+/// package's arrays, simulated logs): validates, segments and differentiates
+/// as LoadCsv does.
 [[nodiscard]] Dataset MakeDataset(const RawSeries& series, const LoadOptions& options = {});
 
 /// Local polynomial (Savitzky–Golay) derivative estimate on uneven time

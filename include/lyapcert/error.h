@@ -9,7 +9,7 @@ namespace lyapcert {
 
 /// Thrown for every kind of bad input (files, columns, cells, options,
 /// certificates). The message names the file, line, column and offending
-/// value where they are known; the CLI maps it to exit code 2.
+/// value where they are known.
 /// Internal invariants are not InputErrors: they abort.
 class InputError : public std::runtime_error {
  public:

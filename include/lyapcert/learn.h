@@ -12,7 +12,7 @@ namespace lyapcert {
 
 enum class Optimizer { kGradientDescent, kAdam };
 
-/// Options of the neural learner (`--method neural`). The network maps a
+/// Options of the neural learner (Method::kNeural). The network maps a
 /// scaled sample ξ̃ to the entries of a lower-triangular L (Softplus on the
 /// diagonal); the certificate uses one constant L, the network's mean output
 /// over the training inputs (trap 1), normalised and conditioned as
@@ -39,7 +39,7 @@ struct NeuralOptions {
   double max_condition = 100;  ///< bound on cond(Q̃) in scaled coordinates
 };
 
-/// Options of the reference method (`--method paper`), DESIGN.md: MLP
+/// Options of the reference method (Method::kPaper), DESIGN.md: MLP
 /// 2→32→32→3 per axis pair, weights N(0,1), plain gradient descent on the
 /// raw data, per-sample Q, the last sample's Q reported, acceptance test.
 struct PaperOptions {

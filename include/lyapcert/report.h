@@ -20,8 +20,8 @@ struct ReportOptions {
   /// verdict, not the file's; a certificate that does not hold gets a red page
   /// that says so, with the file's claim and the threshold differences beside
   /// it. Empty: the file's verdict is shown, which is right only for a
-  /// certificate just issued on this data (`certify --report`); `lyapcert
-  /// report` always sets it.
+  /// certificate just issued on this data (CertificateJson of a Certify
+  /// result); for a stored certificate, set it (Reverify on the data drawn).
   std::optional<Reverification> verification;
   /// Page title; empty: "lyapcert report — <data.source>".
   std::string title;
