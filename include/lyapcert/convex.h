@@ -38,7 +38,7 @@ enum class ConvexObjective {
   /// (1−β)-quantile, i.e. on what a violation budget β forgives.
   kCvar,
   /// (1/N) Σ_i max(0, c̃_i + γ), γ = hinge_gamma: the neural learner's loss
-  /// (HingeLoss in learn.h; its Q̃ = a·P/tr P + δI spans exactly F), so
+  /// (docs/learner.md; its Q̃ = a·P/tr P + δI spans exactly F), so
   /// its optimum is the best that learner's optimiser could reach.
   kHinge
 };
@@ -63,8 +63,9 @@ struct ConvexOptions {
   /// Solve on a working set of samples: for kMax the most violated samples
   /// join until none exceeds ε; for kCvar and kHinge the samples whose term
   /// can be positive (c̃_i above t, resp. −γ) join until no other one is.
-  /// False: one DSDP solve with every sample in the programme (for tests;
-  /// slow for large N, and for kCvar/kHinge one variable per sample).
+  /// False: one DSDP solve with every sample in the programme (the
+  /// reference the working set is checked against; slow for large N, and
+  /// for kCvar/kHinge one variable per sample).
   bool constraint_generation = true;
   /// Most constraint-generation rounds (working-set solves).
   int max_rounds = 400;
