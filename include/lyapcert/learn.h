@@ -94,9 +94,4 @@ using ProgressFn = std::function<void(double)>;
 [[nodiscard]] LearnResult LearnPaper(const Dataset& data, const PaperOptions& options,
                                      std::uint64_t seed, const ProgressFn& progress = {});
 
-// Not part of the API: internal::HingeLoss (src/learn/neural/objectives.h).
-// This forwarder goes once src/certify/certify.cpp calls that (issue 14).
-double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda_scaled,
-                 double gamma, Eigen::MatrixXd* gradient = nullptr);
-
 }  // namespace lyapcert

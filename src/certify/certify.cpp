@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "learn/neural/objectives.h"
 #include "lyapcert/error.h"
 
 namespace lyapcert {
@@ -139,7 +140,8 @@ ConvexCrossCheck CrossCheck(const Dataset& data, const ScaledData& scaled, doubl
   if (convex.q_scaled.size() > 0 && convex.q_scaled.allFinite()) {
     check.q = ToPhysical(scaled, convex.q_scaled);
     check.lambda_max = rate_of(check.q);
-    check.hinge_loss = HingeLoss(scaled, convex.q_scaled, lambda_scaled, options.neural.gamma);
+    check.hinge_loss =
+        internal::HingeLoss(scaled, convex.q_scaled, lambda_scaled, options.neural.gamma);
     if (learned_q.size() > 0 && learned_q.allFinite() && learned_q.trace() > 0) {
       check.gap_scaled = ScaledEpsilon(scaled, learned_q, lambda_scaled) - convex.epsilon_scaled;
     }

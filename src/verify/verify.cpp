@@ -24,6 +24,7 @@
 
 #include "lyapcert/error.h"
 #include "lyapcert/input_model.h"
+#include "support/unit_rms.h"
 #include "verify/statistics.h"
 
 namespace lyapcert {
@@ -147,11 +148,7 @@ void CheckGain(const Dataset& data, const Eigen::MatrixXd& gain) {
 
 // Q in unit-RMS coordinates of the data: Q̃ = S Q S.
 double ScaledCondition(const Dataset& data, const Eigen::MatrixXd& q) {
-  const Eigen::Index rows = std::max<Eigen::Index>(data.samples(), 1);
-  Eigen::VectorXd scale = (data.xi.colwise().squaredNorm() / static_cast<double>(rows)).cwiseSqrt();
-  for (Eigen::Index j = 0; j < scale.size(); ++j) {
-    if (!(scale[j] > 0)) scale[j] = 1;
-  }
+  const Eigen::VectorXd scale = internal::UnitRmsScale(data.xi);
   const Eigen::MatrixXd qs = scale.asDiagonal() * q * scale.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (qs + qs.transpose()));
   const double lo = eig.eigenvalues().minCoeff();

@@ -338,9 +338,4 @@ double internal::HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, dou
   return c.max(0.0).sum() / static_cast<double>(c.size());
 }
 
-double HingeLoss(const ScaledData& data, const Eigen::MatrixXd& q, double lambda_scaled,
-                 double gamma, Eigen::MatrixXd* gradient) {
-  return internal::HingeLoss(data, q, lambda_scaled, gamma, gradient);
-}
-
 }  // namespace lyapcert
