@@ -15,6 +15,7 @@
 
 #include "learn/neural/objectives.h"
 #include "lyapcert/error.h"
+#include "support/option_check.h"
 
 namespace lyapcert {
 namespace {
@@ -34,13 +35,6 @@ int ResolveThreads(int threads) {
   if (threads > 0) return threads;
   const unsigned hw = std::thread::hardware_concurrency();
   return hw > 0 ? static_cast<int>(hw) : 1;
-}
-
-std::string Number(double x) {
-  std::ostringstream s;
-  s.precision(4);
-  s << x;
-  return s.str();
 }
 
 std::vector<std::string> StateNames(const std::vector<std::string>& axes) {
@@ -197,41 +191,29 @@ Method MethodFromString(std::string_view name) {
                    "unknown method '" + std::string(name) + "' (expected neural, paper or convex)");
 }
 
+// Fields are named as the CLI's flags (one `epochs` for either learner), so
+// the CLI can name the flag; the learners check what depends on the data
+// (max_condition against the dimension) with their own field names.
 void CertifyOptions::Validate() const {
-  const auto fail = [](const std::string& field, const std::string& what) {
-    throw InputError("", 0, field, what);
-  };
-  if (lambda && (!std::isfinite(*lambda) || *lambda < 0)) {
-    fail("lambda", "must be a finite number >= 0, got " + Number(*lambda));
+  using internal::RequireOption;
+  if (lambda) {
+    RequireOption(std::isfinite(*lambda) && *lambda >= 0, "lambda", "a finite number >= 0",
+                  *lambda);
   }
-  if (threads < 0) fail("threads", "must be >= 0 (0 = all cores), got " + std::to_string(threads));
-  if (neural.epochs < 1) fail("epochs", "must be >= 1, got " + std::to_string(neural.epochs));
-  if (neural.restarts < 1) fail("restarts", "must be >= 1, got " + std::to_string(neural.restarts));
-  if (!(neural.gamma >= 0)) fail("gamma", "must be >= 0, got " + Number(neural.gamma));
-  if (!(neural.learning_rate > 0)) {
-    fail("learning_rate", "must be > 0, got " + Number(neural.learning_rate));
-  }
-  if (neural.hidden.empty()) fail("hidden", "needs at least one hidden layer");
-  for (int w : neural.hidden) {
-    if (w < 1 || w > 4096)
-      fail("hidden", "layer width must be in [1, 4096], got " + std::to_string(w));
-  }
-  if (!(neural.max_condition > 1)) {
-    fail("max_condition", "must be > 1, got " + Number(neural.max_condition));
-  }
-  if (paper.epochs < 1) fail("epochs", "must be >= 1, got " + std::to_string(paper.epochs));
-  if (paper.max_restarts < 1) {
-    fail("restarts", "must be >= 1, got " + std::to_string(paper.max_restarts));
-  }
-  if (!(verify.violation_budget >= 0 && verify.violation_budget < 1)) {
-    fail("violation_budget", "must be in [0, 1), got " + Number(verify.violation_budget));
-  }
-  if (!(verify.confidence > 0 && verify.confidence < 1)) {
-    fail("confidence", "must be in (0, 1), got " + Number(verify.confidence));
-  }
-  if (!(verify.max_bound_ratio > 0)) {
-    fail("max_bound_ratio", "must be > 0, got " + Number(verify.max_bound_ratio));
-  }
+  RequireOption(threads >= 0, "threads", ">= 0 (0 = all cores)", threads);
+  RequireOption(neural.epochs >= 1, "epochs", ">= 1", neural.epochs);
+  RequireOption(neural.restarts >= 1, "restarts", ">= 1", neural.restarts);
+  RequireOption(neural.gamma >= 0, "gamma", ">= 0", neural.gamma);
+  RequireOption(neural.learning_rate > 0, "learning_rate", "> 0", neural.learning_rate);
+  if (neural.hidden.empty()) throw InputError("", 0, "hidden", "needs at least one hidden layer");
+  for (int w : neural.hidden) RequireOption(w >= 1 && w <= 4096, "hidden", "in [1, 4096]", w);
+  RequireOption(paper.epochs >= 1, "epochs", ">= 1", paper.epochs);
+  RequireOption(paper.max_restarts >= 1, "restarts", ">= 1", paper.max_restarts);
+  RequireOption(verify.violation_budget >= 0 && verify.violation_budget < 1, "violation_budget",
+                "in [0, 1)", verify.violation_budget);
+  RequireOption(verify.confidence > 0 && verify.confidence < 1, "confidence", "in (0, 1)",
+                verify.confidence);
+  RequireOption(verify.max_bound_ratio > 0, "max_bound_ratio", "> 0", verify.max_bound_ratio);
 }
 
 CertifyOptions CertifySettings::Options() const {
