@@ -64,6 +64,7 @@ lyapcert::LoadOptions LoadFrom(const py::dict& d) {
   o.to = Get<double>(d, "to");
   Set(d, "skip_bad_rows", &o.skip_bad_rows);
   Set(d, "gap_factor", &o.gap_factor);
+  Set(d, "resolution", &o.resolution);
   return o;
 }
 

@@ -58,6 +58,7 @@ struct InputFlags {
   std::string delimiter;
   std::optional<double> smooth, from, to;
   double gap_factor = lyapcert::LoadOptions{}.gap_factor;
+  std::vector<double> resolution;
   bool skip_bad_rows = false;
   bool allow_extra_fields = false;
 
@@ -107,6 +108,10 @@ struct InputFlags {
     app.add_option(
         "--gap-factor", gap_factor,
         "a time step above this many median steps splits the log (raise it for mixed rates)");
+    app.add_option("--resolution", resolution,
+                   "the state's measurement resolution (quantisation step), one value or one per "
+                   "axis, e.g. 25 for ADS-B altitude in feet (default: detected from the log)")
+        ->delimiter(',');
     if (monitor) return;  // a stream has no window to select; malformed lines are always skipped
     app.add_option("--from", from, "first time stamp to use");
     app.add_option("--to", to, "last time stamp to use");
@@ -128,6 +133,7 @@ struct InputFlags {
     }
     o.smooth_seconds = smooth;
     o.gap_factor = gap_factor;
+    o.resolution = resolution;
     o.from = from;
     o.to = to;
     o.skip_bad_rows = skip_bad_rows;
@@ -285,6 +291,7 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
     if (in.delimiter.empty()) load.delimiter = cert.load.delimiter;
     if (in.gap_factor == lyapcert::LoadOptions{}.gap_factor) load.gap_factor = cert.load.gap_factor;
     if (!in.allow_extra_fields) load.allow_extra_fields = cert.load.allow_extra_fields;
+    if (in.resolution.empty()) load.resolution = cert.load.resolution;
   }
   return lyapcert::LoadLog(in.file, in.columns, load);
 }

@@ -99,6 +99,13 @@ struct LoadOptions {
   double gap_factor = 5.0;
   /// Fewest samples a dataset may hold after loading.
   Eigen::Index min_samples = 8;
+  /// The measurement's resolution (quantisation step) per axis, in the
+  /// state's unit (the error's without a reference), when known — ADS-B
+  /// altitude comes in 25 ft steps. One value applies to every axis; empty
+  /// or 0: detected from the log, which needs a few changes on the grid and
+  /// takes a lone change of a level held exactly as the step (docs/data.md).
+  /// The noise floor is never below q/√12.
+  std::vector<double> resolution;
 };
 
 /// Reads a CSV log, streaming (memory follows the columns used), and

@@ -219,7 +219,8 @@ json LoadOptionsJson(const LoadOptions& l) {
           {"to", Optional(l.to)},
           {"skip_bad_rows", l.skip_bad_rows},
           {"allow_extra_fields", l.allow_extra_fields},
-          {"gap_factor", l.gap_factor}};
+          {"gap_factor", l.gap_factor},
+          {"resolution", l.resolution}};
 }
 
 // Every option that affects the result; the columns and the load options
@@ -393,6 +394,11 @@ void ReadRecordedOptions(const json& doc, StoredCertificate* stored) {
       }
       if (l.contains("gap_factor") && l["gap_factor"].is_number())
         c.load.gap_factor = l["gap_factor"].get<double>();
+      if (l.contains("resolution") && l["resolution"].is_array()) {
+        for (const json& q : l["resolution"]) {
+          if (q.is_number()) c.load.resolution.push_back(q.get<double>());
+        }
+      }
     }
   }
 }

@@ -2,6 +2,10 @@
 // segmentation, differentiation, noise estimate.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
 #include <string>
 
 #include "lyapcert/dataset.h"
@@ -38,5 +42,46 @@ void PrefaultForWrite(void* data, std::size_t bytes);
 /// Smallest step q such that (almost) every change between consecutive
 /// samples is a whole multiple of q; 0 when the series is not quantised.
 double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// The rule of QuantisationStep on the non-zero |changes| of a series of
+/// `steps` consecutive differences, wherever they are kept (the monitor
+/// keeps them beyond its window). `each_change(visit)` calls visit(d) for
+/// every change d > 0, and may be called twice.
+template <typename EachChange>
+double QuantumOfChanges(const EachChange& each_change, std::size_t steps) {
+  // Quantised: this share of the changes are whole multiples of the
+  // smallest (within kTolerance of the ratio).
+  constexpr double kQuantisedShare = 0.99;
+  constexpr double kTolerance = 1e-6;
+  constexpr std::size_t kMinChanges = 20;
+  double q = std::numeric_limits<double>::infinity();
+  std::size_t count = 0;
+  each_change([&](double d) {
+    q = std::min(q, d);
+    ++count;
+  });
+  // A handful of changes is no evidence of a grid in a signal that moves.
+  // A measured signal that repeats its value exactly is another matter: no
+  // sensor with noise does that, so it is held on a grid (ADS-B altitude in
+  // cruise: trap 12) whose step is at most its smallest change — taken as
+  // the step, the largest (most cautious) floor the log allows. Hence the
+  // evidence asked for is a count (kMinChanges), or a signal that mostly
+  // repeats itself: at least 5 changes on at most half of the steps, or any
+  // change on at most a tenth of 20 steps or more. Every change must then be
+  // on the grid. (Applied to the state or the error, never to a reference,
+  // whose setpoint steps are commands.)
+  const double n_steps = static_cast<double>(steps);
+  const auto n_changes = static_cast<double>(count);
+  const bool holds_levels = (count >= 5 && n_changes <= 0.5 * n_steps) ||
+                            (count >= 1 && steps >= 20 && n_changes <= 0.1 * n_steps);
+  if (count < kMinChanges && !holds_levels) return 0;
+  std::size_t multiples = 0;
+  each_change([&](double d) {
+    const double ratio = d / q;
+    if (ratio < 1e6 && std::abs(ratio - std::round(ratio)) <= kTolerance * ratio) ++multiples;
+  });
+  const double share = count < kMinChanges ? 1.0 : kQuantisedShare;
+  return static_cast<double>(multiples) >= share * static_cast<double>(count) ? q : 0.0;
+}
 
 }  // namespace lyapcert::data

@@ -22,11 +22,6 @@ namespace {
 
 // 1.4826 · MAD is the standard deviation of a normal distribution.
 constexpr double kMadToStd = 1.4826;
-// A series is quantised when this share of its non-zero steps are whole
-// multiples of the smallest step (within kQuantumTolerance of the ratio).
-constexpr double kQuantisedShare = 0.99;
-constexpr double kQuantumTolerance = 1e-6;
-constexpr Eigen::Index kQuantumMinChanges = 20;
 // Residuals behind noise_std when no derivative is estimated: a 2 % (1σ)
 // statistical error of the MAD estimate (asymptotic variance 1.36σ²/n),
 // ample for a signal-to-noise rule with threshold 8.
@@ -228,33 +223,13 @@ void PrefaultForWrite(void* data, std::size_t bytes) {
 }
 
 double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
-  double q = std::numeric_limits<double>::infinity();
-  Eigen::Index changes = 0;
-  for (Eigen::Index i = 1; i < x.size(); ++i) {
-    const double d = std::abs(x[i] - x[i - 1]);
-    if (d > 0) {
-      q = std::min(q, d);
-      ++changes;
+  const auto each_change = [&](const auto& visit) {
+    for (Eigen::Index i = 1; i < x.size(); ++i) {
+      const double d = std::abs(x[i] - x[i - 1]);
+      if (d > 0) visit(d);
     }
-  }
-  // A handful of changes (setpoint steps) is no evidence of a grid. Logs
-  // that mostly sit still on the grid (ADS-B altitude in cruise) change on
-  // few samples, so the evidence asked for is a count, not a share — or,
-  // in a short window, a signal that mostly repeats its value exactly (a
-  // sensor holding one level: trap 12), with every change on the grid.
-  const bool holds_levels =
-      changes >= 5 && static_cast<double>(changes) <= 0.5 * static_cast<double>(x.size() - 1);
-  if (changes < kQuantumMinChanges && !holds_levels) return 0;
-  Eigen::Index multiples = 0;
-  for (Eigen::Index i = 1; i < x.size(); ++i) {
-    const double ratio = std::abs(x[i] - x[i - 1]) / q;
-    if (ratio > 0 && ratio < 1e6 &&
-        std::abs(ratio - std::round(ratio)) <= kQuantumTolerance * ratio) {
-      ++multiples;
-    }
-  }
-  const double share = changes < kQuantumMinChanges ? 1.0 : kQuantisedShare;
-  return multiples >= share * static_cast<double>(changes) ? q : 0.0;
+  };
+  return QuantumOfChanges(each_change, x.size() > 0 ? static_cast<std::size_t>(x.size() - 1) : 0);
 }
 
 void CheckOptions(const LoadOptions& o, const std::string& source) {
@@ -278,6 +253,12 @@ void CheckOptions(const LoadOptions& o, const std::string& source) {
   if (o.min_samples < 1) {
     throw InputError(source, 0, "",
                      "min_samples must be >= 1, got " + std::to_string(o.min_samples));
+  }
+  for (double q : o.resolution) {
+    if (!(q >= 0 && std::isfinite(q))) {
+      throw InputError(source, 0, "resolution",
+                       "must be a finite step >= 0 (0: detected), got " + Number(q));
+    }
   }
 }
 
@@ -507,6 +488,18 @@ class DatasetBuilder {
                                    : SelectWindow(s_.time, y, pieces_, kFitDegree, median_step_);
   }
 
+  // LoadOptions::resolution of axis k (0: none given).
+  [[nodiscard]] double GivenResolution(Eigen::Index k) const {
+    const std::vector<double>& r = options_.resolution;
+    if (r.empty()) return 0;
+    if (r.size() != 1 && r.size() != static_cast<std::size_t>(m_)) {
+      throw InputError(out_.source, 0, "resolution",
+                       "expected one value or one per axis (" + std::to_string(m_) + "), got " +
+                           std::to_string(r.size()));
+    }
+    return r.size() == 1 ? r[0] : r[static_cast<std::size_t>(k)];
+  }
+
   // The derivatives to estimate and the noise floor per axis.
   void EstimateDerivatives() {
     const auto error = out_.xi.leftCols(m_);
@@ -517,8 +510,11 @@ class DatasetBuilder {
     // error's.
     std::vector<double> quanta(static_cast<std::size_t>(m_));
     for (Eigen::Index k = 0; k < m_; ++k) {
+      const double given = GivenResolution(k);
       quanta[static_cast<std::size_t>(k)] =
-          positions_ ? QuantisationStep(s_.state.col(k)) : QuantisationStep(error.col(k));
+          given > 0
+              ? given
+              : (positions_ ? QuantisationStep(s_.state.col(k)) : QuantisationStep(error.col(k)));
     }
     pieces_ = positions_
                   ? SplitAtJumps(s_.reference, out_.segments, nullptr, Scratch(), &out_.jumps)

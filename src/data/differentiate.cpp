@@ -375,13 +375,16 @@ double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::M
 
   const Eigen::VectorXd base = residual_rms(narrowest);
   // Axes whose residual is at round-off level carry no noise to average
-  // away; they do not constrain the window.
+  // away; they do not constrain the window. With none that does, nothing is
+  // gained by widening and the narrowest window lags least: a log that sat
+  // on one quantisation level must not hide, behind a window as wide as
+  // itself, a departure that comes next (the monitor keeps this window).
   std::vector<bool> constrains(values.cols());
   for (Eigen::Index k = 0; k < values.cols(); ++k) {
     constrains[k] = base[k] > 1e-12 * values.col(k).cwiseAbs().maxCoeff();
   }
   if (std::none_of(constrains.begin(), constrains.end(), [](bool b) { return b; })) {
-    return widest;
+    return narrowest;
   }
   double chosen = narrowest;
   for (double window = narrowest * kLadderRatio; window <= widest * (1 + 1e-12);

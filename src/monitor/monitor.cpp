@@ -246,6 +246,7 @@ class MonitorRun {
       case LineSource::Event::kRestart:
         ++summary_.restarts;
         parser_.Restart();
+        resolution_.NewStream();
         skip_until_restart_ = false;
         return true;
       case LineSource::Event::kIdle:
@@ -326,6 +327,7 @@ class MonitorRun {
       // A restarted stream whose clock went back: a new run, a new window.
       Note("time went back to " + FormatNumber(t, 8) + " after a restart; starting a new window");
       window_->Clear();
+      resolution_.Clear();
       stream_started_ = false;
     }
     if (!stream_started_) {
@@ -333,6 +335,7 @@ class MonitorRun {
       stream_start_ = t;
       next_tick_ = t + options_.every;
     }
+    resolution_.Push(parser_.layout(), parser_.values());
     if (window_->Push(t, parser_.values())) {
       ++summary_.dropped_for_capacity;
       if (!capacity_warned_) {
@@ -388,7 +391,10 @@ class MonitorRun {
     const auto started = Clock::now();
     MonitorEvaluation evaluation;
     try {
-      evaluation = recertifier_.Evaluate(window_->ToSeries(parser_.layout(), label_), load_);
+      // The sensor's grid as the stream so far shows it, unless given.
+      LoadOptions load = load_;
+      if (load.resolution.empty()) load.resolution = resolution_.Resolution();
+      evaluation = recertifier_.Evaluate(window_->ToSeries(parser_.layout(), label_), load);
       *have_data = true;
     } catch (const InputError& error) {
       evaluation.status = Verdict::kInconclusive;
@@ -448,6 +454,7 @@ class MonitorRun {
   std::unique_ptr<monitor::Dashboard> dashboard_;
   RowParser parser_;
   std::unique_ptr<monitor::RingWindow> window_;
+  monitor::ResolutionTracker resolution_;
   monitor::Recertifier recertifier_;
   monitor::AlertRunner alerts_;
   MonitorSummary summary_;

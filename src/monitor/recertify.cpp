@@ -34,6 +34,19 @@ std::string FormatTime(double seconds) {
   return buffer;
 }
 
+// Growth the log's own reference and inputs do not explain needs no
+// confirmation: the confirmation and the persistence guard against a Q
+// learned elsewhere and against a push the log does not hold (a setpoint
+// move beside precomputed errors), and here the log holds what drives the
+// error. A sparse log (a sample every 20-70 s) could not alert within a
+// minute otherwise. (The orbit evidence is not exempt: on the first seconds
+// of a stable two-axis loop its free-motion fit can come out undamped.)
+bool StandsAtOnce(const CertifyResult& result, const Dataset& data) {
+  const bool drivers_logged = data.reference.size() > 0 || data.input.cols() > 0;
+  return result.verdict == Verdict::kNotCertified && result.verification.growth.decisive &&
+         drivers_logged;
+}
+
 }  // namespace
 
 Recertifier::Recertifier(CertifyOptions options, int relearn_every, double guard_seconds,
@@ -303,13 +316,16 @@ void Recertifier::ScheduleLearning(bool certified, bool was_fresh, bool no_candi
   }
 }
 
-void Recertifier::ApplyPersistence(bool provisional, double t_end, MonitorEvaluation* evaluation) {
+void Recertifier::ApplyPersistence(bool provisional, bool stands_at_once, double t_end,
+                                   MonitorEvaluation* evaluation) {
   if (evaluation->status == Verdict::kNotCertified) {
     if (!not_certified_since_) not_certified_since_ = t_end;
   } else {
     not_certified_since_.reset();
   }
-  if (provisional) {
+  if (stands_at_once) {
+    // StandsAtOnce: nothing to confirm.
+  } else if (provisional) {
     evaluation->status = Verdict::kInconclusive;
     evaluation->reason = "the previous certificate fails here (" + evaluation->reason +
                          "); a Q is being learned on this window to confirm";
@@ -377,7 +393,7 @@ MonitorEvaluation Recertifier::Evaluate(const RawSeries& series, const LoadOptio
     return evaluation;
   }
   FillEvaluation(*result, &evaluation);
-  ApplyPersistence(provisional, w.t_end, &evaluation);
+  ApplyPersistence(provisional, StandsAtOnce(*result, *dataset_), w.t_end, &evaluation);
   if (evaluation.judged_until < w.t_end && evaluation.status == Verdict::kCertified) {
     evaluation.reason = "certified up to t = " + FormatTime(evaluation.judged_until) +
                         "; the newest " + FormatTime(w.t_end - evaluation.judged_until) +

@@ -122,7 +122,8 @@ class Recertifier {
   void ScheduleLearning(bool certified, bool was_fresh, bool no_candidates, const RawSeries& series,
                         const LoadOptions& load);
   // The persistence rule: a not_certified status stands once it lasted.
-  void ApplyPersistence(bool provisional, double t_end, MonitorEvaluation* evaluation);
+  void ApplyPersistence(bool provisional, bool stands_at_once, double t_end,
+                        MonitorEvaluation* evaluation);
 
   CertifyOptions options_;
   int relearn_every_;

@@ -1,6 +1,9 @@
 #include "monitor/window.h"
 
+#include <cmath>
 #include <cstdlib>
+
+#include "data/build.h"
 
 namespace lyapcert::monitor {
 
@@ -65,6 +68,52 @@ RawSeries RingWindow::ToSeries(const RowLayout& layout, const std::string& sourc
     if (layout.has_accel) fill(&series.error_accel, next);
   }
   return series;
+}
+
+void ResolutionTracker::Push(const RowLayout& layout, const std::vector<double>& values) {
+  const auto m = static_cast<std::size_t>(layout.axes);
+  const std::size_t first = layout.positions ? m : 0;  // the state's values, or the error's
+  if (changes_.size() != m) Clear();                   // other columns: another sensor
+  if (last_.size() != m) {
+    changes_.resize(m);
+    dropped_at_.resize(m, 0);
+    last_.assign(values.begin() + static_cast<std::ptrdiff_t>(first),
+                 values.begin() + static_cast<std::ptrdiff_t>(first + m));
+    return;
+  }
+  ++steps_;
+  for (std::size_t a = 0; a < m; ++a) {
+    const double x = values[first + a];
+    const double d = std::abs(x - last_[a]);
+    last_[a] = x;
+    if (!(d > 0) || !std::isfinite(d)) continue;
+    changes_[a].push_back({d, steps_});
+    if (changes_[a].size() > capacity_) {
+      dropped_at_[a] = changes_[a].front().step;
+      changes_[a].pop_front();
+    }
+  }
+}
+
+void ResolutionTracker::NewStream() { last_.clear(); }
+
+void ResolutionTracker::Clear() {
+  changes_.clear();
+  dropped_at_.clear();
+  last_.clear();
+  steps_ = 0;
+}
+
+std::vector<double> ResolutionTracker::Resolution() const {
+  std::vector<double> out;
+  for (std::size_t a = 0; a < changes_.size(); ++a) {
+    // The steps the kept changes stand for: all since the newest dropped one.
+    const auto each_change = [&](const auto& visit) {
+      for (const Change& c : changes_[a]) visit(c.size);
+    };
+    out.push_back(data::QuantumOfChanges(each_change, steps_ - dropped_at_[a]));
+  }
+  return out;
 }
 
 }  // namespace lyapcert::monitor

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,36 @@ class RingWindow {
   std::vector<double> values_;  // capacity x width, row-major
   std::size_t head_ = 0;        // slot of the oldest row
   std::size_t size_ = 0;
+};
+
+/// The measurement's resolution per axis, from the changes of the measured
+/// value (the state, or the error without a reference) over the stream so
+/// far, not just the window: a sensor that mostly holds one level (ADS-B
+/// altitude in cruise) changes too rarely inside one window to show its
+/// grid (docs/monitor.md). Keeps the last `capacity` changes per axis.
+class ResolutionTracker {
+ public:
+  explicit ResolutionTracker(std::size_t capacity = 4096) : capacity_(capacity) {}
+
+  void Push(const RowLayout& layout, const std::vector<double>& values);
+  /// A new stream of the same columns (a rotated file, a new connection):
+  /// no change is counted across the boundary.
+  void NewStream();
+  /// Forget everything (the stream's clock went back: a new run).
+  void Clear();
+  /// Per axis, data::QuantisationStep's rule on the kept changes (0: none seen).
+  [[nodiscard]] std::vector<double> Resolution() const;
+
+ private:
+  struct Change {
+    double size;
+    std::size_t step;  // index of the step it happened on
+  };
+  std::size_t capacity_;
+  std::vector<std::deque<Change>> changes_;
+  std::vector<std::size_t> dropped_at_;  // step of the newest change dropped (0: none)
+  std::vector<double> last_;
+  std::size_t steps_ = 0;  // steps seen (rows − 1)
 };
 
 }  // namespace lyapcert::monitor

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "data/build.h"
 #include "lyapcert/dataset.h"
@@ -193,9 +195,52 @@ TEST(MakeDataset, SetpointStepsAreNotANoiseFloor) {
     s.reference(i, 0) = level;
     s.state(i, 0) = level - std::exp(-(t - 10 * level)) * (level > 0 ? 1 : 0) + gauss(rng);
   }
-  EXPECT_EQ(data::QuantisationStep(s.reference.col(0)), 0.0);
+  // The grid is the state's (a reference steps by command); the state moves.
+  EXPECT_EQ(data::QuantisationStep(s.state.col(0)), 0.0);
   const Dataset d = MakeDataset(s);
   EXPECT_LT(d.noise_std[0], 1e-3);
+}
+
+// A window of an ADS-B-like log that sat on one 25 ft level but for a single
+// one-level change: no grid shows, so the floor is 0 — unless the resolution
+// is given (the monitor passes the one its stream has shown).
+TEST(MakeDataset, AGivenResolutionIsTheNoiseFloorsLeastValue) {
+  const Eigen::Index n = 20;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 900);
+  s.reference = Eigen::MatrixXd::Constant(n, 1, 36000);
+  s.state = Eigen::MatrixXd::Constant(n, 1, 36000);
+  s.state(n - 1, 0) = 35975;
+  EXPECT_EQ(data::QuantisationStep(s.state.col(0)), 0.0);
+  EXPECT_EQ(MakeDataset(s).noise_std[0], 0.0);
+  LoadOptions given;
+  given.resolution = {25};
+  EXPECT_NEAR(MakeDataset(s, given).noise_std[0], 25 / std::sqrt(12.0), 1e-12);
+  // One value per axis is accepted; others are errors naming the option.
+  given.resolution = {25, 25};
+  EXPECT_NE(ErrorOf(s, given).find("expected one value or one per axis (1), got 2"),
+            std::string::npos);
+  given.resolution = {-1};
+  EXPECT_NE(ErrorOf(s, given).find("column 'resolution'"), std::string::npos) << ErrorOf(s, given);
+  given.resolution = {std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_NE(ErrorOf(s, given).find("must be a finite step >= 0"), std::string::npos);
+}
+
+// The rule on kept changes is the rule on the series they came from.
+TEST(QuantisationStep, TheRuleOnChangesIsTheRuleOnTheSeries) {
+  std::mt19937_64 rng(14);
+  std::uniform_int_distribution<int> level(-3, 3);
+  Eigen::VectorXd x(400);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = 0.5 * level(rng);
+  std::vector<double> changes;
+  for (Eigen::Index i = 1; i < x.size(); ++i) {
+    if (x[i] != x[i - 1]) changes.push_back(std::abs(x[i] - x[i - 1]));
+  }
+  const auto each = [&](const auto& visit) {
+    for (double d : changes) visit(d);
+  };
+  EXPECT_EQ(data::QuantisationStep(x), 0.5);
+  EXPECT_EQ(data::QuantumOfChanges(each, static_cast<std::size_t>(x.size() - 1)), 0.5);
 }
 
 TEST(QuantisationStep, ContinuousDataIsNotQuantised) {

@@ -257,3 +257,49 @@ TEST(MonitorRingWindow, ConvertsToSeriesInBothModes) {
 
 }  // namespace
 }  // namespace lyapcert::monitor
+
+namespace lyapcert::monitor {
+namespace {
+
+// An altitude that holds one 25 ft level for long stretches: each window
+// holds a change or two, the stream holds enough to show the grid.
+TEST(MonitorResolutionTracker, FindsTheGridAcrossWindowsAndForgetsItForAnotherSensor) {
+  RowLayout layout;
+  layout.positions = true;
+  layout.axes = 1;
+  ResolutionTracker tracker;
+  EXPECT_TRUE(tracker.Resolution().empty());
+  const std::vector<double> levels = {36000, 36025, 36000, 35975, 36000, 36050, 36025};
+  for (int i = 0; i < 140; ++i) {
+    tracker.Push(layout, {36000, levels[static_cast<std::size_t>(i / 20)]});
+    if (i == 19) EXPECT_EQ(tracker.Resolution(), std::vector<double>{0.0});  // no change yet
+    // One change in 30 steps of an otherwise exact level: the grid is at
+    // most that change, taken as the step.
+    if (i == 30) EXPECT_EQ(tracker.Resolution(), std::vector<double>{25.0});
+  }
+  EXPECT_EQ(tracker.Resolution(), std::vector<double>{25.0});
+  // A rotated file of the same columns: no change counted across the seam.
+  tracker.NewStream();
+  tracker.Push(layout, {36000, 36010});
+  EXPECT_EQ(tracker.Resolution(), std::vector<double>{25.0});
+  // Other columns: another sensor.
+  layout.axes = 2;
+  tracker.Push(layout, {0, 0, 1, 1});
+  EXPECT_EQ(tracker.Resolution(), (std::vector<double>{0.0, 0.0}));
+}
+
+// Only the last `capacity` changes count: the grid of an old stretch does
+// not outlive the sensor's change to a finer one.
+TEST(MonitorResolutionTracker, KeepsOnlyTheNewestChanges) {
+  RowLayout layout;
+  layout.positions = false;
+  layout.axes = 1;
+  ResolutionTracker tracker(32);
+  for (int i = 0; i < 40; ++i) tracker.Push(layout, {(i % 2) * 10.0});
+  EXPECT_EQ(tracker.Resolution(), std::vector<double>{10.0});
+  for (int i = 0; i < 40; ++i) tracker.Push(layout, {i * 0.37 + 0.01 * (i % 3)});
+  EXPECT_EQ(tracker.Resolution(), std::vector<double>{0.0});
+}
+
+}  // namespace
+}  // namespace lyapcert::monitor

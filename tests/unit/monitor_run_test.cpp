@@ -368,7 +368,9 @@ TEST(MonitorRun, TakesRowsOverTcpFromOneClientAfterAnother) {
 }
 
 // A loop with negative damping from t = 0 (e^{0.3 t}), 100 Hz, `duration` s.
-void WriteDivergingLog(const std::string& path, double duration) {
+// `errors_only`: the log holds the errors alone (no reference, no input),
+// as when a loop's errors are logged without what drove them.
+void WriteDivergingLog(const std::string& path, double duration, bool errors_only = false) {
   SimulationSpec spec;
   spec.axes = {"x"};
   spec.stiffness = Eigen::MatrixXd::Constant(1, 1, 4.0);
@@ -378,7 +380,8 @@ void WriteDivergingLog(const std::string& path, double duration) {
   spec.initial_error = Eigen::VectorXd::Constant(1, 0.5);
   spec.sensor_noise = 0.002;
   spec.seed = 9;
-  WriteCsv(Simulate(spec), path);
+  const RawSeries positions = Simulate(spec);
+  WriteCsv(errors_only ? ToErrorSeries(positions) : positions, path);
 }
 
 TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
@@ -407,13 +410,14 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
   EXPECT_EQ(text, "not_certified inconclusive 12");
 }
 
-// A not_certified verdict stands (and alerts) only once it has lasted
-// `confirm` seconds of log time; until then the status is inconclusive and
-// says why.
+// In a log of errors alone a not_certified verdict stands (and alerts) only
+// once it has lasted `confirm` seconds of log time (a push the log does not
+// hold looks like growth while it lasts); until then the status is
+// inconclusive and says why.
 TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
   TempDir dir;
   const std::string path = dir.File("diverging.csv");
-  WriteDivergingLog(path, 20);
+  WriteDivergingLog(path, 20, /*errors_only=*/true);
   MonitorOptions options = Replay(path, 2);
   options.confirm = 4;
   std::vector<MonitorEvaluation> seen;
@@ -434,6 +438,29 @@ TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
   EXPECT_GE(alerted - pending_since, 4.0);
   EXPECT_LE(alerted - pending_since, 6.0);
   EXPECT_EQ(summary.last->status, Verdict::kNotCertified) << summary.last->reason;
+}
+
+// Where the log holds its reference, growth it does not explain is the
+// error's own: it stands, and alerts, at the first evaluation that shows it.
+TEST(MonitorRun, GrowthTheLoggedReferenceDoesNotExplainAlertsAtOnce) {
+  TempDir dir;
+  const std::string path = dir.File("diverging.csv");
+  WriteDivergingLog(path, 20);
+  MonitorOptions options = Replay(path, 2);
+  options.confirm = 4;
+  std::vector<MonitorEvaluation> seen;
+  options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  EXPECT_EQ(summary.alerts, 1u);
+  const MonitorEvaluation* first = nullptr;
+  for (const MonitorEvaluation& e : seen) {
+    EXPECT_EQ(e.reason.find("an alert needs it to last"), std::string::npos) << e.reason;
+    if (first == nullptr && e.window_full && e.status == Verdict::kNotCertified) first = &e;
+  }
+  ASSERT_NE(first, nullptr) << "no full window not_certified";
+  EXPECT_TRUE(first->alert) << "t = " << first->t;
+  EXPECT_NE(first->reason.find("growth no input explains"), std::string::npos) << first->reason;
 }
 
 // A minimal HTTP/1.0 client: the response (headers and body) as text.

@@ -6,8 +6,11 @@
 // measured figures (printed here as "[ measured ]" lines).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -42,7 +45,9 @@ bool Trace() {
   return v != nullptr && *v == '1';
 }
 
-Replay ReplayLog(const RawSeries& series, double window, double every) {
+// `resolution`: --resolution (empty: the monitor detects the grid).
+Replay ReplayLog(const RawSeries& series, double window, double every,
+                 std::vector<double> resolution = {}) {
   TempDir dir;
   const std::string log = dir.File("log.csv");
   WriteCsv(series, log);
@@ -50,6 +55,7 @@ Replay ReplayLog(const RawSeries& series, double window, double every) {
   options.source = log;
   options.window = window;
   options.every = every;
+  options.load.resolution = std::move(resolution);
   options.replay = std::numeric_limits<double>::infinity();
   Replay replay;
   options.on_evaluation = [&](const MonitorEvaluation& e) {
@@ -203,18 +209,105 @@ TEST(MonitorScenarios, LossOfDampingAt20HzAlertsWithinTwentySeconds) {
 TEST(MonitorScenarios, SlowlyGrowingOscillationAt20HzAlertsWithinTwentySeconds) {
   constexpr double kChange = 200;
   const Replay replay = ReplayLog(Simulate(LosingDamping20HzSpec(-0.1, kChange, 290, 42)), 30, 2);
-  // 24 s (target 20 s): a known miss, docs/monitor.md — the evidence comes at
-  // 20 s and the 4 s confirmation (MonitorOptions::confirm) follows.
-  ExpectTimelyAlert("slowly growing oscillation, 20 Hz", replay, kChange, 20, 0, 30);
+  ExpectTimelyAlert("slowly growing oscillation, 20 Hz", replay, kChange, 20);
 }
 
+// ADS-B altitude comes in 25 ft steps, which the user gives (--resolution 25).
 TEST(MonitorScenarios, SuddenLossOfAltitudeInASparseQuantisedLogAlertsWithinSixtySeconds) {
   constexpr double kChange = 3600;
-  const Replay replay = ReplayLog(Simulate(AltitudeLossSpec(kChange, 3900, 0.5, 43)), 900, 30);
-  // The evidence ("growth no input explains") comes at 165 s, the alert one
-  // evaluation (30 s) later once confirmed (target 60 s): a known miss,
-  // docs/monitor.md.
-  ExpectTimelyAlert("sudden loss of altitude, ADS-B-like", replay, kChange, 60, 0, 230);
+  const Replay replay =
+      ReplayLog(Simulate(AltitudeLossSpec(kChange, 3900, 0.5, 43)), 900, 30, {25});
+  ExpectTimelyAlert("sudden loss of altitude, ADS-B-like", replay, kChange, 60);
+}
+
+// --- the same failures over other seeds (other gusts, moves, sample times) --
+
+struct SeedSweep {
+  int alerts_late = 0;  // alerts after the bound
+  double worst = 0;     // the latest alert (s after the change)
+};
+
+// Every seed alerts, the status then stays not_certified, and no stable
+// window before the change alarms; returns how many alert after `bound`.
+SeedSweep Sweep(const char* name, int seeds, double bound,
+                const std::function<Replay(std::uint64_t)>& replay_seed, double change) {
+  SeedSweep sweep;
+  std::ostringstream delays;
+  for (int k = 0; k < seeds; ++k) {
+    const std::uint64_t seed = 100 + static_cast<std::uint64_t>(k);
+    const Replay replay = replay_seed(seed);
+    EXPECT_EQ(Count(replay, change).not_certified, 0) << name << ", seed " << seed;
+    const Alert alert = FindAlert(replay, change);
+    if (std::isnan(alert.time)) {
+      ADD_FAILURE() << name << ", seed " << seed << ": never alerted";
+      continue;
+    }
+    EXPECT_TRUE(alert.held) << name << ", seed " << seed << ": " << alert.broken_at;
+    const double delay = alert.time - change;
+    delays << " " << delay;
+    sweep.worst = std::max(sweep.worst, delay);
+    sweep.alerts_late += delay > bound;
+  }
+  std::cout << "[ measured ] " << name << ", seeds 100-" << 99 + seeds << ": alerts after"
+            << delays.str() << " s (bound " << bound << " s)\n";
+  return sweep;
+}
+
+TEST(MonitorScenarios, LossOfDampingAlertsWithinTwentySecondsOverSeeds) {
+  const SeedSweep sweep = Sweep(
+      "loss of damping, 20 Hz", 5, 20,
+      [](std::uint64_t seed) {
+        return ReplayLog(Simulate(LosingDamping20HzSpec(-0.4, 200, 250, seed)), 30, 2);
+      },
+      200);
+  EXPECT_EQ(sweep.alerts_late, 0);
+}
+
+// A known miss (docs/monitor.md): e^{0.05 t} grows by 2.7x in 20 s, and on
+// some seeds the gusts and moves of the window's first half hide that long.
+TEST(MonitorScenarios, SlowlyGrowingOscillationOverSeeds) {
+  const SeedSweep sweep = Sweep(
+      "slowly growing oscillation, 20 Hz", 5, 20,
+      [](std::uint64_t seed) {
+        return ReplayLog(Simulate(LosingDamping20HzSpec(-0.1, 200, 290, seed)), 30, 2);
+      },
+      200);
+  std::cout << "[ known miss ] " << sweep.alerts_late << " of 5 seeds alert after 20 s\n";
+  EXPECT_LE(sweep.alerts_late, 3);
+  EXPECT_LE(sweep.worst, 40);
+}
+
+TEST(MonitorScenarios, SuddenLossOfAltitudeOverSeedsWithTheResolutionGiven) {
+  const SeedSweep sweep = Sweep(
+      "sudden loss of altitude, --resolution 25", 8, 60,
+      [](std::uint64_t seed) {
+        return ReplayLog(Simulate(AltitudeLossSpec(3600, 3900, 0.5, seed)), 900, 30, {25});
+      },
+      3600);
+  EXPECT_EQ(sweep.alerts_late, 0);
+}
+
+// Without --resolution the grid is what the stream has shown (docs/monitor.md,
+// "Resolution"). Known misses: where the first change of level the stream
+// ever shows is the loss itself, that change is taken as the grid and the
+// alert waits for the next sample (89.7 s on seed 43); one cruise window in
+// the eight seeds alarms (seed 107: a 25 ft step whose ė the sparse fit
+// inflates).
+TEST(MonitorScenarios, SuddenLossOfAltitudeWithTheResolutionDetected) {
+  int alarms = 0;
+  std::ostringstream delays;
+  for (std::uint64_t seed = 100; seed < 108; ++seed) {
+    const Replay replay = ReplayLog(Simulate(AltitudeLossSpec(3600, 3900, 0.5, seed)), 900, 30);
+    alarms += Count(replay, 3600).not_certified;
+    const Alert alert = FindAlert(replay, 3600);
+    ASSERT_FALSE(std::isnan(alert.time)) << "seed " << seed << ": never alerted";
+    EXPECT_TRUE(alert.held) << "seed " << seed;
+    EXPECT_LE(alert.time - 3600, 90) << "seed " << seed;
+    delays << " " << alert.time - 3600;
+  }
+  std::cout << "[ measured ] resolution detected, seeds 100-107: alerts after" << delays.str()
+            << " s; " << alarms << " cruise windows alarm\n";
+  EXPECT_LE(alarms, 1);
 }
 
 }  // namespace
