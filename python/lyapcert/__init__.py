@@ -255,10 +255,20 @@ def _series(t, *, reference, state, error, error_rate, error_accel, reference_ra
     return series
 
 
-def _load(smooth, gap_factor, from_, to, skip_bad_rows):
-    return {"smooth": _number("smooth", smooth), "gap_factor": _number("gap_factor", gap_factor),
+def _load(smooth, gap_factor, from_, to, skip_bad_rows, resolution=None):
+    load = {"smooth": _number("smooth", smooth), "gap_factor": _number("gap_factor", gap_factor),
             "from": _number("from_", from_), "to": _number("to", to),
             "skip_bad_rows": _flag("skip_bad_rows", skip_bad_rows)}
+    if resolution is not None:
+        if isinstance(resolution, _numbers.Real) and not isinstance(resolution, bool):
+            resolution = [resolution]
+        try:
+            values = list(resolution)
+        except TypeError:
+            raise InputError(f"resolution: expected a step or one per axis, got {resolution!r}") \
+                from None
+        load["resolution"] = [_number(f"resolution[{i}]", q) for i, q in enumerate(values)]
+    return load
 
 
 def _thresholds(**values):
@@ -601,7 +611,7 @@ class Verification:
 def certify(t, *, reference=None, state=None, error=None, error_rate=None, error_accel=None,
             reference_rate=None, reference_accel=None, input=None, input_names=None, axes=None,
             source="<arrays>", smooth=None, gap_factor=None, from_=None, to=None,
-            skip_bad_rows=False, method="neural", lambda_=None, gamma=None, epochs=None,
+            skip_bad_rows=False, resolution=None, method="neural", lambda_=None, gamma=None, epochs=None,
             restarts=None, learning_rate=None, hidden=None, optimizer="adam", seed=1, threads=0,
             violation_budget=None, confidence=None, no_cross_check=False, json=None, report=None,
             plots=None, units=None, time_unit="s"):
@@ -644,7 +654,7 @@ def certify(t, *, reference=None, state=None, error=None, error_rate=None, error
                      reference_accel=reference_accel, input=input, input_names=input_names,
                      axes=axes, source=_string("source", source), from_=_number("from_", from_),
                      to=_number("to", to), skip_bad_rows=_flag("skip_bad_rows", skip_bad_rows))
-    load = _load(smooth, gap_factor, from_, to, skip_bad_rows)
+    load = _load(smooth, gap_factor, from_, to, skip_bad_rows, resolution)
     outputs = {"json": _check_output("json", json), "report": _check_output("report", report),
                "plots": _string("plots", plots), "units": _strings("units", units),
                "time_unit": _string("time_unit", time_unit)}
@@ -656,8 +666,8 @@ def certify(t, *, reference=None, state=None, error=None, error_rate=None, error
 def _verify(certificate, t, *, outputs, reference=None, state=None, error=None, error_rate=None,
             error_accel=None, reference_rate=None, reference_accel=None, input=None,
             input_names=None, axes=None, source="<arrays>", smooth=None, gap_factor=None,
-            from_=None, to=None, skip_bad_rows=False, violation_budget=None, confidence=None,
-            max_bound_ratio=None, max_condition=None, min_signal_to_noise=None,
+            from_=None, to=None, skip_bad_rows=False, resolution=None, violation_budget=None,
+            confidence=None, max_bound_ratio=None, max_condition=None, min_signal_to_noise=None,
             max_violation_bound=None):
     if isinstance(certificate, (str, _os.PathLike)):
         certificate = Certificate.load(certificate)
@@ -681,7 +691,9 @@ def _verify(certificate, t, *, outputs, reference=None, state=None, error=None, 
         smooth = recorded.get("smooth_seconds")
     if gap_factor is None:
         gap_factor = recorded.get("gap_factor")
-    load = _load(smooth, gap_factor, from_, to, skip_bad_rows)
+    if resolution is None and recorded.get("resolution"):
+        resolution = recorded.get("resolution")
+    load = _load(smooth, gap_factor, from_, to, skip_bad_rows, resolution)
     thresholds = _thresholds(violation_budget=violation_budget, confidence=confidence,
                              max_bound_ratio=max_bound_ratio, max_condition=max_condition,
                              min_signal_to_noise=min_signal_to_noise,
@@ -694,8 +706,8 @@ def _verify(certificate, t, *, outputs, reference=None, state=None, error=None, 
 def verify(certificate, t, **kwargs):
     """Re-checks a certificate (a Certificate or a file path) on data (`lyapcert verify`).
 
-    Data keywords as certify's (axes default to the certificate's); `smooth` and
-    `gap_factor` default to the ones the certificate records. Thresholds:
+    Data keywords as certify's (axes default to the certificate's); `smooth`,
+    `gap_factor` and `resolution` default to the ones the certificate records. Thresholds:
     violation_budget, confidence, max_bound_ratio, max_condition,
     min_signal_to_noise, max_violation_bound (this verifier's defaults unless
     given, never the file's). Returns a Verification (`.holds`, `.verdict`, ...).

@@ -40,6 +40,7 @@ OPTION_CASES = [
      dict(smooth=0.15, from_=1.0, to=18.0, gap_factor=4.0, violation_budget=0.1, confidence=0.9)),
     (["--method", "paper", "--epochs", "20", "--restarts", "3"],
      dict(method="paper", epochs=20, restarts=3)),
+    (["--resolution", "0.01"], dict(resolution=0.01)),
 ]
 
 
