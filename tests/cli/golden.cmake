@@ -72,6 +72,8 @@ lyapcert_bad(unknown_column "column 'nope': no such reference column; available 
 lyapcert_bad(missing_file "no_such.csv" certify ${_bad}/no_such.csv --reference x_ref --state x)
 lyapcert_bad(bad_lambda "lambda" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --lambda -1)
 lyapcert_bad(bad_method "method" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --method magic)
+lyapcert_bad(bad_resolution "stable_1axis.csv.*column 'resolution': must be a finite step >= 0.*-25" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --resolution -25)
+lyapcert_bad(resolution_per_axis "column 'resolution': expected one value or one per axis \\(1\\), got 2" certify ${_suite}/stable_1axis.csv --reference x_ref --state x --resolution 1,2)
 add_test(NAME cli.bad.certificate_version
   COMMAND ${_case} --exit 2 --stderr "schema_version 3"
           -- ${_cli} verify ${_bad}/schema3.json ${_suite}/stable_1axis.csv --reference x_ref --state x)
