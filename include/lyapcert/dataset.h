@@ -102,8 +102,9 @@ struct LoadOptions {
   /// The measurement's resolution (quantisation step) per axis, in the
   /// state's unit (the error's without a reference), when known — ADS-B
   /// altitude comes in 25 ft steps. One value applies to every axis; empty
-  /// or 0: detected from the log, which needs a few changes on the grid and
-  /// takes a lone change of a level held exactly as the step (docs/data.md).
+  /// or 0: detected from the log, which needs a few changes on the grid, or
+  /// takes as the step the lone change of a level held without noise
+  /// (docs/data.md).
   /// The noise floor is never below q/√12.
   std::vector<double> resolution;
 };

@@ -53,7 +53,7 @@ struct ReportOptions {
 };
 
 /// Writes one self-contained HTML file (no network request when opened from
-/// file://): the verdict, the certificate (embedded verbatim as JSON), and
+/// file://): the verdict, the certificate (embedded unchanged as JSON), and
 /// interactive charts of the log, the phase planes, V̇ + λV over time, the
 /// training losses and Q. The file is written atomically (temporary file +
 /// rename). Throws InputError if the certificate JSON is malformed, does not
