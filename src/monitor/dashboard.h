@@ -7,6 +7,15 @@
 
 namespace lyapcert::monitor {
 
+/// Whether a request's Host header names this server: our port, and an IP
+/// literal, localhost or the bound host (not a name some other site could
+/// point here: DNS rebinding). Requests that do not are refused (421).
+[[nodiscard]] bool AcceptedHost(const std::string& header, const std::string& bound_host, int port);
+
+/// Serves at most this many event streams (open pages) at once; one more is
+/// refused with 503 and a message, and the page and /state stay served.
+inline constexpr int kMaxDashboardStreams = 16;
+
 class Dashboard {
  public:
   /// Binds "HOST:PORT" (port 0: any free port) and starts serving on a

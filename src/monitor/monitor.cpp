@@ -171,6 +171,10 @@ std::unique_ptr<LineSource> OpenSource(const MonitorOptions& options, std::ostre
     int ignored = 0;
     monitor::ParseAddress(options.listen, "listen", &host, &ignored);
     human_err << "lyapcert monitor: listening for rows on " << host << ":" << port << "\n";
+    if (!monitor::IsLoopbackHost(host)) {
+      human_err << "lyapcert monitor: warning: " << host << " is not a loopback address: anyone "
+                << "who can reach port " << port << " can send rows (there is no authentication)\n";
+    }
     return source;
   }
   if (options.source == "-") return monitor::OpenDescriptorSource(STDIN_FILENO);
@@ -200,6 +204,12 @@ class MonitorRun {
       dashboard_ = std::make_unique<monitor::Dashboard>(options.serve);
       human_err_ << "lyapcert monitor: dashboard at http://" << dashboard_->host() << ":"
                  << dashboard_->port() << "/\n";
+      if (!monitor::IsLoopbackHost(dashboard_->host())) {
+        human_err_ << "lyapcert monitor: warning: the dashboard on " << dashboard_->host()
+                   << " is not on a loopback address: anyone who can reach port "
+                   << dashboard_->port() << " can read the live data (there is no "
+                   << "authentication)\n";
+      }
     }
     human_err_ << "lyapcert monitor: " << (live_ ? "following " : "replaying ") << label_
                << ", window " << FormatNumber(options.window) << " s, every "

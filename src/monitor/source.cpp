@@ -253,6 +253,10 @@ bool LineSource::PopPartial(std::string* line) {
   return true;
 }
 
+bool IsLoopbackHost(const std::string& host) {
+  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+}
+
 void ParseAddress(const std::string& address, const std::string& what, std::string* host,
                   int* port) {
   const std::size_t colon = address.rfind(':');

@@ -71,6 +71,10 @@ std::unique_ptr<LineSource> OpenTcpSource(const std::string& address, int* bound
 
 /// Splits "HOST:PORT" ("PORT" alone: 127.0.0.1). Throws InputError naming
 /// `what` (an option name) and the value.
+/// True for an address only this machine can reach (127.0.0.0/8, ::1,
+/// localhost): the dashboard and the row listener have no authentication.
+[[nodiscard]] bool IsLoopbackHost(const std::string& host);
+
 void ParseAddress(const std::string& address, const std::string& what, std::string* host,
                   int* port);
 

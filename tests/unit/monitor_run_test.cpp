@@ -465,10 +465,11 @@ TEST(MonitorRun, GrowthTheLoggedReferenceDoesNotExplainAlertsAtOnce) {
 
 // A minimal HTTP/1.0 client: the response (headers and body) as text.
 // Reads until the peer closes or `until` has arrived (for event streams).
-std::string HttpGet(int port, const std::string& path, const std::string& until = "") {
+std::string HttpGet(int port, const std::string& path, const std::string& until = "",
+                    const std::string& host = "127.0.0.1") {
   const int fd = Connect(port);
   if (fd < 0) return "";
-  SendAll(fd, "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n");
+  SendAll(fd, "GET " + path + " HTTP/1.0\r\nHost: " + host + "\r\n\r\n");
   std::string response;
   char buffer[4096];
   while (until.empty() || response.find(until) == std::string::npos) {
@@ -511,6 +512,84 @@ TEST(MonitorDashboard, ServesTheEmbeddedPageTheStateAndAnEventStream) {
   EXPECT_NE(events.find("event: evaluation\ndata: {\"t\":2,\"status\":\"not_certified\""),
             std::string::npos);
   dashboard.Stop();
+}
+
+TEST(MonitorDashboard, AnswersOnlyRequestsThatNameItByItsAddress) {
+  EXPECT_TRUE(monitor::AcceptedHost("127.0.0.1:8080", "127.0.0.1", 8080));
+  EXPECT_TRUE(monitor::AcceptedHost("localhost:8080", "127.0.0.1", 8080));
+  EXPECT_TRUE(monitor::AcceptedHost("[::1]:8080", "127.0.0.1", 8080));
+  EXPECT_TRUE(monitor::AcceptedHost("192.168.1.5:8080", "0.0.0.0", 8080));
+  EXPECT_TRUE(monitor::AcceptedHost("127.0.0.1", "127.0.0.1", 8080));  // HTTP/1.0, no port
+  EXPECT_FALSE(monitor::AcceptedHost("rebind.example:8080", "127.0.0.1", 8080));
+  EXPECT_FALSE(monitor::AcceptedHost("127.0.0.1:9090", "127.0.0.1", 8080));
+  EXPECT_FALSE(monitor::AcceptedHost("", "127.0.0.1", 8080));
+  EXPECT_FALSE(monitor::AcceptedHost("127.0.0.1.rebind.example:8080", "127.0.0.1", 8080));
+
+  monitor::Dashboard dashboard("127.0.0.1:0");
+  const std::string port = std::to_string(dashboard.port());
+  const std::string refused = HttpGet(dashboard.port(), "/state", "", "rebind.example:" + port);
+  EXPECT_NE(refused.find("421"), std::string::npos) << refused;
+  EXPECT_EQ(refused.find("rebind.example"), std::string::npos) << "the header is echoed";
+  EXPECT_NE(HttpGet(dashboard.port(), "/state", "", "127.0.0.1:" + port).find("200 OK"),
+            std::string::npos);
+  EXPECT_NE(HttpGet(dashboard.port(), "/state", "", "localhost:" + port).find("200 OK"),
+            std::string::npos);
+}
+
+// Every open page holds one event stream: a stated number of them are
+// served, one more is refused with a message, and the page stays served.
+TEST(MonitorDashboard, RefusesEventStreamsBeyondItsLimitAndKeepsServingThePage) {
+  monitor::Dashboard dashboard("127.0.0.1:0");
+  dashboard.Publish(R"({"t":1,"recent":{}})", R"({"t":1})");
+  std::vector<int> open;
+  for (int i = 0; i < monitor::kMaxDashboardStreams; ++i) {
+    const int fd = Connect(dashboard.port());
+    ASSERT_GE(fd, 0);
+    SendAll(fd, "GET /events HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n");
+    std::string head;
+    char buffer[4096];
+    while (head.find("event: evaluation") == std::string::npos) {
+      const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+      ASSERT_GT(n, 0) << "stream " << i << " ended: " << head;
+      head.append(buffer, static_cast<std::size_t>(n));
+    }
+    open.push_back(fd);
+  }
+  const std::string beyond = HttpGet(dashboard.port(), "/events");
+  EXPECT_NE(beyond.find("503"), std::string::npos) << beyond;
+  EXPECT_NE(beyond.find("too many live views open (16)"), std::string::npos) << beyond;
+  EXPECT_NE(HttpGet(dashboard.port(), "/").find("200 OK"), std::string::npos);
+  EXPECT_NE(HttpGet(dashboard.port(), "/state").find("200 OK"), std::string::npos);
+  // A closed page frees its stream.
+  ::close(open.back());
+  open.pop_back();
+  std::string again;
+  for (int i = 0; i < kMaxTries && again.find("text/event-stream") == std::string::npos; ++i) {
+    // The server sees the page gone when it next writes to it: publish.
+    dashboard.Publish(R"({"t":2,"recent":{}})", R"({"t":2})");
+    ::usleep(kWaitMs * 1000);
+    again = HttpGet(dashboard.port(), "/events", "event: evaluation");
+  }
+  EXPECT_NE(again.find("text/event-stream"), std::string::npos) << again;
+  for (int fd : open) ::close(fd);
+  dashboard.Stop();
+}
+
+TEST(MonitorRun, WarnsThatANonLoopbackDashboardIsOpenToTheNetwork) {
+  TempDir dir;
+  const std::string path = dir.File("diverging.csv");
+  WriteDivergingLog(path, 4);
+  MonitorOptions options = Replay(path, 2);
+  options.serve = "0.0.0.0:0";
+  std::ostringstream json, human;
+  (void)RunMonitor(options, json, human);
+  EXPECT_NE(human.str().find("warning: the dashboard on 0.0.0.0 is not on a loopback address"),
+            std::string::npos)
+      << human.str();
+  options.serve = "127.0.0.1:0";
+  std::ostringstream json2, human2;
+  (void)RunMonitor(options, json2, human2);
+  EXPECT_EQ(human2.str().find("warning"), std::string::npos) << human2.str();
 }
 
 TEST(MonitorDashboard, AnAddressInUseIsAnInputError) {
