@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
@@ -45,7 +46,9 @@ class FileSource final : public LineSource {
       if (n > 0) {
         Append(chunk, static_cast<std::size_t>(n));
         offset_ += n;
-        continue;
+        // Back to the caller after each chunk, line or not: a stop request is
+        // seen within a poll whatever the input does.
+        return PopLine(line) ? Event::kLine : Event::kIdle;
       }
       if (n < 0 && errno == EINTR) return Event::kIdle;
       if (n < 0) throw InputError(path_, 0, "", "cannot read: " + Errno());
@@ -121,7 +124,7 @@ class DescriptorSource final : public LineSource {
       const ssize_t n = ::read(fd_, chunk, sizeof chunk);
       if (n > 0) {
         Append(chunk, static_cast<std::size_t>(n));
-        continue;
+        return PopLine(line) ? Event::kLine : Event::kIdle;
       }
       if (n < 0 && (errno == EINTR || errno == EAGAIN)) return Event::kIdle;
       ended_ = true;
@@ -179,13 +182,19 @@ class TcpSource final : public LineSource {
         const ssize_t n = ::read(client_fd_, chunk, sizeof chunk);
         if (n > 0) {
           Append(chunk, static_cast<std::size_t>(n));
-          continue;
+          return PopLine(line) ? Event::kLine : Event::kIdle;
         }
         if (n < 0 && errno == EINTR) return Event::kIdle;
         ::close(client_fd_);
         client_fd_ = -1;
-        Notice("client disconnected; waiting for the next one");
-        if (PopPartial(line)) return Event::kLine;
+        // A row the disconnect cut off ("3.00,0,0.") is not data.
+        std::string cut;
+        if (PopPartial(&cut)) {
+          Notice("client disconnected in the middle of a row (" + std::to_string(cut.size()) +
+                 " bytes, dropped); waiting for the next one");
+        } else {
+          Notice("client disconnected; waiting for the next one");
+        }
         continue;
       }
       if ((p[0].revents & POLLIN) != 0) {
@@ -225,21 +234,43 @@ void LineSource::Notice(const std::string& text) {
 }
 
 bool LineSource::HasCompleteLine() const {
-  return buffer_.find('\n', offset_) != std::string::npos;
+  return buffer_.find('\n', std::max(offset_, scanned_)) != std::string::npos;
+}
+
+void LineSource::Append(const char* data, std::size_t size) {
+  if (skipping_) {
+    const void* newline = std::memchr(data, '\n', size);
+    if (newline == nullptr) return;
+    const std::size_t rest = static_cast<const char*>(newline) - data + 1;
+    skipping_ = false;
+    data += rest;
+    size -= rest;
+  }
+  buffer_.append(data, size);
+  if (buffer_.size() - offset_ <= kMaxLineBytes || HasCompleteLine()) return;
+  // An unterminated line beyond the limit: drop it up to its newline.
+  buffer_.erase(offset_);
+  scanned_ = offset_;
+  skipping_ = true;
+  ++skipped_lines_;
+  Notice("skipped a line longer than " + std::to_string(kMaxLineBytes >> 20) + " MiB (" +
+         std::to_string(skipped_lines_) + " so far)");
 }
 
 bool LineSource::PopLine(std::string* line) {
-  const std::size_t end = buffer_.find('\n', offset_);
+  const std::size_t end = buffer_.find('\n', std::max(offset_, scanned_));
   if (end == std::string::npos) {
     // Keep only the unterminated tail so the buffer does not grow.
     if (offset_ > 0) {
       buffer_.erase(0, offset_);
       offset_ = 0;
     }
+    scanned_ = buffer_.size();
     return false;
   }
   line->assign(buffer_, offset_, end - offset_);
   offset_ = end + 1;
+  scanned_ = offset_;
   return true;
 }
 

@@ -15,6 +15,9 @@ struct ColumnSpec;  // lyapcert/dataset.h (not included: Eigen after <resolv.h> 
 
 namespace lyapcert::monitor {
 
+/// Longest line a source buffers (the CSV reader's limit, docs/data.md).
+inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
 class LineSource {
  public:
   enum class Event {
@@ -36,18 +39,25 @@ class LineSource {
   /// Splits buffered bytes into lines; returns true and one line if complete.
   bool PopLine(std::string* line);
   [[nodiscard]] bool HasCompleteLine() const;
-  void Append(const char* data, std::size_t size) { buffer_.append(data, size); }
+  /// Buffers bytes read. A line longer than kMaxLineBytes is dropped (with a
+  /// notice) up to its newline: memory stays bounded whatever arrives.
+  void Append(const char* data, std::size_t size);
   /// Hands out a final unterminated line, if any (end of a stream).
   bool PopPartial(std::string* line);
   void DiscardBuffer() {
     buffer_.clear();
     offset_ = 0;
+    scanned_ = 0;
+    skipping_ = false;
   }
   void Notice(const std::string& text);
 
  private:
   std::string buffer_;
-  std::size_t offset_ = 0;
+  std::size_t offset_ = 0;   // start of the first line not handed out
+  std::size_t scanned_ = 0;  // no '\n' in [offset_, scanned_): each byte is searched once
+  bool skipping_ = false;    // dropping the rest of an overlong line
+  std::size_t skipped_lines_ = 0;
   std::string notice_;
 };
 

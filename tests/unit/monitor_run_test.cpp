@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -208,6 +209,43 @@ TEST(MonitorRun, AStopRequestEndsTheRun) {
   EXPECT_EQ(summary.end, MonitorEnd::kStopRequested);
   EXPECT_EQ(summary.evaluations, 0u);
   EXPECT_NE(human.str().find("stop requested"), std::string::npos);
+}
+
+// A followed file that grows by a line with no end: the stop request is
+// honoured within a second, and the overlong line is dropped with a notice.
+TEST(MonitorRun, AStopIsHonouredWhileALineWithoutEndKeepsArriving) {
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << "time,x_ref,x\n0,0,1\n";
+  MonitorOptions options;
+  options.source = path;  // followed: live
+  std::atomic<bool> stop{false};
+  std::atomic<bool> writing{true};
+  options.stop = &stop;
+  std::thread writer([&] {
+    std::ofstream out(path, std::ios::app);
+    const std::string block(1 << 16, '9');
+    while (writing.load()) {  // ≈ 64 MB/s: more than the line limit each 20 ms
+      out << block;
+      out.flush();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    stop.store(true);
+  });
+  std::ostringstream json, human;
+  const auto started = std::chrono::steady_clock::now();
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  writing.store(false);
+  writer.join();
+  stopper.join();
+  EXPECT_EQ(summary.end, MonitorEnd::kStopRequested);
+  EXPECT_LT(seconds, 1.5);
+  EXPECT_NE(human.str().find("skipped a line longer than 1 MiB"), std::string::npos) << human.str();
 }
 
 TEST(MonitorRun, AStopDuringAPacedReplayWritesTheLastCertificate) {

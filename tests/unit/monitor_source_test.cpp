@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lyapcert/error.h"
@@ -167,11 +168,17 @@ TEST(MonitorTcpSource, EachConnectionIsANewStreamAndClientsMayComeAndGo) {
   ASSERT_EQ(NextEvent(*source, &line), Event::kRestart);
   Send(first, "time,x\n0,1\n");
   EXPECT_EQ(Lines(*source, 2), (std::vector<std::string>{"time,x", "0,1"}));
-  Send(first, "1,2");  // no newline before the disconnect: still a line
+  Send(first, "1,2,3\n3.00,0,0.");  // the disconnect cuts the second row: not data
   ::close(first);
-  EXPECT_EQ(Lines(*source, 1), (std::vector<std::string>{"1,2"}));
-  EXPECT_EQ(source->Next(&line, kWaitMs), Event::kIdle);
-  EXPECT_NE(source->TakeNotice().find("disconnected"), std::string::npos);
+  EXPECT_EQ(Lines(*source, 1), (std::vector<std::string>{"1,2,3"}));
+  std::string notice;
+  for (int i = 0; i < kMaxTries && notice.empty(); ++i) {
+    EXPECT_NE(source->Next(&line, kWaitMs), Event::kLine) << line;
+    notice = source->TakeNotice();
+  }
+  EXPECT_NE(notice.find("disconnected in the middle of a row (9 bytes, dropped)"),
+            std::string::npos)
+      << notice;
 
   const int second = Connect(port);
   ASSERT_GE(second, 0);
@@ -188,6 +195,36 @@ TEST(MonitorTcpSource, EachConnectionIsANewStreamAndClientsMayComeAndGo) {
   EXPECT_EQ(Lines(*source, 1), (std::vector<std::string>{"time,x"}));
   ::close(second);
   ::close(third);
+}
+
+// A client that sends bytes without a newline: the source hands control
+// back after every chunk (a stop request is seen), keeps at most one line of
+// kMaxLineBytes, drops the overlong line up to its newline and says so.
+TEST(MonitorTcpSource, AnEndlessLineIsDroppedAndNeverHoldsTheReader) {
+  int port = 0;
+  auto source = OpenTcpSource("127.0.0.1:0", &port);
+  const int client = Connect(port);
+  ASSERT_GE(client, 0);
+  std::string line;
+  ASSERT_EQ(NextEvent(*source, &line), Event::kRestart);
+  Send(client, "time,x\n");
+  EXPECT_EQ(Lines(*source, 1), (std::vector<std::string>{"time,x"}));
+  const std::string block(1 << 16, '7');
+  std::thread flood([&] {
+    for (int i = 0; i < 48; ++i) Send(client, block);  // 3 MiB, no newline
+    Send(client, "\n1,2\n");
+  });
+  std::vector<std::string> got;
+  int calls = 0;
+  for (; calls < 20 * kMaxTries && got.empty(); ++calls) {
+    if (source->Next(&line, kWaitMs) == Event::kLine) got.push_back(line);
+  }
+  flood.join();
+  EXPECT_EQ(got, (std::vector<std::string>{"1,2"}));
+  EXPECT_GT(calls, 16) << "the flood was read in fewer calls than chunks: no chance to stop";
+  EXPECT_NE(source->TakeNotice().find("skipped a line longer than 1 MiB (1 so far)"),
+            std::string::npos);
+  ::close(client);
 }
 
 TEST(MonitorTcpSource, BadAddressesNameTheOption) {
