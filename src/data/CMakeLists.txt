@@ -1,6 +1,7 @@
 target_sources(lyapcert PRIVATE
   error.cpp
   csv.cpp
+  csv_format.cpp
   dataset.cpp
   differentiate.cpp
   sha256.cpp

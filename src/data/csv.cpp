@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "data/build.h"
+#include "data/csv_format.h"
 #include "data/sha256.h"
 #include "lyapcert/error.h"
 
@@ -27,57 +28,14 @@ namespace {
 // Read block: large enough that read() calls cost nothing, small enough that
 // its first-touch page faults do not show on small files.
 constexpr std::size_t kBlockBytes = 1 << 18;
-constexpr std::size_t kShownValueChars = 40;
 // Rows reserved at first; the columns then grow by doubling. Never from the
 // file's apparent size: a sparse file (truncate -s 64G) or a device reports
 // a size its rows do not have.
 constexpr std::size_t kRowsForEstimate = 1024;
-// Reader bounds (docs/data.md): a longer line or cell is an error, so a
-// stream without line breaks (/dev/zero, a flood of bytes) never grows the
-// buffer beyond ~2 x kMaxLineBytes.
-constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
-constexpr std::size_t kMaxCellBytes = 4096;
-// Columns named in a message about a missing column.
-constexpr std::size_t kShownColumns = 20;
-
-// Names recognised as the time column, compared after lower-casing and
-// removing blanks.
-constexpr std::string_view kTimeNames[] = {
-    "time",         "t",       "timestamp", "time(s)",    "time[s]",      "time_s",
-    "times",        "t(s)",    "t[s]",      "t_s",        "seconds",      "second",
-    "secs",         "sec",     "time_sec",  "time_secs",  "timesec",      "timestamp_s",
-    "timestamp(s)", "elapsed", "elapsed_s", "elapsed(s)", "elapsed_time", "time_elapsed",
-    "sim_time",     "simtime"};
-
-bool IsBlank(char c) { return c == ' ' || c == '\t'; }
-
-std::string_view Trim(std::string_view v) {
-  while (!v.empty() && (IsBlank(v.front()) || v.front() == '\r')) v.remove_prefix(1);
-  while (!v.empty() && (IsBlank(v.back()) || v.back() == '\r')) v.remove_suffix(1);
-  return v;
-}
-
-std::string Lower(std::string_view v) {
-  std::string out(v);
-  for (char& c : out) {
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  }
-  return out;
-}
-
-std::string NormalisedName(std::string_view v) {
-  std::string out;
-  for (char c : Lower(v)) {
-    if (!IsBlank(c)) out.push_back(c);
-  }
-  return out;
-}
-
-std::string Shown(std::string_view cell) {
-  std::string out(cell.substr(0, kShownValueChars));
-  if (cell.size() > kShownValueChars) out += "...";
-  return out;
-}
+// Reader bounds (docs/data.md; kMaxLineBytes, kMaxCellBytes in
+// csv_format.h): a longer line or cell is an error, so a stream without
+// line breaks (/dev/zero, a flood of bytes) never grows the buffer beyond
+// ~2 x kMaxLineBytes.
 
 // Reads lines from a file in large blocks, hashing every byte.
 class LineReader {
@@ -201,65 +159,6 @@ class LineReader {
   std::size_t read_before_ = 0;  // bytes dropped from the front of buffer_
 };
 
-// Splits a header line honouring double quotes ("a ""b""" -> a "b").
-std::vector<std::string> SplitHeader(std::string_view line, char delimiter) {
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false;
-  bool was_quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field.push_back('"');
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field.push_back(c);
-      }
-    } else if (c == '"' && Trim(field).empty()) {
-      quoted = true;
-      was_quoted = true;
-      field.clear();
-    } else if (c == delimiter) {
-      fields.push_back(was_quoted ? field : std::string(Trim(field)));
-      field.clear();
-      was_quoted = false;
-    } else if (!(was_quoted && IsBlank(c))) {
-      field.push_back(c);
-    }
-  }
-  fields.push_back(was_quoted ? field : std::string(Trim(field)));
-  return fields;
-}
-
-char SniffDelimiter(std::string_view header) {
-  std::size_t comma = 0, semicolon = 0, tab = 0;
-  bool quoted = false;
-  for (char c : header) {
-    if (c == '"') quoted = !quoted;
-    if (quoted) continue;
-    comma += c == ',';
-    semicolon += c == ';';
-    tab += c == '\t';
-  }
-  if (tab > comma && tab >= semicolon) return '\t';
-  if (semicolon > comma) return ';';
-  return ',';
-}
-
-std::string AvailableColumns(const std::vector<std::string>& header) {
-  std::string out;
-  for (std::size_t i = 0; i < header.size() && i < kShownColumns; ++i) {
-    out += (out.empty() ? "'" : ", '") + Shown(header[i]) + "'";
-  }
-  if (header.size() > kShownColumns) {
-    out += " and " + std::to_string(header.size() - kShownColumns) + " more";
-  }
-  return out;
-}
-
 // Delimiters in [p, end) outside double quotes.
 std::size_t CountDelimiters(const char* p, const char* end, char delimiter) {
   std::size_t n = 0;
@@ -280,60 +179,6 @@ void CheckCellLength(std::string_view cell, const std::string& path, std::size_t
                          std::to_string(kMaxCellBytes) + " (the reader's bound): '" + Shown(cell) +
                          "'");
   }
-}
-
-enum class Cell { kOk, kEmpty, kNotNumber, kNaN, kInfinite };
-
-// Parses one cell as a double; accepts surrounding blanks and quotes, a
-// leading '+', and a decimal comma when the delimiter is not a comma.
-Cell ParseCell(std::string_view cell, char delimiter, double* value) {
-  cell = Trim(cell);
-  if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') {
-    cell = Trim(cell.substr(1, cell.size() - 2));
-  }
-  if (cell.empty()) return Cell::kEmpty;
-  if (cell.front() == '+') cell.remove_prefix(1);
-  const char* first = cell.data();
-  const char* last = first + cell.size();
-  auto [ptr, ec] = std::from_chars(first, last, *value);
-  char copy[64];
-  if (ptr != last && ec == std::errc() && delimiter != ',' && *ptr == ',' &&
-      cell.size() < sizeof(copy)) {
-    std::memcpy(copy, first, cell.size());
-    std::replace(copy, copy + cell.size(), ',', '.');
-    auto retry = std::from_chars(copy, copy + cell.size(), *value);
-    ptr = first + (retry.ptr - copy);
-    ec = retry.ec;
-  }
-  if (ec == std::errc::result_out_of_range && cell.size() < sizeof(copy)) {
-    // Overflow becomes ±HUGE_VAL (rejected below), underflow 0 or subnormal.
-    std::memcpy(copy, first, cell.size());
-    copy[cell.size()] = '\0';
-    char* end = nullptr;
-    *value = std::strtod(copy, &end);
-    ptr = first + (end - copy);
-    ec = std::errc();
-  }
-  if (ec != std::errc() || ptr != last) return Cell::kNotNumber;
-  if (std::isnan(*value)) return Cell::kNaN;
-  if (std::isinf(*value)) return Cell::kInfinite;
-  return Cell::kOk;
-}
-
-std::string CellMessage(Cell kind, std::string_view cell) {
-  switch (kind) {
-    case Cell::kEmpty:
-      return "empty cell";
-    case Cell::kNotNumber:
-      return "not a number: '" + Shown(Trim(cell)) + "'";
-    case Cell::kNaN:
-      return "NaN value: '" + Shown(Trim(cell)) + "'";
-    case Cell::kInfinite:
-      return "infinite value: '" + Shown(Trim(cell)) + "'";
-    case Cell::kOk:
-      break;
-  }
-  return "";
 }
 
 // One column of the file that is read: its field index and values. The
@@ -359,30 +204,8 @@ class Resolver {
   Resolver(const std::string& path, std::size_t header_line, std::vector<std::string> header)
       : path_(path), line_(header_line), header_(std::move(header)) {}
 
-  // Field index of `name` (exact, else unique case-insensitive match), or -1.
-  int Find(const std::string& name) const {
-    const std::string_view wanted = Trim(name);
-    int found = -1;
-    for (std::size_t f = 0; f < header_.size(); ++f) {
-      if (header_[f] != wanted) continue;
-      if (found >= 0) {
-        throw InputError(path_, line_, std::string(wanted),
-                         "column name appears twice in the header (fields " +
-                             std::to_string(found + 1) + " and " + std::to_string(f + 1) + ")");
-      }
-      found = static_cast<int>(f);
-    }
-    if (found >= 0) return found;
-    const std::string lower = Lower(wanted);
-    int matches = 0;
-    for (std::size_t f = 0; f < header_.size(); ++f) {
-      if (Lower(header_[f]) == lower) {
-        found = static_cast<int>(f);
-        ++matches;
-      }
-    }
-    return matches == 1 ? found : -1;
-  }
+  // Field index of `name` (FindColumn: exact, else one normalised match), or -1.
+  int Find(const std::string& name) const { return FindColumn(header_, name, path_, line_); }
 
   int Require(const std::string& name, const char* role) {
     const int field = Find(name);
@@ -396,15 +219,9 @@ class Resolver {
 
   int TimeSlot(const std::string& name) {
     if (!name.empty()) return Require(name, "time");
-    for (std::string_view candidate : kTimeNames) {
-      for (std::size_t f = 0; f < header_.size(); ++f) {
-        if (NormalisedName(header_[f]) == candidate) return SlotFor(f);
-      }
-    }
-    throw InputError(path_, line_, "",
-                     "no time column found (looked for time, t, timestamp, 'Time (s)', time_s, "
-                     "seconds, ...; name it explicitly); available columns: " +
-                         AvailableColumns(header_));
+    const int field = FindTimeColumn(header_);
+    if (field < 0) throw InputError(path_, line_, "", NoTimeColumnMessage(header_));
+    return SlotFor(static_cast<std::size_t>(field));
   }
 
   // A reference entry: a column, or else a number literal (constant setpoint).

@@ -7,30 +7,18 @@
 #include <cmath>
 #include <utility>
 
+#include "data/csv_format.h"
 #include "lyapcert/error.h"
 
 namespace lyapcert::monitor {
 namespace {
 
-std::string Lower(std::string_view text) {
-  std::string out(text);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
+using data::DelimiterName;
+using data::SplitFields;
+using data::Trim;
 
 bool EndsWith(std::string_view text, std::string_view suffix) {
   return text.size() > suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
-}
-
-std::string_view Trim(std::string_view text) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
-  return text;
-}
-
-std::string DelimiterName(char delimiter) {
-  return delimiter == '\t' ? std::string("tab") : std::string(1, delimiter);
 }
 
 }  // namespace
@@ -40,42 +28,8 @@ int RowLayout::width() const {
   return axes * (1 + (has_rate ? 1 : 0) + (has_accel ? 1 : 0));
 }
 
-void SplitFields(std::string_view line, char delimiter, std::vector<std::string_view>* fields) {
-  fields->clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = line.find(delimiter, start);
-    std::string_view field = Trim(
-        line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start));
-    if (field.size() >= 2 && field.front() == '"' && field.back() == '"') {
-      field = field.substr(1, field.size() - 2);
-    }
-    fields->push_back(field);
-    if (end == std::string_view::npos) break;
-    start = end + 1;
-  }
-}
-
-char SniffDelimiter(std::string_view header) {
-  const std::array<char, 3> candidates = {',', ';', '\t'};
-  char best = ',';
-  std::ptrdiff_t best_count = 0;
-  for (char c : candidates) {
-    const auto count = std::count(header.begin(), header.end(), c);
-    if (count > best_count) {
-      best = c;
-      best_count = count;
-    }
-  }
-  return best;
-}
-
-bool ParseFinite(std::string_view text, double* value) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty()) return false;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, *value);
-  return ec == std::errc() && ptr == end && std::isfinite(*value);
+bool ParseFinite(std::string_view cell, char delimiter, double* value) {
+  return data::ParseCell(cell, delimiter, value) == data::Cell::kOk;
 }
 
 RowParser::RowParser(ColumnSpec columns, char delimiter, std::string source_label)
@@ -115,35 +69,13 @@ void RowParser::ParseHeader(std::string_view line) {
 
 namespace {
 
-int FindColumn(const std::vector<std::string>& names, const std::string& name) {
-  const auto it = std::find(names.begin(), names.end(), name);
-  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-}
-
-// The first conventional time name, else the first name starting with
-// "time" (case-insensitive); -1 if none.
-int ConventionalTimeColumn(const std::vector<std::string>& names) {
-  static const std::array<std::string_view, 8> kTimeNames = {
-      "time", "t", "timestamp", "time (s)", "time_s", "time[s]", "seconds", "sec"};
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const std::string lower = Lower(names[i]);
-    for (std::string_view candidate : kTimeNames) {
-      if (lower == candidate) return static_cast<int>(i);
-    }
-  }
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (Lower(names[i]).rfind("time", 0) == 0) return static_cast<int>(i);
-  }
-  return -1;
-}
-
 // The columns as the simulator writes them: <axis>_ref,<axis> pairs, else
 // <axis>_err columns (both empty if neither).
 ColumnSpec DetectColumns(ColumnSpec spec, const std::vector<std::string>& names) {
   for (const std::string& name : names) {
     if (EndsWith(name, "_ref")) {
       const std::string axis = name.substr(0, name.size() - 4);
-      if (FindColumn(names, axis) >= 0) {
+      if (data::FindColumn(names, axis, "", 0) >= 0) {
         spec.reference.push_back(name);
         spec.state.push_back(axis);
       }
@@ -160,34 +92,33 @@ ColumnSpec DetectColumns(ColumnSpec spec, const std::vector<std::string>& names)
 }  // namespace
 
 void RowParser::ParseHeaderFields(std::string_view line) {
-  delimiter_ = requested_delimiter_ != '\0' ? requested_delimiter_ : SniffDelimiter(line);
-  SplitFields(line, delimiter_, &fields_);
-  std::vector<std::string> names(fields_.begin(), fields_.end());
+  delimiter_ = requested_delimiter_ != '\0' ? requested_delimiter_ : data::SniffDelimiter(line);
+  const std::vector<std::string> names = data::SplitHeader(line, delimiter_);
   if (names.size() < 2) {
     throw InputError(source_, line_number_, "",
-                     "header '" + std::string(line) + "' has fewer than two columns (delimiter " +
+                     "header '" + data::Shown(line) + "' has fewer than two columns (delimiter " +
                          DelimiterName(delimiter_) + ")");
   }
-  auto find = [&](const std::string& name) { return FindColumn(names, name); };
+  auto find = [&](const std::string& name) {
+    return data::FindColumn(names, name, source_, line_number_);
+  };
   auto require = [&](const std::string& name, const char* role) -> int {
     const int index = find(name);
     if (index < 0) {
       throw InputError(source_, line_number_, name,
-                       std::string("no ") + role + " column '" + name + "' in header '" +
-                           std::string(line) + "'");
+                       std::string("no such ") + role +
+                           " column; available columns: " + data::AvailableColumns(names));
     }
     return index;
   };
 
-  // Time column: given, or the first conventional name.
+  // Time column: given, or the first conventional name (data::FindTimeColumn).
   if (!columns_.time.empty()) {
     time_index_ = require(columns_.time, "time");
   } else {
-    time_index_ = ConventionalTimeColumn(names);
+    time_index_ = data::FindTimeColumn(names);
     if (time_index_ < 0) {
-      throw InputError(source_, line_number_, "",
-                       "no time column in header '" + std::string(line) +
-                           "' (name it time, t or timestamp, or name it in columns.time)");
+      throw InputError(source_, line_number_, "", data::NoTimeColumnMessage(names));
     }
   }
 
@@ -197,7 +128,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
     spec = DetectColumns(std::move(spec), names);
     if (spec.reference.empty() && spec.error.empty()) {
       throw InputError(source_, line_number_, "",
-                       "cannot tell the columns from header '" + std::string(line) +
+                       "cannot tell the columns from header '" + data::Shown(line) +
                            "': give the reference and state columns or the error columns");
     }
   }
@@ -244,7 +175,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
     // A reference entry that is not a column but a number is a constant setpoint.
     for (const std::string& name : spec.reference) {
       double constant = 0;
-      if (find(name) < 0 && ParseFinite(name, &constant)) {
+      if (find(name) < 0 && ParseFinite(name, ',', &constant)) {
         slots_.push_back(-1);
         constants_.push_back(constant);
         slot_names_.push_back(name);
@@ -260,7 +191,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
   if (has_header_ && !(layout == layout_)) {
     throw InputError(
         source_, line_number_, "",
-        "header '" + std::string(line) + "' after a restart has other columns than the first one");
+        "header '" + data::Shown(line) + "' after a restart has other columns than the first one");
   }
   layout_ = std::move(layout);
   field_count_ = names.size();
@@ -279,7 +210,7 @@ RowParser::Result RowParser::Feed(std::string_view line) {
     // numeric row keeps the previous header.
     double probe = 0;
     SplitFields(line, delimiter_, &fields_);
-    const bool numeric = !fields_.empty() && ParseFinite(fields_.front(), &probe);
+    const bool numeric = !fields_.empty() && ParseFinite(fields_.front(), delimiter_, &probe);
     if (!has_header_ || !numeric) {
       ParseHeader(line);
       return Result::kHeader;
@@ -292,9 +223,9 @@ RowParser::Result RowParser::Feed(std::string_view line) {
     return Result::kMalformed;
   }
   double t = 0;
-  if (!ParseFinite(fields_[static_cast<std::size_t>(time_index_)], &t)) {
-    Malformed("time value '" + std::string(fields_[static_cast<std::size_t>(time_index_)]) +
-              "' is not a finite number");
+  const std::string_view time_cell = fields_[static_cast<std::size_t>(time_index_)];
+  if (!ParseFinite(time_cell, delimiter_, &t)) {
+    Malformed("time value '" + data::Shown(Trim(time_cell)) + "' is not a finite number");
     return Result::kMalformed;
   }
   for (std::size_t k = 0; k < slots_.size(); ++k) {
@@ -303,14 +234,14 @@ RowParser::Result RowParser::Feed(std::string_view line) {
       continue;
     }
     const std::string_view cell = fields_[static_cast<std::size_t>(slots_[k])];
-    if (!ParseFinite(cell, &values_[k])) {
-      Malformed("column '" + slot_names_[k] + "': value '" + std::string(cell) +
+    if (!ParseFinite(cell, delimiter_, &values_[k])) {
+      Malformed("column '" + data::Shown(slot_names_[k]) + "': value '" + data::Shown(Trim(cell)) +
                 "' is not a finite number");
       return Result::kMalformed;
     }
   }
   if (has_last_time_ && !(t > last_time_)) {
-    Malformed("time " + std::string(fields_[static_cast<std::size_t>(time_index_)]) +
+    Malformed("time " + data::Shown(Trim(time_cell)) +
               " does not increase (previous row had a later or equal time)");
     return Result::kMalformed;
   }

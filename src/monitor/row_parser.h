@@ -78,15 +78,9 @@ class RowParser {
   std::vector<std::string_view> fields_;
 };
 
-/// Splits `line` at `delimiter`, stripping surrounding blanks and one pair of
-/// double quotes per field (no embedded delimiters in numeric logs).
-void SplitFields(std::string_view line, char delimiter, std::vector<std::string_view>* fields);
-
-/// The delimiter a header line uses: the most frequent of ',', ';', '\t'
-/// (',' if none occurs).
-[[nodiscard]] char SniffDelimiter(std::string_view header);
-
-/// Parses a finite double; false on anything else (including NaN, Inf).
-[[nodiscard]] bool ParseFinite(std::string_view text, double* value);
+/// A cell of a data row as a finite number, by the CSV rule every reader
+/// shares (data::ParseCell: blanks, quotes, '+', a decimal comma when the
+/// delimiter is not a comma); false on anything else (NaN, Inf, empty).
+[[nodiscard]] bool ParseFinite(std::string_view cell, char delimiter, double* value);
 
 }  // namespace lyapcert::monitor

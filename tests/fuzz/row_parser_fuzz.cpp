@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "data/csv_format.h"
 #include "fuzz_support.h"
 #include "lyapcert/dataset.h"
 #include "lyapcert/error.h"
@@ -28,10 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (end == std::string_view::npos) end = input.size();
     const std::string_view line = input.substr(begin, end - begin);
     begin = end + 1;
-    lyapcert::monitor::SplitFields(line, ',', &fields);
+    lyapcert::data::SplitFields(line, ',', &fields);
     double value = 0;
-    for (const auto f : fields) (void)lyapcert::monitor::ParseFinite(f, &value);
-    (void)lyapcert::monitor::SniffDelimiter(line);
+    for (const auto f : fields) (void)lyapcert::monitor::ParseFinite(f, ';', &value);
+    (void)lyapcert::data::SniffDelimiter(line);
     if (line == "#restart") {
       parser.Restart();
       header_next = true;

@@ -1,12 +1,17 @@
 // The monitor's streaming row parser and ring-buffer window.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "lyapcert/dataset.h"
 #include "lyapcert/error.h"
 #include "monitor/row_parser.h"
 #include "monitor/window.h"
+#include "support/temp_dir.h"
 
 namespace lyapcert::monitor {
 namespace {
@@ -93,7 +98,9 @@ TEST(MonitorRowParser, DropsABomCrlfQuotesAndBlanks) {
 }
 
 TEST(MonitorRowParser, AutoDetectsConventionalTimeNames) {
-  for (const std::string name : {"Time (s)", "timestamp", "T", "time_us_since_boot"}) {
+  // The names LoadCsv knows (data::FindTimeColumn), not a prefix: a column
+  // like time_us_since_boot is in other units and must be named.
+  for (const std::string name : {"Time (s)", "timestamp", "T", "seconds", "Elapsed_s"}) {
     RowParser parser({}, '\0', "log.csv");
     ASSERT_EQ(parser.Feed("x_ref,x," + name), Result::kHeader) << name;
     ASSERT_EQ(parser.Feed("1,2,3"), Result::kRow);
@@ -106,10 +113,15 @@ TEST(MonitorRowParser, HeaderErrorsNameTheFileTheLineAndTheColumn) {
   missing.reference = {"r"};
   missing.state = {"altitude"};
   EXPECT_EQ(HeaderError(missing, "time,r,alt"),
-            "log.csv:1, column 'altitude': no state column 'altitude' in header 'time,r,alt'");
-  EXPECT_EQ(HeaderError({}, "x_ref,x"),
-            "log.csv:1: no time column in header 'x_ref,x' (name it time, t or timestamp, or name "
-            "it in columns.time)");
+            "log.csv:1, column 'altitude': no such state column; available columns: 'time', 'r', "
+            "'alt'");
+  EXPECT_EQ(HeaderError({}, "x_ref,x,time_us_since_boot"),
+            "log.csv:1: no time column found (looked for time, t, timestamp, 'Time (s)', time_s, "
+            "seconds, ...; name it explicitly); available columns: 'x_ref', 'x', "
+            "'time_us_since_boot'");
+  // Control bytes in a header never reach the terminal raw.
+  EXPECT_EQ(HeaderError({}, "time\x1b[2J"),
+            "log.csv:1: header 'time\\x1b[2J' has fewer than two columns (delimiter ,)");
   EXPECT_EQ(HeaderError({}, "time,a,b"),
             "log.csv:1: cannot tell the columns from header 'time,a,b': give the reference and "
             "state columns or the error columns");
@@ -123,7 +135,8 @@ TEST(MonitorRowParser, HeaderErrorsNameTheFileTheLineAndTheColumn) {
   ColumnSpec time;
   time.time = "clock";
   EXPECT_EQ(HeaderError(time, "time,x_ref,x"),
-            "log.csv:1, column 'clock': no time column 'clock' in header 'time,x_ref,x'");
+            "log.csv:1, column 'clock': no such time column; available columns: 'time', "
+            "'x_ref', 'x'");
 }
 
 TEST(MonitorRowParser, ReportsMalformedRowsWithoutFailing) {
@@ -178,15 +191,20 @@ TEST(MonitorRowParser, ARestartedStreamRepeatsItsHeaderAndMayGoBackInTime) {
   }
 }
 
+// The cell rule of LoadCsv (data::ParseCell).
 TEST(MonitorRowParser, ParsesOnlyFiniteNumbers) {
   double v = 0;
-  EXPECT_TRUE(ParseFinite("1e-3", &v));
+  EXPECT_TRUE(ParseFinite("1e-3", ',', &v));
   EXPECT_DOUBLE_EQ(v, 1e-3);
-  EXPECT_TRUE(ParseFinite("+2.5", &v));
+  EXPECT_TRUE(ParseFinite("+2.5", ',', &v));
   EXPECT_DOUBLE_EQ(v, 2.5);
-  EXPECT_TRUE(ParseFinite("-0", &v));
-  for (const char* bad : {"", "+", "1.2.3", "1,5", "0x10", "nan", "-inf", "1e400", " 1", "1 "}) {
-    EXPECT_FALSE(ParseFinite(bad, &v)) << bad;
+  EXPECT_TRUE(ParseFinite("-0", ',', &v));
+  EXPECT_TRUE(ParseFinite(" \"1\" ", ',', &v));
+  EXPECT_DOUBLE_EQ(v, 1);
+  EXPECT_TRUE(ParseFinite("99,9856", ';', &v));  // a decimal comma beside ';'
+  EXPECT_DOUBLE_EQ(v, 99.9856);
+  for (const char* bad : {"", "+", "1.2.3", "1,5", "0x10", "nan", "-inf", "1e400"}) {
+    EXPECT_FALSE(ParseFinite(bad, ',', &v)) << bad;
   }
 }
 
@@ -299,6 +317,93 @@ TEST(MonitorResolutionTracker, KeepsOnlyTheNewestChanges) {
   EXPECT_EQ(tracker.Resolution(), std::vector<double>{10.0});
   for (int i = 0; i < 40; ++i) tracker.Push(layout, {i * 0.37 + 0.01 * (i % 3)});
   EXPECT_EQ(tracker.Resolution(), std::vector<double>{0.0});
+}
+
+}  // namespace
+}  // namespace lyapcert::monitor
+
+namespace lyapcert::monitor {
+namespace {
+
+// One CSV rule: `certify` (LoadCsv) and `monitor` (RowParser) read every
+// file of this corpus — delimiters, decimal commas, quotes, blanks, a BOM,
+// CRLF, case and blanks in names, unused columns — to the same numbers.
+struct Dialect {
+  const char* name;
+  std::string header;
+  // Formats one row from (t, r, x).
+  std::string (*row)(double t, double r, double x);
+};
+
+std::string Format(const char* pattern, double t, double r, double x) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, pattern, t, r, x);
+  return buffer;
+}
+
+std::string DecimalComma(std::string text) {
+  for (char& c : text) {
+    if (c == '.') c = ',';
+  }
+  return text;
+}
+
+const std::vector<Dialect>& Corpus() {
+  static const std::vector<Dialect> corpus = {
+      {"plain", "time,x_ref,x",
+       [](double t, double r, double x) { return Format("%.17g,%.17g,%.17g", t, r, x); }},
+      {"semicolon_decimal_comma", "Time (s);X_Ref;x",
+       [](double t, double r, double x) {
+         return DecimalComma(Format("%.6f;%.6f;%.6f", t, r, x));
+       }},
+      {"tab_quoted_bom_crlf", "\xEF\xBB\xBF\"t\"\t\"x_ref\"\t\"x\"\r",
+       [](double t, double r, double x) { return Format("\"%.9g\"\t%.9g\t\"%.9g\"\r", t, r, x); }},
+      {"blanks_plus_unused", " seconds , note , x_ref , x , other ",
+       [](double t, double r, double x) {
+         return Format(" %.12g , 7 , +%.12g , %.12g , 1e300", t, r + 2, x);
+       }},
+      {"quoted_delimiter_in_unused", "time,comment,x_ref,x",
+       [](double t, double r, double x) { return Format("%.10g,\"a, b\",%.10g,%.10g", t, r, x); }},
+  };
+  return corpus;
+}
+
+TEST(MonitorRowParser, ReadsACorpusToTheNumbersLoadCsvReads) {
+  lyapcert::testing::TempDir dir("monitor_parser_corpus");
+  ColumnSpec columns;
+  columns.reference = {"x_ref"};
+  columns.state = {"x"};
+  for (const Dialect& d : Corpus()) {
+    std::ostringstream text;
+    text << d.header << "\n";
+    for (int i = 0; i < 40; ++i) {
+      const double t = 0.05 * i;
+      text << d.row(t, 0.25 * (i / 10), 1.0 / (1 + i)) << "\n";
+    }
+    const std::string path = dir.File(std::string(d.name) + ".csv");
+    std::ofstream(path, std::ios::binary) << text.str();
+    const Dataset loaded = LoadCsv(path, columns);
+
+    RowParser parser(columns, '\0', path);
+    std::istringstream lines(text.str());
+    std::string line;
+    std::vector<double> times, refs, states;
+    while (std::getline(lines, line)) {
+      const RowParser::Result r = parser.Feed(line);
+      ASSERT_NE(r, RowParser::Result::kMalformed) << d.name << ": " << parser.error();
+      if (r != RowParser::Result::kRow) continue;
+      times.push_back(parser.time());
+      refs.push_back(parser.values()[0]);
+      states.push_back(parser.values()[1]);
+    }
+    ASSERT_EQ(static_cast<Eigen::Index>(times.size()), loaded.samples()) << d.name;
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      EXPECT_EQ(times[i], loaded.time[k]) << d.name << " row " << i;
+      EXPECT_EQ(refs[i], loaded.reference(k, 0)) << d.name << " row " << i;
+      EXPECT_EQ(states[i], loaded.state(k, 0)) << d.name << " row " << i;
+    }
+  }
 }
 
 }  // namespace
