@@ -11,6 +11,7 @@
 # short bounded fuzz run `fuzz.<name>.run` is registered besides.
 option(LYAPCERT_FUZZ "Build the fuzz targets with libFuzzer (needs clang and libclang-rt)" OFF)
 set(LYAPCERT_FUZZ_TEST_SECONDS 10 CACHE STRING "Length of each fuzz.<name>.run test (LYAPCERT_FUZZ)")
+set(LYAPCERT_FUZZ_MUTATIONS 20000 CACHE STRING "Mutated inputs of each fuzz.<name>.mutations test (without libFuzzer)")
 if(LYAPCERT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "LYAPCERT_FUZZ needs clang (libFuzzer); configure with -DCMAKE_CXX_COMPILER=clang++")
@@ -41,6 +42,9 @@ foreach(name csv certificate row_parser ulog)
   else()
     target_sources(${target} PRIVATE replay_main.cpp)
     add_test(NAME fuzz.${name}.corpus COMMAND ${target} ${corpus})
+    # A short bounded fuzz run in every build: seeded mutations of the corpus.
+    add_test(NAME fuzz.${name}.mutations COMMAND ${target} --mutate ${LYAPCERT_FUZZ_MUTATIONS} ${corpus})
+    set_tests_properties(fuzz.${name}.mutations PROPERTIES LABELS fuzz TIMEOUT 300)
   endif()
   set_tests_properties(fuzz.${name}.corpus PROPERTIES LABELS fuzz TIMEOUT 120)
 endforeach()
