@@ -129,7 +129,6 @@ std::string AvailableColumns(const std::vector<std::string>& header) {
   return out;
 }
 
-
 // Parses one cell as a double; accepts surrounding blanks and quotes, a
 // leading '+', and a decimal comma when the delimiter is not a comma.
 Cell ParseCell(std::string_view cell, char delimiter, double* value) {
@@ -197,7 +196,8 @@ void SplitFields(std::string_view line, char delimiter, std::vector<std::string_
       ++q;
       while (q < end && !(*q == '"' && (q + 1 == end || q[1] != '"'))) q += (*q == '"') ? 2 : 1;
     }
-    const void* d = q < end ? std::memchr(q, delimiter, static_cast<std::size_t>(end - q)) : nullptr;
+    const void* d =
+        q < end ? std::memchr(q, delimiter, static_cast<std::size_t>(end - q)) : nullptr;
     const char* cell_end = d ? static_cast<const char*>(d) : end;
     fields->emplace_back(p, static_cast<std::size_t>(cell_end - p));
     if (cell_end == end) return;
