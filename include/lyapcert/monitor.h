@@ -137,6 +137,7 @@ struct MonitorSummary {
   std::size_t rows = 0;            ///< data rows accepted
   std::size_t malformed_rows = 0;  ///< lines skipped
   std::size_t restarts = 0;        ///< truncations, rotations, new connections
+  std::size_t layout_changes = 0;  ///< restarts with other columns: each began a new run
   std::size_t evaluations = 0;
   std::size_t alerts = 0;                ///< transitions to not_certified
   std::size_t dropped_for_capacity = 0;  ///< rows evicted by max_window_samples

@@ -155,6 +155,17 @@ std::string SourceLabel(const MonitorOptions& options) {
 // The rows a window is built from: the load options of MonitorOptions
 // without from/to (the window is the time range) and with malformed lines
 // always skipped by the parser, never by the loader.
+std::unique_ptr<monitor::Recertifier> NewRecertifier(const MonitorOptions& options) {
+  return std::make_unique<monitor::Recertifier>(options.certify, options.relearn_every,
+                                                options.every, options.confirm);
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
 LoadOptions WindowLoadOptions(const LoadOptions& requested) {
   LoadOptions load = requested;
   load.from.reset();
@@ -197,7 +208,7 @@ class MonitorRun {
         live_(!options.replay.has_value()),
         source_(OpenSource(options, human_err)),
         parser_(options.columns, options.load.delimiter, label_),
-        recertifier_(options.certify, options.relearn_every, options.every, options.confirm),
+        recertifier_(NewRecertifier(options)),
         alerts_(options.on_alert) {
     load_ = WindowLoadOptions(options.load);  // in the body: GCC 12 ICEs on it as an initialiser
     if (!options.serve.empty()) {
@@ -288,9 +299,27 @@ class MonitorRun {
     }
     if (result == RowParser::Result::kMalformed) {
       ReportMalformed(parser_.error());
+    } else if (result == RowParser::Result::kHeader && parser_.layout_changed()) {
+      StartNewRun();
     } else if (result == RowParser::Result::kRow && Pace(parser_.time())) {
       AcceptRow();
     }
+  }
+
+  // A restarted stream with other columns (a rotated file from another
+  // logger, another client) is another loop: the run goes on, as a new one
+  // (docs/monitor.md, "Restarts"). The last certificate of the old columns
+  // is not carried over.
+  void StartNewRun() {
+    Note("the stream's columns changed (now " + std::to_string(parser_.layout().axes) +
+         " axes: " + JoinNames(parser_.layout().axis_names) +
+         "); starting a new run: a new window, certificate and resolution");
+    recertifier_->AwaitLearning();
+    recertifier_ = NewRecertifier(options_);
+    window_.reset();
+    resolution_.Clear();
+    stream_started_ = false;
+    ++summary_.layout_changes;
   }
 
   void ReportMalformed(const std::string& message) {
@@ -382,7 +411,7 @@ class MonitorRun {
     previous_ = evaluation.status;
     if (dashboard_) {
       dashboard_->Publish(
-          DashboardJson(evaluation, axes, have_data ? &recertifier_.window_dataset() : nullptr,
+          DashboardJson(evaluation, axes, have_data ? &recertifier_->window_dataset() : nullptr,
                         options_.window, label_),
           MonitorEvaluationJson(evaluation, axes));
     }
@@ -397,14 +426,14 @@ class MonitorRun {
     // A replay lets a background learning finish first, as the log time
     // between two evaluations would live (learning takes a fraction of
     // --every): the verdicts do not depend on the replay speed or the load.
-    if (!live_) recertifier_.AwaitLearning();
+    if (!live_) recertifier_->AwaitLearning();
     const auto started = Clock::now();
     MonitorEvaluation evaluation;
     try {
       // The sensor's grid as the stream so far shows it, unless given.
       LoadOptions load = load_;
       if (load.resolution.empty()) load.resolution = resolution_.Resolution();
-      evaluation = recertifier_.Evaluate(window_->ToSeries(parser_.layout(), label_), load);
+      evaluation = recertifier_->Evaluate(window_->ToSeries(parser_.layout(), label_), load);
       *have_data = true;
     } catch (const InputError& error) {
       evaluation.status = Verdict::kInconclusive;
@@ -439,14 +468,14 @@ class MonitorRun {
 
   void WriteLastCertificate() {
     if (options_.json_path.empty()) return;
-    if (!recertifier_.last_result() || !recertifier_.dataset()) {
+    if (!recertifier_->last_result() || !recertifier_->dataset()) {
       Note("no window was certified or evaluated; " + options_.json_path + " not written");
       return;
     }
     try {
-      WriteFileAtomically(
-          options_.json_path,
-          CertificateJson(*recertifier_.last_result(), *recertifier_.dataset(), options_.certify));
+      WriteFileAtomically(options_.json_path,
+                          CertificateJson(*recertifier_->last_result(), *recertifier_->dataset(),
+                                          options_.certify));
       Note("last certificate written to " + options_.json_path);
     } catch (const InputError& error) {
       Note(error.what());
@@ -465,7 +494,7 @@ class MonitorRun {
   RowParser parser_;
   std::unique_ptr<monitor::RingWindow> window_;
   monitor::ResolutionTracker resolution_;
-  monitor::Recertifier recertifier_;
+  std::unique_ptr<monitor::Recertifier> recertifier_;
   monitor::AlertRunner alerts_;
   MonitorSummary summary_;
 

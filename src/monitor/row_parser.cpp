@@ -188,11 +188,7 @@ void RowParser::ParseHeaderFields(std::string_view line) {
       layout.axis_names.push_back(name);
     }
   }
-  if (has_header_ && !(layout == layout_)) {
-    throw InputError(
-        source_, line_number_, "",
-        "header '" + data::Shown(line) + "' after a restart has other columns than the first one");
-  }
+  layout_changed_ = has_header_ && !(layout == layout_);
   layout_ = std::move(layout);
   field_count_ = names.size();
   values_.assign(static_cast<std::size_t>(layout_.width()), 0.0);

@@ -43,6 +43,9 @@ class RowParser {
   void Restart();
 
   [[nodiscard]] bool has_header() const { return has_header_; }
+  /// After a kHeader: true when that header has other columns (another
+  /// layout, other axes) than the stream's previous one.
+  [[nodiscard]] bool layout_changed() const { return layout_changed_; }
   [[nodiscard]] const RowLayout& layout() const { return layout_; }
   [[nodiscard]] double time() const { return time_; }
   [[nodiscard]] const std::vector<double>& values() const { return values_; }
@@ -61,6 +64,7 @@ class RowParser {
   char delimiter_ = ',';
   std::string source_;
   bool has_header_ = false;
+  bool layout_changed_ = false;
   bool expect_header_ = true;
   std::size_t line_number_ = 0;
   std::size_t field_count_ = 0;

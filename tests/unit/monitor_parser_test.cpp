@@ -179,16 +179,15 @@ TEST(MonitorRowParser, ARestartedStreamRepeatsItsHeaderAndMayGoBackInTime) {
   parser.Restart();
   ASSERT_EQ(parser.Feed("5,9,1"), Result::kRow);
   EXPECT_DOUBLE_EQ(parser.time(), 9);
-  // Another layout after a restart is an error.
+  EXPECT_FALSE(parser.layout_changed());
+  // Another layout after a restart is taken, and says so (the monitor then
+  // starts a new run).
   parser.Restart();
-  try {
-    (void)parser.Feed("time,y_ref,y,z_ref,z");
-    FAIL() << "no error";
-  } catch (const InputError& error) {
-    EXPECT_EQ(std::string(error.what()),
-              "log.csv:6: header 'time,y_ref,y,z_ref,z' after a restart has other columns than the "
-              "first one");
-  }
+  ASSERT_EQ(parser.Feed("time,y_ref,y,z_ref,z"), Result::kHeader);
+  EXPECT_TRUE(parser.layout_changed());
+  EXPECT_EQ(parser.layout().axis_names, (std::vector<std::string>{"y", "z"}));
+  ASSERT_EQ(parser.Feed("1,0,1,0,2"), Result::kRow);
+  EXPECT_EQ(parser.values(), (std::vector<double>{0, 0, 1, 2}));
 }
 
 // The cell rule of LoadCsv (data::ParseCell).

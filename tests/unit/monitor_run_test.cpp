@@ -303,6 +303,54 @@ TEST(MonitorRun, FollowsAGrowingFileAcrossATruncationUntilIdle) {
   EXPECT_NE(human.str().find("no new row for 1 s; stopping"), std::string::npos);
 }
 
+// A long-running monitor whose file is replaced by one with other columns
+// (another logger, another loop) goes on, as a new run: it says so, and the
+// evaluations after it are of the new axes.
+TEST(MonitorRun, ARotationToOtherColumnsStartsANewRun) {
+  TempDir dir;
+  const std::string path = dir.File("live.csv");
+  std::ofstream(path) << ShortLog(6);
+  MonitorOptions options;
+  options.source = path;
+  options.window = 4;
+  options.every = 2;
+  options.idle_timeout = 1.5;
+  std::vector<MonitorEvaluation> seen;
+  options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
+  std::thread writer([&] {
+    ::usleep(500 * 1000);
+    const std::string other = dir.File("other.csv");
+    {
+      std::ofstream out(other);
+      out << "time,a_ref,a,b_ref,b\n";
+      for (int i = 0; i < 600; ++i) {
+        const double t = 0.01 * i;
+        out << t << ",0," << std::exp(-t) << ",0," << 0.5 * std::exp(-2 * t) << "\n";
+      }
+    }
+    std::filesystem::rename(other, path);  // rotation: a new file at the path
+  });
+  std::ostringstream json, human;
+  const MonitorSummary summary = RunMonitor(options, json, human);
+  writer.join();
+  EXPECT_EQ(summary.end, MonitorEnd::kIdleTimeout);
+  EXPECT_EQ(summary.layout_changes, 1u);
+  EXPECT_NE(human.str().find("the stream's columns changed (now 2 axes: a, b); starting a new run"),
+            std::string::npos)
+      << human.str();
+  // The new run's clock starts again; its windows are judged (not refused).
+  std::size_t first_new = 0;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    if (seen[i].t < seen[i - 1].t) first_new = i;
+  }
+  ASSERT_GT(first_new, 0u) << "no evaluation of the new run";
+  for (std::size_t i = first_new; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].reason.find("not usable"), std::string::npos) << seen[i].reason;
+  }
+  ASSERT_TRUE(summary.last.has_value());
+  EXPECT_EQ(summary.last->samples, seen.back().samples);
+}
+
 TEST(MonitorRun, ReadsStandardInputToItsEnd) {
   TempDir dir;
   int fds[2];
