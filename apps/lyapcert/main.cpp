@@ -59,6 +59,7 @@ struct InputFlags {
   std::optional<double> smooth, from, to;
   double gap_factor = lyapcert::LoadOptions{}.gap_factor;
   std::vector<double> resolution;
+  std::optional<double> read_timeout;
   bool skip_bad_rows = false;
   bool allow_extra_fields = false;
 
@@ -112,7 +113,11 @@ struct InputFlags {
                    "the state's measurement resolution (quantisation step), one value or one per "
                    "axis, e.g. 25 for ADS-B altitude in feet (default: detected from the log)")
         ->delimiter(',');
-    if (monitor) return;  // a stream has no window to select; malformed lines are always skipped
+    if (monitor) return;
+    app.add_option(
+        "--read-timeout", read_timeout,
+        "seconds to wait for the next byte of a FIFO or pipe before an error "
+        "(default: wait)");  // a stream has no window to select; malformed lines are always skipped
     app.add_option("--from", from, "first time stamp to use");
     app.add_option("--to", to, "last time stamp to use");
     app.add_flag("--skip-bad-rows", skip_bad_rows,
@@ -134,6 +139,7 @@ struct InputFlags {
     o.smooth_seconds = smooth;
     o.gap_factor = gap_factor;
     o.resolution = resolution;
+    o.read_timeout = read_timeout;
     o.from = from;
     o.to = to;
     o.skip_bad_rows = skip_bad_rows;

@@ -107,6 +107,10 @@ struct LoadOptions {
   /// (docs/data.md).
   /// The noise floor is never below q/√12.
   std::vector<double> resolution;
+  /// Seconds a CSV read may wait for the next byte — a FIFO or pipe whose
+  /// writer is silent — before it is an error naming the file; unset: wait
+  /// (a regular file never waits).
+  std::optional<double> read_timeout;
 };
 
 /// Reads a CSV log, streaming (memory follows the columns used), and

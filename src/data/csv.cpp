@@ -1,5 +1,9 @@
 // Streaming CSV reader: one pass over the bytes (hashed as they are read),
 // keeping only the cells of the columns in use.
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -10,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -37,18 +42,30 @@ constexpr std::size_t kRowsForEstimate = 1024;
 // line breaks (/dev/zero, a flood of bytes) never grows the buffer beyond
 // ~2 x kMaxLineBytes.
 
+std::string Seconds(double s) {
+  std::ostringstream out;
+  out << s;
+  return out.str();
+}
+
 // Reads lines from a file in large blocks, hashing every byte.
 class LineReader {
  public:
-  LineReader(const std::string& path, Sha256* hash)
-      : file_(std::fopen(path.c_str(), "rb"), &std::fclose),
+  // `timeout`: seconds a read may wait for a byte (a FIFO or pipe whose
+  // writer is silent) before it is an error; unset: wait.
+  LineReader(const std::string& path, Sha256* hash, std::optional<double> timeout = {})
+      : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC | (timeout ? O_NONBLOCK : 0))),
+        timeout_(timeout),
         hash_(hash),
         buffer_(new char[kBlockBytes]),  // not zeroed: only the bytes read are touched
         capacity_(kBlockBytes) {
-    if (!file_)
+    if (fd_ < 0)
       throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
     path_ = path;
   }
+  ~LineReader() { ::close(fd_); }
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
 
   // Next physical line without its line break; false at the end.
   bool Next(std::string_view* line) {
@@ -104,7 +121,7 @@ class LineReader {
       buffer_ = std::move(bigger);
       capacity_ *= 2;
     }
-    const std::size_t got = std::fread(buffer_.get() + end_, 1, capacity_ - end_, file_.get());
+    const std::size_t got = Read(buffer_.get() + end_, capacity_ - end_);
     if (got > 0) {
       if (read_before_ == 0 && end_ == 0 && got >= 2) {
         const auto b0 = static_cast<unsigned char>(buffer_[0]);
@@ -116,9 +133,27 @@ class LineReader {
       hash_->Update(buffer_.get() + end_, got);
     }
     end_ += got;
-    if (got == 0) {
-      if (std::ferror(file_.get())) throw InputError(path_, line_number_, "", "read error");
-      eof_ = true;
+    if (got == 0) eof_ = true;
+  }
+
+  // Up to `size` bytes (0 at the end). With a timeout, waits for them with
+  // poll(): a FIFO with no writer yet reports nothing (and reads as an end).
+  std::size_t Read(char* into, std::size_t size) {
+    for (;;) {
+      if (timeout_) {
+        pollfd p{fd_, POLLIN, 0};
+        const int ready = ::poll(&p, 1, static_cast<int>(std::ceil(*timeout_ * 1000)));
+        if (ready == 0) {
+          throw InputError(path_, line_number_ + 1, "",
+                           "nothing to read for " + Seconds(*timeout_) +
+                               " s (read_timeout): is anything writing to it?");
+        }
+        if (ready < 0 && errno == EINTR) continue;
+      }
+      const ssize_t got = ::read(fd_, into, size);
+      if (got >= 0) return static_cast<std::size_t>(got);
+      if (errno == EINTR || errno == EAGAIN) continue;
+      throw InputError(path_, line_number_, "", std::string("read error: ") + std::strerror(errno));
     }
   }
 
@@ -145,7 +180,8 @@ class LineReader {
                          "truncated file?)");
   }
 
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
+  int fd_;
+  std::optional<double> timeout_;
   std::string path_;
   bool terminated_ = true;
   bool utf16_ = false;
@@ -300,7 +336,10 @@ namespace {
 class CsvLoader {
  public:
   CsvLoader(const std::string& path, const ColumnSpec& columns, const LoadOptions& options)
-      : path_(path), columns_(columns), options_(options), reader_(path, &hash_) {}
+      : path_(path),
+        columns_(columns),
+        options_(options),
+        reader_(path, &hash_, options.read_timeout) {}
 
   Dataset Load() {
     ReadHeader();

@@ -254,6 +254,10 @@ void CheckOptions(const LoadOptions& o, const std::string& source) {
     throw InputError(source, 0, "",
                      "min_samples must be >= 1, got " + std::to_string(o.min_samples));
   }
+  if (o.read_timeout && !(*o.read_timeout > 0 && std::isfinite(*o.read_timeout))) {
+    throw InputError(source, 0, "read_timeout",
+                     "must be a positive number of seconds, got " + Number(*o.read_timeout));
+  }
   for (double q : o.resolution) {
     if (!(q >= 0 && std::isfinite(q))) {
       throw InputError(source, 0, "resolution",

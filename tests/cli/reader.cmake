@@ -50,3 +50,16 @@ add_test(NAME cli.reader.wide_header
   COMMAND ${_case} --exit 2 --stderr "no time column found .*; available columns: 'c0', .*'c19' and 99980 more\n$"
           -- sh -c "python3 -c \"print(','.join('c%d' % i for i in range(100000)))\" | \"$0\" \"$@\""
              ${_cli} certify /dev/stdin ${_cols})
+# A FIFO nobody writes to: with --read-timeout, an error naming it after that
+# time (without it the read waits, as for any pipe); a FIFO that is written
+# to reads as a file.
+add_test(NAME cli.reader.silent_fifo
+  COMMAND ${_case} --exit 2 --stderr "silent.fifo:1: nothing to read for 0.5 s \\(read_timeout\\)"
+          --absent ${_reader_out}/fifo.json
+          -- sh -c "rm -f \"$1\" && mkfifo \"$1\" && exec \"$0\" certify \"$1\" --reference x_ref --state x --read-timeout 0.5 --json \"$2\""
+             ${_cli} ${_reader_out}/silent.fifo ${_reader_out}/fifo.json)
+add_test(NAME cli.reader.written_fifo
+  COMMAND ${_case} --exit 0
+          -- sh -c "rm -f \"$1\" && mkfifo \"$1\" && (cat \"$2\" > \"$1\" &) && exec \"$0\" certify \"$1\" --reference x_ref --state x --read-timeout 5 --quiet"
+             ${_cli} ${_reader_out}/written.fifo ${_suite}/stable_1axis.csv)
+set_tests_properties(cli.reader.silent_fifo cli.reader.written_fifo PROPERTIES TIMEOUT 60)
