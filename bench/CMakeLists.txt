@@ -6,3 +6,6 @@ foreach(source ${bench_sources})
   target_link_libraries(${name} PRIVATE lyapcert::lyapcert benchmark::benchmark)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
 endforeach()
+
+# Large positions logs for the memory-at-scale figures (docs/performance.md).
+add_executable(make_tracking_log ${CMAKE_CURRENT_SOURCE_DIR}/make_tracking_log.cpp)
