@@ -3,8 +3,11 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
+#include <vector>
 
 #include "lyapcert/error.h"
 
@@ -15,44 +18,87 @@ namespace {
 // its own scale and it is not a constant (an offset is fitted separately).
 constexpr double kMinRelativeVariation = 1e-9;
 
+// Rows per block of the least-squares sums: a block's regressors cost a few
+// hundred kB, never N x (n + p + 1) (docs/performance.md, "Memory at scale").
+constexpr Eigen::Index kBlockRows = 4096;
+
 struct Regression {
   Eigen::MatrixXd coefficients;  // k x m
   double residual_rms = 0;
+  double target_variance = 0;  // of y about its column means, over all N·m entries
 };
 
-// Least squares of y (N x m) on the columns of x (N x k) plus an offset,
-// by normal equations on RMS-scaled columns (k is small: n + p + 1).
-// Columns with mask false are left out (coefficient 0).
-Regression Fit(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, const std::vector<bool>& use) {
-  const Eigen::Index n = x.rows();
+// Writes the regressors (rows x k) and targets (rows x m) of the samples
+// [begin, begin + rows).
+using Block =
+    std::function<void(Eigen::Index begin, Eigen::Index rows, Eigen::MatrixXd*, Eigen::MatrixXd*)>;
+
+// Calls `visit(x, y)` on the blocks of the N samples in order.
+template <typename Visit>
+void ForBlocks(Eigen::Index n, const Block& block, Visit visit) {
+  Eigen::MatrixXd x, y;
+  for (Eigen::Index begin = 0; begin < n; begin += kBlockRows) {
+    block(begin, std::min(kBlockRows, n - begin), &x, &y);
+    visit(x, y);
+  }
+}
+
+// Least squares of y (N x m) on the regressors (N x k) plus an offset, by
+// normal equations on RMS-scaled columns (k is small: n + p + 1), summed
+// block by block. Columns with mask false are left out (coefficient 0).
+Regression Fit(Eigen::Index n, const Block& block, const std::vector<bool>& use) {
   std::vector<Eigen::Index> cols;
-  for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    if (use[static_cast<std::size_t>(j)]) cols.push_back(j);
+  for (std::size_t j = 0; j < use.size(); ++j) {
+    if (use[j]) cols.push_back(static_cast<Eigen::Index>(j));
   }
   const auto k = static_cast<Eigen::Index>(cols.size());
-  Eigen::MatrixXd z(n, k + 1);
+  Eigen::VectorXd squares = Eigen::VectorXd::Zero(k);
+  Eigen::RowVectorXd target_sum;
+  ForBlocks(n, block, [&](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    for (Eigen::Index c = 0; c < k; ++c)
+      squares[c] += x.col(cols[static_cast<std::size_t>(c)]).squaredNorm();
+    if (target_sum.size() == 0) target_sum = Eigen::RowVectorXd::Zero(y.cols());
+    target_sum += y.colwise().sum();
+  });
+  const double rows = static_cast<double>(std::max<Eigen::Index>(n, 1));
   Eigen::VectorXd scale(k + 1);
   for (Eigen::Index c = 0; c < k; ++c) {
-    z.col(c) = x.col(cols[static_cast<std::size_t>(c)]);
-    const double rms =
-        std::sqrt(z.col(c).squaredNorm() / static_cast<double>(std::max<Eigen::Index>(n, 1)));
+    const double rms = std::sqrt(squares[c] / rows);
     scale[c] = rms > 0 ? rms : 1.0;
-    z.col(c) /= scale[c];
   }
-  z.col(k).setOnes();
   scale[k] = 1;
-  Eigen::MatrixXd gram = z.transpose() * z;
+  Eigen::MatrixXd z;
+  const auto regressors = [&](const Eigen::MatrixXd& x) {
+    z.resize(x.rows(), k + 1);
+    for (Eigen::Index c = 0; c < k; ++c)
+      z.col(c) = x.col(cols[static_cast<std::size_t>(c)]) / scale[c];
+    z.col(k).setOnes();
+  };
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(k + 1, k + 1);
+  Eigen::MatrixXd zty = Eigen::MatrixXd::Zero(k + 1, target_sum.size());
+  ForBlocks(n, block, [&](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    regressors(x);
+    gram.noalias() += z.transpose() * z;
+    zty.noalias() += z.transpose() * y;
+  });
   // A whisper of ridge keeps exactly collinear columns (ṙ and r̈ of a pure
   // ramp) solvable without moving a well-posed solution.
   gram.diagonal().array() += 1e-12 * gram.diagonal().maxCoeff() + 1e-300;
-  const Eigen::MatrixXd beta = gram.ldlt().solve(z.transpose() * y);
+  const Eigen::MatrixXd beta = gram.ldlt().solve(zty);
   Regression out;
-  out.coefficients = Eigen::MatrixXd::Zero(x.cols(), y.cols());
+  out.coefficients = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(use.size()), zty.cols());
   for (Eigen::Index c = 0; c < k; ++c)
     out.coefficients.row(cols[static_cast<std::size_t>(c)]) = beta.row(c) / scale[c];
-  const Eigen::MatrixXd residual = y - z * beta;
-  out.residual_rms = std::sqrt(residual.squaredNorm() /
-                               static_cast<double>(std::max<Eigen::Index>(n * y.cols(), 1)));
+  const Eigen::RowVectorXd mean = target_sum / rows;
+  double residual = 0, spread = 0;
+  ForBlocks(n, block, [&](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    regressors(x);
+    residual += (y - z * beta).squaredNorm();
+    spread += (y.rowwise() - mean).squaredNorm();
+  });
+  const double entries = static_cast<double>(std::max<Eigen::Index>(n * zty.cols(), 1));
+  out.residual_rms = std::sqrt(residual / entries);
+  out.target_variance = spread / entries;
   return out;
 }
 
@@ -79,21 +125,25 @@ InputModel IdentifyInputModel(const Dataset& data) {
                      "input has " + std::to_string(data.input.rows()) + " rows for " +
                          std::to_string(data.samples()) + " samples");
   }
-  Eigen::MatrixXd x(data.samples(), n + p);
-  x.leftCols(n) = data.xi;
-  x.rightCols(p) = data.input;
+  // Regressors [ξ, w], targets ë.
+  const Block block = [&](Eigen::Index begin, Eigen::Index rows, Eigen::MatrixXd* x,
+                          Eigen::MatrixXd* y) {
+    x->resize(rows, n + p);
+    x->leftCols(n) = data.xi.middleRows(begin, rows);
+    x->rightCols(p) = data.input.middleRows(begin, rows);
+    *y = data.xi_dot.block(begin, m, rows, m);
+  };
   std::vector<bool> use(static_cast<std::size_t>(n + p), true);
   for (Eigen::Index j = 0; j < p; ++j) {
     const bool varies = Varies(data.input.col(j));
     use[static_cast<std::size_t>(n + j)] = varies;
     model.identified[static_cast<std::size_t>(j)] = varies;
   }
-  const Eigen::MatrixXd accel = data.xi_dot.rightCols(m);
-  const Regression full = Fit(x, accel, use);
+  const Regression full = Fit(data.samples(), block, use);
   model.gain.bottomRows(m) = full.coefficients.bottomRows(p).transpose();
   model.residual_rms = full.residual_rms;
   for (Eigen::Index j = 0; j < p; ++j) use[static_cast<std::size_t>(n + j)] = false;
-  model.residual_rms_without_input = Fit(x, accel, use).residual_rms;
+  model.residual_rms_without_input = Fit(data.samples(), block, use).residual_rms;
   return model;
 }
 
@@ -108,17 +158,20 @@ AutonomousFit IdentifyAutonomous(const Dataset& data, const Eigen::MatrixXd& gai
   AutonomousFit fit;
   fit.a = Eigen::MatrixXd::Zero(n, n);
   if (data.samples() < n + 2 || m == 0) return fit;
-  Eigen::MatrixXd accel = data.xi_dot.rightCols(m);
-  const Eigen::MatrixXd bw = InputRates(data, gain);
-  if (bw.size() > 0) accel -= bw.rightCols(m);
+  // Regressors ξ, targets ë − B₂w (InputRates' rows m..n, block by block).
+  const bool input = gain.cols() > 0 && gain.cols() == data.input.cols();
+  const Block block = [&](Eigen::Index begin, Eigen::Index rows, Eigen::MatrixXd* x,
+                          Eigen::MatrixXd* y) {
+    *x = data.xi.middleRows(begin, rows);
+    *y = data.xi_dot.block(begin, m, rows, m);
+    if (input) y->noalias() -= data.input.middleRows(begin, rows) * gain.bottomRows(m).transpose();
+  };
   const std::vector<bool> use(static_cast<std::size_t>(n), true);
-  const Regression r = Fit(data.xi, accel, use);
+  const Regression r = Fit(data.samples(), block, use);
   fit.a.topRightCorner(m, m).setIdentity();
   fit.a.bottomRows(m) = r.coefficients.transpose();
   fit.residual_rms = r.residual_rms;
-  const Eigen::RowVectorXd mean = accel.colwise().mean();
-  const double variance =
-      (accel.rowwise() - mean).squaredNorm() / static_cast<double>(accel.rows() * accel.cols());
+  const double variance = r.target_variance;
   fit.r_squared = variance > 0 ? 1 - r.residual_rms * r.residual_rms / variance : 0;
   if (!fit.a.allFinite()) return fit;
   const Eigen::EigenSolver<Eigen::MatrixXd> eig(fit.a, false);
