@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "learn/neural/objectives.h"
+#include "learn/neural/scaled_rows.h"
 #include "lyapcert/error.h"
 
 namespace lyapcert {
@@ -494,10 +495,14 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   // it does not explain (ξ̇ − Bw), the verifier checks V̇ − 2ξᵀQBw.
   result.input = IdentifyInputModel(data);
   const Eigen::MatrixXd& gain = result.input.gain;
-  std::optional<Dataset> compensated;
-  if (gain.cols() > 0) compensated = WithoutInput(data, gain);
-  const Dataset& learn_data = compensated ? *compensated : data;
-  ScaledData scaled = Scale(learn_data);
+  const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
+  const bool cross_check = options.cross_check && work <= options.cross_check_max_work;
+  // Every sample only where a convex programme reads them; else the stride
+  // the neural loss reads (the paper's learner reads the dataset itself), so
+  // a large log is not copied (docs/performance.md, "Memory at scale").
+  const bool every_sample = options.method == Method::kConvex || cross_check;
+  ScaledData scaled = internal::ScaleRows(
+      data, gain, every_sample ? data.samples() : Eigen::Index{options.neural.loss_samples});
   const TrainingRate rate = ChooseTrainingRate(options, scaled);
 
   // Search: the learner's candidates.
@@ -526,10 +531,9 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     ChooseCandidate(candidates, rate, scaled, verifier, rate_of, options, &result);
   }
   result.lambda_train = rate.scaled * scaled.rate_scale;
-  const double work = static_cast<double>(data.samples()) * data.dimension() * data.dimension();
-  if (options.cross_check && work <= options.cross_check_max_work) {
-    result.convex = CrossCheck(learn_data, scaled, rate.scaled, result.q, options, convex_max,
-                               rate_of, result.learning);
+  if (cross_check) {
+    result.convex = CrossCheck(data, scaled, rate.scaled, result.q, options, convex_max, rate_of,
+                               result.learning);
   } else if (options.cross_check) {
     result.notes.push_back("convex cross-check skipped: " + std::to_string(data.samples()) +
                            " samples at n = " + std::to_string(data.dimension()) +

@@ -9,7 +9,10 @@
 #include <limits>
 #include <string>
 
+#include "learn/neural/scaled_rows.h"
 #include "lyapcert/error.h"
+#include "lyapcert/input_model.h"
+#include "lyapcert/learn.h"
 
 namespace lyapcert {
 namespace {
@@ -176,6 +179,28 @@ TEST(ToPhysical, RejectsAQOfTheWrongSize) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "ToPhysical: Q is 4 x 4, the scaling is for n = 2");
   }
+}
+
+// Certify's learning coordinates of ξ̇ − Bw (no copy of the dataset) are
+// Scale of the compensated copy, bit for bit: on every sample (more than one
+// block of rows) and on the stride the neural loss reads.
+TEST(ScaleRows, EqualsScaleOfTheDataWithoutTheInput) {
+  constexpr int kSamples = 10000;
+  Dataset data = TwoAxisLog(kSamples);
+  data.input.resize(kSamples, 3);
+  for (int i = 0; i < kSamples; ++i)
+    data.input.row(i) << std::sin(0.01 * i), 40 * std::cos(0.03 * i), 0.5;
+  Eigen::MatrixXd gain = Eigen::MatrixXd::Zero(4, 3);
+  gain.bottomRows(2) << 0.7, -1.3, 0.2, 2.1, 0.4, -0.6;
+  const ScaledData full = Scale(WithoutInput(data, gain));
+  const auto same = [](const ScaledData& a, const ScaledData& b) {
+    return a.rate_scale == b.rate_scale && (a.scale.array() == b.scale.array()).all() &&
+           a.xi.rows() == b.xi.rows() && (a.xi.array() == b.xi.array()).all() &&
+           (a.xi_dot.array() == b.xi_dot.array()).all();
+  };
+  EXPECT_TRUE(same(internal::ScaleRows(data, gain, kSamples), full));
+  EXPECT_TRUE(same(internal::ScaleRows(data, gain, 777), LossSamples(full, 777)));
+  EXPECT_TRUE(same(internal::ScaleRows(data, {}, kSamples), Scale(data)));
 }
 
 }  // namespace

@@ -2,9 +2,11 @@
 #include "lyapcert/scaling.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "learn/neural/scaled_rows.h"
 #include "lyapcert/error.h"
 #include "support/unit_rms.h"
 
@@ -23,9 +25,13 @@ void CheckShapes(const ScaledData& scaled, const Eigen::MatrixXd& q, const char*
   }
 }
 
+// Rows gathered per block: B·w of a block costs a few kB, never N rows.
+constexpr Eigen::Index kBlockRows = 4096;
+
 }  // namespace
 
-ScaledData Scale(const Dataset& data) {
+ScaledData internal::ScaleRows(const Dataset& data, const Eigen::MatrixXd& gain,
+                               Eigen::Index max_rows) {
   const Eigen::Index samples = data.xi.rows();
   const Eigen::Index n = data.xi.cols();
   if (samples == 0 || n == 0) {
@@ -46,6 +52,7 @@ ScaledData Scale(const Dataset& data) {
   const Eigen::Index m = n / 2;
 
   ScaledData out;
+  // The input changes ξ̇ only: the scales are those of ξ.
   out.scale = internal::UnitRmsScale(data.xi);
 
   // Time unit: the loop's own rate RMS(ė)/RMS(e), averaged over the axes
@@ -63,11 +70,37 @@ ScaledData Scale(const Dataset& data) {
   out.rate_scale = rate_count > 0 ? rate_sum / rate_count : 1.0;
   if (!UsableScale(out.rate_scale)) out.rate_scale = 1.0;
 
+  // InputRates' condition: a gain for every input column.
+  const bool input = gain.cols() > 0 && gain.cols() == data.input.cols();
+  const Eigen::Index rows = std::clamp<Eigen::Index>(max_rows, 1, samples);
   const Eigen::RowVectorXd inverse_scale = out.scale.cwiseInverse().transpose();
-  out.xi = data.xi.array().rowwise() * inverse_scale.array();
-  out.xi_dot = (data.xi_dot.array().rowwise() * inverse_scale.array()) / out.rate_scale;
+  out.xi.resize(rows, n);
+  out.xi_dot.resize(rows, n);
+  Eigen::MatrixXd xd, w;
+  for (Eigen::Index begin = 0; begin < rows;) {
+    // Every block but a lone small log holds >= kBlockRows rows, so B·w takes
+    // the same (GEMM) kernel as the product over all rows: the same numbers.
+    const Eigen::Index size = rows - begin < 2 * kBlockRows ? rows - begin : kBlockRows;
+    xd.resize(size, n);
+    if (input) w.resize(size, data.input.cols());
+    for (Eigen::Index r = 0; r < size; ++r) {
+      const Eigen::Index i = (begin + r) * samples / rows;  // LossSamples' stride
+      out.xi.row(begin + r) = data.xi.row(i).array() * inverse_scale.array();
+      xd.row(r) = data.xi_dot.row(i);
+      if (input) w.row(r) = data.input.row(i);
+    }
+    if (input) xd -= w * gain.transpose();
+    out.xi_dot.middleRows(begin, size) =
+        (xd.array().rowwise() * inverse_scale.array()) / out.rate_scale;
+    begin += size;
+  }
+  if (input && !out.xi_dot.allFinite()) {
+    throw InputError(data.source, 0, "", "xi or xi_dot holds NaN or Inf: cannot scale");
+  }
   return out;
 }
+
+ScaledData Scale(const Dataset& data) { return internal::ScaleRows(data, {}, data.xi.rows()); }
 
 Eigen::MatrixXd ToPhysical(const ScaledData& scaled, const Eigen::MatrixXd& q_scaled) {
   CheckShapes(scaled, q_scaled, "ToPhysical");
