@@ -258,7 +258,9 @@ int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string&
   lyapcert::CertifyOptions options = learn.Options();
   options.Validate();
   options.progress = TerminalProgress(quiet);
-  const lyapcert::LoadOptions load = in.Load();
+  lyapcert::LoadOptions load = in.Load();
+  // Only the report's figures draw the reference and the state.
+  load.keep_positions = !report.report.empty() || !report.plots.empty();
   const lyapcert::Dataset data = lyapcert::LoadLog(in.file, in.columns, load);
   const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
   const std::string json = lyapcert::CertificateJson(result, data, options, &in.columns, &load);

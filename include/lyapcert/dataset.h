@@ -99,6 +99,11 @@ struct LoadOptions {
   double gap_factor = 5.0;
   /// Fewest samples a dataset may hold after loading.
   Eigen::Index min_samples = 8;
+  /// Keep the reference and state columns in Dataset::reference / state
+  /// (positions mode), which only the report's figures read. False frees
+  /// them once differentiated: 2m doubles per sample less (a 10⁷-row log,
+  /// docs/performance.md "Memory at scale"); the rest is the same.
+  bool keep_positions = true;
 };
 
 /// Reads a CSV log, streaming (memory follows the columns used), and

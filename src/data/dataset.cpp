@@ -307,7 +307,7 @@ class DatasetBuilder {
     MeasuredInput();
     out_.axes = std::move(s_.axes);
     out_.time = std::move(s_.time);
-    if (positions_) {
+    if (positions_ && options_.keep_positions) {
       out_.reference = std::move(s_.reference);
       out_.state = std::move(s_.state);
     }
@@ -555,14 +555,29 @@ class DatasetBuilder {
   // separately, each on a window matched to its own noise (a commanded
   // reference is usually noise-free and needs the narrowest window; a window
   // tuned for a noisy state would blur the onset of a move). ė = ṙ − ẋ.
+  // One column is fitted at a time, straight into the dataset's own columns
+  // (ẋ into ξ's ė, ẍ into ξ̇'s ë, the residuals into ξ̇'s ė until it is
+  // written; ṙ, r̈ into the input's layout): no N x m fit matrices.
   void DifferentiatePositions() {
+    const Eigen::Index n = s_.time.size();
     const double window = Window(s_.state);
-    fit_ = FitLocalPolynomial(s_.time, s_.state, pieces_, window, kFitDegree);
     out_.smoothing_window = window;
-    for (Eigen::Index k = 0; k < m_; ++k)
-      out_.noise_std[k] = RobustResidualStd(s_.state.col(k), fit_, k);
-    LocalFit reference_fit;
-    if (!Given(s_.reference_rate) || !Given(s_.reference_accel)) {
+    out_.xi_dot.resize(n, 2 * m_);
+    PrefaultForWrite(out_.xi_dot.data(),
+                     sizeof(double) * static_cast<std::size_t>(out_.xi_dot.size()));
+    for (Eigen::Index k = 0; k < m_; ++k) {
+      FitOutput fit;
+      fit.stride = n;
+      fit.first = out_.xi.col(m_ + k).data();
+      fit.second = out_.xi_dot.col(m_ + k).data();
+      fit.residual = out_.xi_dot.col(k).data();
+      FitLocalPolynomialInto(s_.time, s_.state.col(k), pieces_, window, kFitDegree, fit);
+      out_.noise_std[k] = RobustStdInPlace(fit.residual, fit.residual + n);
+    }
+    if (!options_.keep_positions) s_.state.resize(0, 0);
+    const bool fit_reference = !Given(s_.reference_rate) || !Given(s_.reference_accel);
+    double ref_window = 0;
+    if (fit_reference) {
       const double narrowest = 2.0 * kFitDegree * median_step_;
       const Eigen::VectorXd ref_noise =
           ResidualNoiseStd(s_.time, s_.reference, pieces_, narrowest, kFitDegree, kNoiseCentres);
@@ -570,16 +585,30 @@ class DatasetBuilder {
           (ref_noise.array() >
            1e-9 * (s_.reference.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-300))
               .any();
-      const double ref_window =
-          noisy ? SelectWindow(s_.time, s_.reference, pieces_, kFitDegree, median_step_)
-                : narrowest;
-      reference_fit = FitLocalPolynomial(s_.time, s_.reference, pieces_, ref_window, kFitDegree);
+      ref_window = noisy ? SelectWindow(s_.time, s_.reference, pieces_, kFitDegree, median_step_)
+                         : narrowest;
       out_.reference_window = ref_window;
     }
-    reference_rate_ = Given(s_.reference_rate) ? s_.reference_rate : reference_fit.first;
-    reference_accel_ = Given(s_.reference_accel) ? s_.reference_accel : reference_fit.second;
-    fit_.first = reference_rate_ - fit_.first;     // ė = ṙ − ẋ
-    fit_.second = reference_accel_ - fit_.second;  // ë = r̈ − ẍ
+    motion_.resize(n, 2 * m_);  // ṙ_1..ṙ_m, r̈_1..r̈_m: the input's layout
+    PrefaultForWrite(motion_.data(), sizeof(double) * static_cast<std::size_t>(motion_.size()));
+    reference_scale_.resize(m_);
+    for (Eigen::Index k = 0; k < m_; ++k) {
+      if (fit_reference) {
+        FitOutput fit;
+        fit.stride = n;
+        fit.first = motion_.col(k).data();
+        fit.second = motion_.col(m_ + k).data();
+        FitLocalPolynomialInto(s_.time, s_.reference.col(k), pieces_, ref_window, kFitDegree, fit);
+      }
+      if (Given(s_.reference_rate)) motion_.col(k) = s_.reference_rate.col(k);
+      if (Given(s_.reference_accel)) motion_.col(m_ + k) = s_.reference_accel.col(k);
+      out_.xi.col(m_ + k) = motion_.col(k) - out_.xi.col(m_ + k);               // ė = ṙ − ẋ
+      out_.xi_dot.col(m_ + k) = motion_.col(m_ + k) - out_.xi_dot.col(m_ + k);  // ë = r̈ − ẍ
+      reference_scale_[k] = s_.reference.col(k).cwiseAbs().maxCoeff();
+    }
+    s_.reference_rate.resize(0, 0);
+    s_.reference_accel.resize(0, 0);
+    if (!options_.keep_positions) s_.reference.resize(0, 0);
   }
 
   void DifferentiateErrors() {
@@ -601,6 +630,10 @@ class DatasetBuilder {
   // realloc, like ξ above), so it is not copied twice.
   void AssembleXiDot() {
     const Eigen::Index n = s_.time.size();
+    if (positions_) {  // ė and ë are in place (DifferentiatePositions)
+      out_.xi_dot.leftCols(m_) = out_.xi.rightCols(m_);
+      return;
+    }
     const bool rate_given = Given(s_.error_rate);
     out_.xi.rightCols(m_) = rate_given ? s_.error_rate : fit_.first;
     const auto half = sizeof(double) * static_cast<std::size_t>(n * m_);
@@ -632,25 +665,27 @@ class DatasetBuilder {
     if (positions_) {
       const double span = s_.time[n - 1] - s_.time[0];
       for (Eigen::Index k = 0; k < m_; ++k) {
-        const double motion = reference_rate_.col(k).cwiseAbs().maxCoeff() * span +
-                              0.5 * reference_accel_.col(k).cwiseAbs().maxCoeff() * span * span;
-        const double scale =
-            s_.reference.col(k).cwiseAbs().maxCoeff() + out_.xi.col(k).cwiseAbs().maxCoeff();
+        const double motion = motion_.col(k).cwiseAbs().maxCoeff() * span +
+                              0.5 * motion_.col(m_ + k).cwiseAbs().maxCoeff() * span * span;
+        const double scale = reference_scale_[k] + out_.xi.col(k).cwiseAbs().maxCoeff();
         if (motion > 1e-8 * scale && motion > 0) moving.push_back(k);
       }
     }
+    for (Eigen::Index k : moving)
+      out_.input_names.push_back(s_.axes[static_cast<std::size_t>(k)] + ".rate");
+    for (Eigen::Index k : moving)
+      out_.input_names.push_back(s_.axes[static_cast<std::size_t>(k)] + ".accel");
     const Eigen::Index given = Given(s_.input) ? s_.input.cols() : 0;
+    if (given == 0 && static_cast<Eigen::Index>(moving.size()) == m_) {
+      out_.input = std::move(motion_);  // every axis moves: already the input's layout
+      return;
+    }
     const auto p = static_cast<Eigen::Index>(2 * moving.size()) + given;
     out_.input.resize(n, p);
     Eigen::Index col = 0;
-    for (Eigen::Index k : moving) {
-      out_.input.col(col++) = reference_rate_.col(k);
-      out_.input_names.push_back(s_.axes[static_cast<std::size_t>(k)] + ".rate");
-    }
-    for (Eigen::Index k : moving) {
-      out_.input.col(col++) = reference_accel_.col(k);
-      out_.input_names.push_back(s_.axes[static_cast<std::size_t>(k)] + ".accel");
-    }
+    for (Eigen::Index k : moving) out_.input.col(col++) = motion_.col(k);
+    for (Eigen::Index k : moving) out_.input.col(col++) = motion_.col(m_ + k);
+    motion_.resize(0, 0);
     for (Eigen::Index j = 0; j < given; ++j) {
       out_.input.col(col++) = s_.input.col(j);
       out_.input_names.push_back(s_.input_names[static_cast<std::size_t>(j)]);
@@ -663,10 +698,11 @@ class DatasetBuilder {
   bool positions_ = true;
   Eigen::Index m_ = 0;
   double median_step_ = 0;
-  std::vector<Segment> pieces_;  // the segments split at jumps: no fit straddles one
-  LocalFit fit_;                 // ė, ë as estimated (positions: ṙ − ẋ, r̈ − ẍ)
-  Eigen::MatrixXd reference_rate_, reference_accel_;  // positions mode
-  Eigen::MatrixXd accel_from_rate_;                   // ė given, ë not
+  std::vector<Segment> pieces_;      // the segments split at jumps: no fit straddles one
+  LocalFit fit_;                     // ė, ë as estimated (error mode)
+  Eigen::MatrixXd motion_;           // positions mode: ṙ_1..ṙ_m, r̈_1..r̈_m
+  Eigen::VectorXd reference_scale_;  // positions mode: largest |r| per axis
+  Eigen::MatrixXd accel_from_rate_;  // ė given, ë not
 };
 
 }  // namespace

@@ -129,14 +129,14 @@ bool EvenlySpaced(const Eigen::VectorXd& t, Eigen::Index a, Eigen::Index b, doub
 }
 
 // Value, slope and curvature at sample i from the weights in `scratch`
-// (of the samples [a, a + n)); writes `row` of `fit`.
+// (of the samples [a, a + n)); writes `row` of the wanted outputs.
 void ApplyWeights(const Eigen::Ref<const Eigen::MatrixXd>& values, Eigen::Index i, Eigen::Index a,
                   Eigen::Index n, Eigen::Index row, double scale, double leverage,
-                  const Scratch& scratch, LocalFit* fit) {
+                  const Scratch& scratch, const FitOutput& out) {
   const double* w0 = scratch.w0.data();
   const double* w1 = scratch.w1.data();
   const double* w2 = scratch.w2.data();
-  fit->leverage[row] = leverage;
+  if (out.leverage != nullptr) out.leverage[row] = leverage;
   const double inv_scale = 1.0 / scale;
   const double to_first = inv_scale;
   const double to_second = 2.0 * inv_scale * inv_scale;
@@ -152,9 +152,15 @@ void ApplyWeights(const Eigen::Ref<const Eigen::MatrixXd>& values, Eigen::Index 
       d1 += w1[j] * dy;
       d2 += w2[j] * dy;
     }
-    fit->value(row, k) = yi + v;
-    fit->first(row, k) = to_first * d1;
-    fit->second(row, k) = to_second * d2;
+    const Eigen::Index at = row + k * out.stride;
+    if (out.value != nullptr) out.value[at] = yi + v;
+    if (out.first != nullptr) out.first[at] = to_first * d1;
+    if (out.second != nullptr) out.second[at] = to_second * d2;
+    if (out.residual != nullptr) {
+      // E[(y_i - fit_i)^2] = sigma^2 (1 - h_ii) for white noise.
+      const double dof = std::max(1.0 - leverage, 1e-3);
+      out.residual[at] = (yi - (yi + v)) / std::sqrt(dof);
+    }
   }
 }
 
@@ -163,7 +169,7 @@ void ApplyWeights(const Eigen::Ref<const Eigen::MatrixXd>& values, Eigen::Index 
 template <int D>
 void FitOne(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::MatrixXd>& values,
             Eigen::Index i, Eigen::Index a, Eigen::Index b, Eigen::Index row, Scratch* scratch,
-            LocalFit* fit) {
+            const FitOutput& fit) {
   const Eigen::Index n = b - a;
   const double step = n > 1 ? (t[b - 1] - t[a]) / static_cast<double>(n - 1) : 0;
   const bool same_stencil = scratch->stencil_left == i - a && scratch->stencil_size == n && n > 1 &&
@@ -236,7 +242,7 @@ void FitOne(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::MatrixXd>& v
 
 using FitFunction = void (*)(const Eigen::VectorXd&, const Eigen::Ref<const Eigen::MatrixXd>&,
                              Eigen::Index, Eigen::Index, Eigen::Index, Eigen::Index, Scratch*,
-                             LocalFit*);
+                             const FitOutput&);
 
 FitFunction FitFor(int degree) {
   switch (degree) {
@@ -260,6 +266,36 @@ FitFunction FitFor(int degree) {
 int MinFitSamples(int degree) { return 2 * degree + 1; }
 Eigen::Index MinSegmentSamples(int degree) { return 2 * degree + 2; }
 
+void FitLocalPolynomialInto(const Eigen::VectorXd& time,
+                            const Eigen::Ref<const Eigen::MatrixXd>& values,
+                            const std::vector<Segment>& segments, double window, int degree,
+                            const FitOutput& out, const std::vector<Eigen::Index>* centres) {
+  CheckArguments(time, values, segments, window, degree);
+  Scratch scratch;
+  const int min_samples = MinFitSamples(degree);
+  const FitFunction fit_one = FitFor(degree);
+  auto fit_at = [&](const Segment& s, Eigen::Index i, Eigen::Index row) {
+    Eigen::Index a = 0, b = 0;
+    FitSet(time, s, i, window, min_samples, &a, &b);
+    fit_one(time, values, i, a, b, row, &scratch, out);
+  };
+  if (centres == nullptr) {
+    for (const Segment& s : segments) {
+      for (Eigen::Index i = s.begin; i < s.end; ++i) fit_at(s, i, i);
+    }
+  } else {
+    // Centres are sorted; walk the segments alongside. Centres outside every
+    // segment are skipped (their rows are not written).
+    auto seg = segments.begin();
+    for (std::size_t j = 0; j < centres->size(); ++j) {
+      const Eigen::Index i = (*centres)[j];
+      while (seg != segments.end() && seg->end <= i) ++seg;
+      if (seg == segments.end()) break;
+      if (i >= seg->begin) fit_at(*seg, i, static_cast<Eigen::Index>(j));
+    }
+  }
+}
+
 LocalFit FitLocalPolynomial(const Eigen::VectorXd& time,
                             const Eigen::Ref<const Eigen::MatrixXd>& values,
                             const std::vector<Segment>& segments, double window, int degree,
@@ -274,29 +310,13 @@ LocalFit FitLocalPolynomial(const Eigen::VectorXd& time,
     x->setZero();
   }
   fit.leverage = Eigen::VectorXd::Zero(rows);
-  Scratch scratch;
-  const int min_samples = MinFitSamples(degree);
-  const FitFunction fit_one = FitFor(degree);
-  auto fit_at = [&](const Segment& s, Eigen::Index i, Eigen::Index row) {
-    Eigen::Index a = 0, b = 0;
-    FitSet(time, s, i, window, min_samples, &a, &b);
-    fit_one(time, values, i, a, b, row, &scratch, &fit);
-  };
-  if (centres == nullptr) {
-    for (const Segment& s : segments) {
-      for (Eigen::Index i = s.begin; i < s.end; ++i) fit_at(s, i, i);
-    }
-  } else {
-    // Centres are sorted; walk the segments alongside. Centres outside every
-    // segment are skipped (their rows stay zero).
-    auto seg = segments.begin();
-    for (std::size_t j = 0; j < centres->size(); ++j) {
-      const Eigen::Index i = (*centres)[j];
-      while (seg != segments.end() && seg->end <= i) ++seg;
-      if (seg == segments.end()) break;
-      if (i >= seg->begin) fit_at(*seg, i, static_cast<Eigen::Index>(j));
-    }
-  }
+  FitOutput out;
+  out.stride = rows;
+  out.value = fit.value.data();
+  out.first = fit.first.data();
+  out.second = fit.second.data();
+  out.leverage = fit.leverage.data();
+  FitLocalPolynomialInto(time, values, segments, window, degree, out, centres);
   return fit;
 }
 
@@ -317,13 +337,15 @@ std::vector<Eigen::Index> StridedCentres(const std::vector<Segment>& segments,
   return centres;
 }
 
-double RobustStd(std::vector<double> r) {
-  if (r.empty()) return 0;
-  const auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
-  std::nth_element(r.begin(), mid, r.end());
+double RobustStd(std::vector<double> r) { return RobustStdInPlace(r.data(), r.data() + r.size()); }
+
+double RobustStdInPlace(double* first, double* last) {
+  if (first == last) return 0;
+  double* mid = first + (last - first) / 2;
+  std::nth_element(first, mid, last);
   const double centre = *mid;
-  for (double& x : r) x = std::abs(x - centre);
-  std::nth_element(r.begin(), mid, r.end());
+  for (double* x = first; x != last; ++x) *x = std::abs(*x - centre);
+  std::nth_element(first, mid, last);
   return kMadToStd * *mid;
 }
 

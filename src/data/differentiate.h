@@ -19,6 +19,19 @@ struct LocalFit {
   Eigen::VectorXd leverage;  // N
 };
 
+/// Where a fit writes its results: column k of each output at
+/// [k·stride, (k + 1)·stride), row by row; a null output is not computed.
+/// `residual` is the leverage-corrected residual (y_i − ŷ_i)/sqrt(1 − h_ii)
+/// of docs/data.md ("Noise floor"), the input of RobustStd.
+struct FitOutput {
+  Eigen::Index stride = 0;
+  double* value = nullptr;
+  double* first = nullptr;
+  double* second = nullptr;
+  double* leverage = nullptr;
+  double* residual = nullptr;
+};
+
 /// Fewest samples in one local fit: 2·degree + 1.
 int MinFitSamples(int degree);
 /// Shortest segment that is kept: 2·degree + 2 samples.
@@ -33,6 +46,15 @@ LocalFit FitLocalPolynomial(const Eigen::VectorXd& time,
                             const std::vector<Segment>& segments, double window, int degree,
                             const std::vector<Eigen::Index>* centres = nullptr);
 
+/// FitLocalPolynomial writing into caller-owned storage, so a dataset's
+/// columns are filled in place (no N x k result matrices). Rows that no
+/// segment covers are not written.
+void FitLocalPolynomialInto(const Eigen::VectorXd& time,
+                            const Eigen::Ref<const Eigen::MatrixXd>& values,
+                            const std::vector<Segment>& segments, double window, int degree,
+                            const FitOutput& out,
+                            const std::vector<Eigen::Index>* centres = nullptr);
+
 /// At most about `max_centres` sample indices, evenly strided over the
 /// samples inside `segments` (all of them when there are fewer).
 std::vector<Eigen::Index> StridedCentres(const std::vector<Segment>& segments,
@@ -41,6 +63,8 @@ std::vector<Eigen::Index> StridedCentres(const std::vector<Segment>& segments,
 /// 1.4826 · median |r_j − median r|: the standard deviation of normal data,
 /// robust to outliers; 0 for an empty vector.
 double RobustStd(std::vector<double> r);
+/// RobustStd of [first, last), reordering it.
+double RobustStdInPlace(double* first, double* last);
 
 /// Per column of `values`, the noise standard deviation estimated from one
 /// local fit at `window`: RobustStd of the leverage-corrected residuals
