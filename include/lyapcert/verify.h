@@ -173,7 +173,7 @@ class Verifier {
   /// Q-independent parts of the evaluation (internal; public for the
   /// verifier's own translation unit).
   struct Context {
-    Eigen::MatrixXd bw;             ///< N x n: B w (empty without input)
+    Eigen::MatrixXd gain;           ///< n x p: B (empty without input); B w is formed per block
     AutonomousFit autonomous;       ///< the best linear model of ξ̇ − Bw
     bool has_input = false;         ///< an input column with a non-zero gain
     double window_samples = 1;      ///< samples per derivative window

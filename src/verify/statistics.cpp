@@ -1,6 +1,7 @@
 #include "verify/statistics.h"
 
 #include <algorithm>
+#include <array>
 #include <boost/math/distributions/binomial.hpp>
 #include <cmath>
 #include <cstdint>
@@ -17,36 +18,72 @@ std::uint64_t OrderKey(double x) {
   return (bits >> 63) != 0 ? ~bits : bits | (std::uint64_t{1} << 63);
 }
 
+// The keys live in the storage of the result, read and written through
+// memcpy (their bit patterns are never doubles in flight), so the sort needs
+// no second N-sized buffer.
+std::uint64_t KeyAt(const double* slot) {
+  std::uint64_t k;
+  std::memcpy(&k, slot, sizeof k);
+  return k;
+}
+
+void SetKey(double* slot, std::uint64_t k) { std::memcpy(slot, &k, sizeof k); }
+
+// In-place MSD radix sort (American flag sort) of the keys in [a, a + n) on
+// their 8-bit digits from `shift` down, ascending.
+void RadixSortKeys(double* a, std::size_t n, int shift) {
+  constexpr std::size_t kSmall = 64;
+  if (n < kSmall) {  // insertion sort: buckets this small are cheaper compared
+    for (std::size_t i = 1; i < n; ++i) {
+      const std::uint64_t k = KeyAt(a + i);
+      std::size_t j = i;
+      for (; j > 0 && KeyAt(a + j - 1) > k; --j) SetKey(a + j, KeyAt(a + j - 1));
+      SetKey(a + j, k);
+    }
+    return;
+  }
+  constexpr std::size_t kBuckets = 256;
+  const auto digit = [shift](std::uint64_t k) { return (k >> shift) & (kBuckets - 1); };
+  std::array<std::size_t, kBuckets> count{}, next{}, end{};
+  for (std::size_t i = 0; i < n; ++i) ++count[digit(KeyAt(a + i))];
+  std::size_t total = 0;
+  for (std::size_t b = 0; b < kBuckets; ++b) {
+    next[b] = total;
+    total += count[b];
+    end[b] = total;
+  }
+  const std::array<std::size_t, kBuckets> begin = next;
+  // Each key is moved into its bucket by following the cycle it starts.
+  for (std::size_t b = 0; b < kBuckets; ++b) {
+    while (next[b] < end[b]) {
+      std::uint64_t k = KeyAt(a + next[b]);
+      for (std::size_t d = digit(k); d != b; d = digit(k)) {
+        const std::uint64_t displaced = KeyAt(a + next[d]);
+        SetKey(a + next[d]++, k);
+        k = displaced;
+      }
+      SetKey(a + next[b]++, k);
+    }
+  }
+  if (shift == 0) return;
+  for (std::size_t b = 0; b < kBuckets; ++b) {
+    if (count[b] > 1) RadixSortKeys(a + begin[b], count[b], shift - 8);
+  }
+}
+
 }  // namespace
 
-// An LSD radix sort on 16-bit digits of OrderKey: four linear passes
-// instead of N log N comparisons.
+// Sorted by OrderKey with an in-place radix sort: linear passes instead of
+// N log N comparisons, and no buffer beyond the result (docs/performance.md,
+// "Memory at scale").
 std::vector<double> SortedDescending(const double* x, std::size_t n) {
-  if (n < 4096) {  // below that the 2¹⁶ buckets cost more than comparing
-    std::vector<double> sorted(x, x + n);
-    std::sort(sorted.begin(), sorted.end(),
-              [](double a, double b) { return OrderKey(a) > OrderKey(b); });
-    return sorted;
-  }
-  std::vector<std::uint64_t> keys(n), spare(n);
-  for (std::size_t i = 0; i < n; ++i) keys[i] = ~OrderKey(x[i]);
-  constexpr int kDigitBits = 16;
-  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
-  std::vector<std::size_t> count(kBuckets);
-  for (int shift = 0; shift < 64; shift += kDigitBits) {
-    std::fill(count.begin(), count.end(), 0);
-    for (std::uint64_t k : keys) ++count[(k >> shift) & (kBuckets - 1)];
-    if (count[(keys.empty() ? 0 : keys[0] >> shift) & (kBuckets - 1)] == n) continue;  // one digit
-    std::size_t total = 0;
-    for (std::size_t& c : count) total += std::exchange(c, total);
-    for (std::uint64_t k : keys) spare[count[(k >> shift) & (kBuckets - 1)]++] = k;
-    keys.swap(spare);
-  }
   std::vector<double> sorted(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t key = ~keys[i];
+  for (std::size_t i = 0; i < n; ++i) SetKey(&sorted[i], ~OrderKey(x[i]));  // ascending keys
+  RadixSortKeys(sorted.data(), n, 56);
+  for (double& slot : sorted) {
+    const std::uint64_t key = ~KeyAt(&slot);
     const std::uint64_t bits = (key >> 63) != 0 ? key & ~(std::uint64_t{1} << 63) : ~key;
-    std::memcpy(&sorted[i], &bits, sizeof bits);
+    std::memcpy(&slot, &bits, sizeof bits);
   }
   return sorted;
 }

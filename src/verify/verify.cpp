@@ -155,31 +155,67 @@ double ScaledCondition(const Dataset& data, const Eigen::MatrixXd& q) {
   return lo > 0 ? eig.eigenvalues().maxCoeff() / lo : kInf;
 }
 
-// N x 3: V, V̇ − 2ξᵀGw (what the input does not explain), and V̇.
-// bw: InputRates(data, gain) (empty without input).
+// Rows per block of the per-sample products: ξQ and Bw of one block (a few
+// hundred kB), never N x n (docs/performance.md, "Memory at scale").
+constexpr Eigen::Index kBlockRows = 4096;
+
+// InputRates' condition: a gain for every input column.
+bool HasGain(const Dataset& data, const Eigen::MatrixXd& gain) {
+  return gain.cols() > 0 && gain.cols() == data.input.cols();
+}
+
+// N x 2: V and V̇c = V̇ − 2ξᵀGw (what the input does not explain), G = Q·gain
+// (gain: n x p, empty without input), formed a block of rows at a time. V̇
+// itself is not kept: InputPart gives V̇ − V̇c where it is needed.
 Eigen::MatrixXd EvaluateRates(const Dataset& data, const Eigen::MatrixXd& q,
-                              const Eigen::MatrixXd& bw) {
-  const Eigen::MatrixXd xq = data.xi * q;  // N x n; Q symmetric
-  Eigen::MatrixXd out(data.samples(), 3);
-  if (xq.cols() == 0) return out.setZero();
-  // Column by column: contiguous and vectorised.
-  out.col(0) = xq.col(0).cwiseProduct(data.xi.col(0));
-  out.col(2) = xq.col(0).cwiseProduct(data.xi_dot.col(0));
-  for (Eigen::Index j = 1; j < xq.cols(); ++j) {
-    out.col(0).array() += xq.col(j).array() * data.xi.col(j).array();
-    out.col(2).array() += xq.col(j).array() * data.xi_dot.col(j).array();
+                              const Eigen::MatrixXd& gain) {
+  const Eigen::Index n = data.samples();
+  Eigen::MatrixXd out(n, 2);
+  if (data.xi.cols() == 0) return out.setZero();
+  const bool input = HasGain(data, gain);
+  Eigen::MatrixXd xq, bw;
+  for (Eigen::Index begin = 0; begin < n; begin += kBlockRows) {
+    const Eigen::Index rows = std::min(kBlockRows, n - begin);
+    xq.noalias() = data.xi.middleRows(begin, rows) * q;  // Q symmetric
+    auto v = out.col(0).segment(begin, rows);
+    auto vc = out.col(1).segment(begin, rows);
+    // Column by column: contiguous and vectorised.
+    v = xq.col(0).cwiseProduct(data.xi.col(0).segment(begin, rows));
+    vc = xq.col(0).cwiseProduct(data.xi_dot.col(0).segment(begin, rows));
+    for (Eigen::Index j = 1; j < xq.cols(); ++j) {
+      v.array() += xq.col(j).array() * data.xi.col(j).segment(begin, rows).array();
+      vc.array() += xq.col(j).array() * data.xi_dot.col(j).segment(begin, rows).array();
+    }
+    vc *= 2.0;
+    // g = 2 ξᵀ Q B w = 2 (ξQ)·(B w), row by row.
+    if (input) {
+      bw.noalias() = data.input.middleRows(begin, rows) * gain.transpose();
+      vc -= 2.0 * xq.cwiseProduct(bw).rowwise().sum();
+    }
   }
-  out.col(2) *= 2.0;
-  out.col(1) = out.col(2);
-  // g = 2 ξᵀ Q B w = 2 (ξQ)·(B w), row by row.
-  if (bw.size() > 0) out.col(1) -= 2.0 * xq.cwiseProduct(bw).rowwise().sum();
   return out;
+}
+
+// g_i = 2 ξᵢᵀ Q B wᵢ = V̇_i − V̇c_i, the input's share of V's change at one
+// sample (0 without input).
+double InputPart(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd& gain,
+                 Eigen::Index i) {
+  if (!HasGain(data, gain)) return 0.0;
+  double g = 0;  // loops, not row products: no allocation per sample
+  for (Eigen::Index j = 0; j < q.cols(); ++j) {
+    double xq = 0, bw = 0;
+    for (Eigen::Index k = 0; k < q.rows(); ++k) xq += data.xi(i, k) * q(k, j);
+    for (Eigen::Index l = 0; l < gain.cols(); ++l) bw += data.input(i, l) * gain(j, l);
+    g += xq * bw;
+  }
+  return 2.0 * g;
 }
 
 // What does not depend on λ: computed once per (data, Q, G).
 struct Evaluated {
   Eigen::MatrixXd q;
-  Eigen::MatrixXd vd;            // N x 3: V, V̇c, V̇
+  Eigen::MatrixXd vd;            // N x 2: V, V̇c
+  Eigen::MatrixXd gain;          // B, n x p (empty without input)
   std::vector<double> v_sorted;  // V, descending
   Eigen::MatrixXd q_inv;
   Eigen::VectorXd max_abs_error;  // per axis
@@ -214,14 +250,16 @@ bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions&
 }
 
 // Growth into the largest V, and whether the log recovers (docs/verdict.md,
-// "evidence against contraction"). vd: N x 3 (V, V̇c, V̇) of one quadratic
-// form; v_sigma: its V of the 1σ noise ellipse.
-GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double v_sigma,
-                          const VerifyOptions& options) {
+// "evidence against contraction"). v: the N values of one quadratic form V;
+// input_part(i): V̇ − V̇c at sample i, the input's share of its change
+// (computed where needed: no N x 3 matrix per axis); v_sigma: its V of the
+// 1σ noise ellipse.
+template <typename InputPart>
+GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart& input_part,
+                          double v_sigma, const VerifyOptions& options) {
   GrowthEvidence g;
   const Eigen::Index n = data.samples();
   if (n == 0) return g;
-  const double* v = vd.col(0).data();
   Eigen::Index peak = 0;
   for (Eigen::Index i = 1; i < n; ++i) {
     if (v[i] > v[peak]) peak = i;
@@ -258,9 +296,9 @@ GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double
   double explained = 0;
   for (Eigen::Index i = std::max(rise, seg.begin + 1); i <= peak; ++i) {
     const double dt = data.time[i] - data.time[i - 1];
-    explained += 0.5 * dt *
-                 ((vd(i, 2) - vd(i, 1)) / std::max(v[i], floor_v) +
-                  (vd(i - 1, 2) - vd(i - 1, 1)) / std::max(v[i - 1], floor_v));
+    explained +=
+        0.5 * dt *
+        (input_part(i) / std::max(v[i], floor_v) + input_part(i - 1) / std::max(v[i - 1], floor_v));
   }
   const double unexplained = std::max(0.0, total - std::max(0.0, explained));
   g.factor = std::exp(0.5 * unexplained);
@@ -288,27 +326,39 @@ GrowthEvidence FindGrowth(const Dataset& data, const Eigen::MatrixXd& vd, double
 
 // The part of V on one axis: ξ_k = (e_k, ė_k) under the 2 x 2 block of Q, so
 // an unstable axis shows its own growth however little V weighs it (trap 6).
-GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q, const Eigen::MatrixXd& bw,
-                          int k, const VerifyOptions& options) {
+GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
+                          const Eigen::MatrixXd& gain, int k, const VerifyOptions& options) {
   const int m = data.axis_count();
   const Eigen::Index n = data.samples();
   const std::array<Eigen::Index, 2> idx = {k, m + k};
   Eigen::Matrix2d qk;
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b) qk(a, b) = q(idx[a], idx[b]);
-  Eigen::MatrixXd vd(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector2d x(data.xi(i, idx[0]), data.xi(i, idx[1]));
-    const Eigen::Vector2d xd(data.xi_dot(i, idx[0]), data.xi_dot(i, idx[1]));
-    const Eigen::Vector2d qx = qk * x;
-    vd(i, 0) = x.dot(qx);
-    vd(i, 2) = 2 * qx.dot(xd);
-    vd(i, 1) = vd(i, 2);
-    if (bw.size() > 0) vd(i, 1) -= 2 * qx.dot(Eigen::Vector2d(bw(i, idx[0]), bw(i, idx[1])));
+  const bool input = HasGain(data, gain);
+  Eigen::MatrixXd gk(2, input ? gain.cols() : 0);  // the axis' rows of B
+  if (input) {
+    gk.row(0) = gain.row(idx[0]);
+    gk.row(1) = gain.row(idx[1]);
   }
+  const auto state = [&](Eigen::Index i) {
+    return Eigen::Vector2d(data.xi(i, idx[0]), data.xi(i, idx[1]));
+  };
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2d x = state(i);
+    v[i] = x.dot(qk * x);
+  }
+  const auto input_part = [&](Eigen::Index i) {
+    const Eigen::Vector2d qx = qk * state(i);
+    const Eigen::Vector2d xd(data.xi_dot(i, idx[0]), data.xi_dot(i, idx[1]));
+    const double vdot = 2 * qx.dot(xd);
+    double vc = vdot;
+    if (input) vc -= 2 * qx.dot(gk * data.input.row(i).transpose());
+    return vdot - vc;
+  };
   const double inv00 = qk(1, 1) / qk.determinant();
   const double sigma = NoiseStd(data, k);
-  return FindGrowth(data, vd, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options);
+  return FindGrowth(data, v.data(), input_part, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options);
 }
 
 using Context = Verifier::Context;
@@ -316,7 +366,7 @@ using Context = Verifier::Context;
 Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   CheckGain(data, gain);
   Context ctx;
-  ctx.bw = InputRates(data, gain);
+  ctx.gain = gain;
   ctx.autonomous = IdentifyAutonomous(data, gain);
   ctx.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
   ctx.window_samples = WindowSamples(data);
@@ -328,14 +378,27 @@ Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   return ctx;
 }
 
+// Correlation of the normalised decrease along each segment, in samples
+// (its N-sized runs are freed on return).
+double DecreaseCorrelation(const Dataset& data, const Evaluated& ev) {
+  std::vector<std::vector<double>> runs;
+  for (const Segment& s : SegmentsOf(data)) {
+    std::vector<double> r;
+    r.reserve(static_cast<std::size_t>(s.end - s.begin));
+    for (Eigen::Index i = s.begin; i < s.end; ++i)
+      r.push_back(ev.vd(i, 1) / std::max(ev.vd(i, 0), std::max(ev.noise_level, 1e-300)));
+    runs.push_back(std::move(r));
+  }
+  const auto lag_cap = static_cast<std::size_t>(std::ceil(4 * ev.window_samples)) + 10;
+  return std::min(IntegratedAutocorrelationTime(runs, lag_cap), ev.window_samples);
+}
+
 Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Context& ctx,
                    const VerifyOptions& options) {
   CheckQ(data, q_in);
   Evaluated ev;
   ev.q = 0.5 * (q_in + q_in.transpose());
-  const Eigen::MatrixXd& bw = ctx.bw;
-  ev.vd = EvaluateRates(data, ev.q, bw);
-  ev.v_sorted = SortedDescending(ev.vd.col(0).data(), static_cast<std::size_t>(ev.vd.rows()));
+  ev.vd = EvaluateRates(data, ev.q, ctx.gain);
   ev.q_inv = ev.q.llt().solve(Eigen::MatrixXd::Identity(ev.q.rows(), ev.q.cols()));
   const int m = data.axis_count();
   ev.max_abs_error = ctx.max_abs_error;
@@ -349,17 +412,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   }
   ev.noise_level = options.floor_sigmas * options.floor_sigmas * ev.v_sigma;
   ev.clean_level = options.clean_sigmas * options.clean_sigmas * ev.v_sigma;
-  // Correlation of the normalised decrease along each segment.
-  std::vector<std::vector<double>> runs;
-  for (const Segment& s : SegmentsOf(data)) {
-    std::vector<double> r;
-    r.reserve(static_cast<std::size_t>(s.end - s.begin));
-    for (Eigen::Index i = s.begin; i < s.end; ++i)
-      r.push_back(ev.vd(i, 1) / std::max(ev.vd(i, 0), std::max(ev.noise_level, 1e-300)));
-    runs.push_back(std::move(r));
-  }
-  const auto lag_cap = static_cast<std::size_t>(std::ceil(4 * ev.window_samples)) + 10;
-  ev.tau = std::min(IntegratedAutocorrelationTime(runs, lag_cap), ev.window_samples);
+  ev.tau = DecreaseCorrelation(data, ev);
   ev.autonomous = ctx.autonomous;
   ev.has_input = ctx.has_input;
   const bool uninformative = ev.autonomous.r_squared < kUninformativeRSquared;
@@ -370,15 +423,19 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
     }
     return g;
   };
-  ev.growth = gate(FindGrowth(data, ev.vd, ev.v_sigma, options));
+  ev.gain = ctx.gain;
+  const auto input_part = [&](Eigen::Index i) { return InputPart(data, ev.q, ev.gain, i); };
+  ev.growth = gate(FindGrowth(data, ev.vd.col(0).data(), input_part, ev.v_sigma, options));
   for (int k = 0; k < m; ++k) {
-    GrowthEvidence axis = gate(AxisGrowth(data, ev.q, bw, k, options));
+    GrowthEvidence axis = gate(AxisGrowth(data, ev.q, ctx.gain, k, options));
     ev.axis_orbit.push_back(axis.orbit);
     if (axis.decisive && !ev.growth.decisive && !Quiet(data, ev, k, options)) {
       ev.growth = axis;
       ev.growth.axis = data.axes[static_cast<std::size_t>(k)];
     }
   }
+  // Last: the sort's buffers are not held while the growth is sought.
+  ev.v_sorted = SortedDescending(ev.vd.col(0).data(), static_cast<std::size_t>(ev.vd.rows()));
   return ev;
 }
 
@@ -473,8 +530,9 @@ void DescribeViolations(const Dataset& data, const Evaluated& ev, double lambda,
   for (Eigen::Index i = 0; i < ev.vd.rows(); ++i) {
     if (!(ev.vd(i, 0) > level)) continue;
     if (Threshold(ev.vd(i, 0), ev.vd(i, 1), lambda) > level) idx.push_back(i);
-    growth += std::max(0.0, ev.vd(i, 2));
-    unexplained += std::max(0.0, std::min(ev.vd(i, 2), ev.vd(i, 1)));
+    const double vdot = ev.vd(i, 1) + InputPart(data, ev.q, ev.gain, i);
+    growth += std::max(0.0, vdot);
+    unexplained += std::max(0.0, std::min(vdot, ev.vd(i, 1)));
   }
   out->input_explained_share = growth > 0 ? std::clamp(1 - unexplained / growth, 0.0, 1.0) : 0.0;
   const auto excess = [&](Eigen::Index i) {
@@ -720,18 +778,18 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
   const auto half = static_cast<Eigen::Index>(std::ceil(0.5 * ev.window_samples));
-  // −Σ V̇c / Σ V over the window around each sample (a ratio of sums: a
-  // sample near the floor does not dominate its neighbours).
-  Eigen::VectorXd averaged(n);
-  for (const Segment& s : SegmentsOf(data)) {
-    for (Eigen::Index i = s.begin; i < s.end; ++i) {
-      const Eigen::Index lo = std::max(s.begin, i - half);
-      const Eigen::Index len = std::min(s.end - 1, i + half) - lo + 1;
-      const double sum_v = ev.vd.col(0).segment(lo, len).sum();
-      averaged[i] = sum_v > 0 ? -ev.vd.col(1).segment(lo, len).sum() / sum_v : 0.0;
-    }
-  }
+  const std::vector<Segment> segments = SegmentsOf(data);
+  // −Σ V̇c / Σ V over the window around sample i of segment s (a ratio of
+  // sums: a sample near the floor does not dominate its neighbours), formed
+  // where it is used rather than kept for all N samples.
+  const auto averaged = [&](const Segment& s, Eigen::Index i) {
+    const Eigen::Index lo = std::max(s.begin, i - half);
+    const Eigen::Index len = std::min(s.end - 1, i + half) - lo + 1;
+    const double sum_v = ev.vd.col(0).segment(lo, len).sum();
+    return sum_v > 0 ? -ev.vd.col(1).segment(lo, len).sum() / sum_v : 0.0;
+  };
   auto collect = [&](double above, std::vector<double>* clean, std::vector<double>* noisy) {
+    auto seg = segments.begin();
     for (Eigen::Index i = 0; i < n; ++i) {
       const double v = ev.vd(i, 0);
       if (!(v > above) || !(v > 0)) continue;
@@ -739,9 +797,11 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level,
       // rate is exact enough; averaging would round off an orbit's slowest phase.
       if (v >= 100 * ev.clean_level) {
         clean->push_back(-ev.vd(i, 1) / v);
-      } else {
-        (v >= ev.clean_level ? clean : noisy)->push_back(averaged[i]);
+        continue;
       }
+      while (seg != segments.end() && seg->end <= i) ++seg;
+      const double rate = seg != segments.end() && i >= seg->begin ? averaged(*seg, i) : 0.0;
+      (v >= ev.clean_level ? clean : noisy)->push_back(rate);
     }
   };
   std::vector<double> clean, noisy;
@@ -769,6 +829,7 @@ Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& opti
   r.level = LevelRate(data, ev, options, hint);
   if (!(r.level > 0)) return r;
   const double level = ScanLevel(ev, r.level, options).level;
+  std::vector<double>().swap(ev.scan_thresholds);  // no more scans: N doubles freed
   r.reported = std::min(r.level, ObservedRate(data, ev, level, options));
   return r;
 }
@@ -781,7 +842,7 @@ double DecreaseThreshold(double v, double vdot, double lambda) {
 
 Eigen::MatrixXd EvaluateCertificate(const Dataset& data, const Eigen::MatrixXd& q, double lambda,
                                     const Eigen::MatrixXd& input_gain) {
-  const Eigen::MatrixXd rates = EvaluateRates(data, q, InputRates(data, input_gain));
+  const Eigen::MatrixXd rates = EvaluateRates(data, q, input_gain);
   Eigen::MatrixXd vc(data.samples(), 3);
   vc.col(0) = rates.col(0);
   vc.col(1) = rates.col(1) + lambda * rates.col(0);
