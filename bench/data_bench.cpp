@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -57,13 +58,22 @@ lyapcert::ColumnSpec Columns(const std::vector<std::string>& axes, bool position
   return c;
 }
 
+// Bytes the dataset's arrays hold per sample: the floor under the peak
+// memory of a certify of it (docs/performance.md, "Memory at scale").
+double DatasetBytesPerRow(const lyapcert::Dataset& d) {
+  const Eigen::Index doubles = d.time.size() + d.xi.size() + d.xi_dot.size() + d.reference.size() +
+                               d.state.size() + d.input.size();
+  return static_cast<double>(sizeof(double)) * static_cast<double>(doubles) /
+         static_cast<double>(std::max<Eigen::Index>(d.samples(), 1));
+}
+
 // Args: rows, axes, positions (0: e, ė, ë columns given; 1: r and x only).
 // Times LoadCsv of `path` (one untimed warm-up), reports rows/s and MB/s,
 // and removes the file.
 void TimeLoadCsv(benchmark::State& state, const fs::path& path, const lyapcert::ColumnSpec& columns,
                  Eigen::Index rows) {
   const auto bytes = static_cast<double>(fs::file_size(path));
-  benchmark::DoNotOptimize(lyapcert::LoadCsv(path.string(), columns).xi.data());  // warm-up
+  const double dataset_bytes = DatasetBytesPerRow(lyapcert::LoadCsv(path.string(), columns));
   for (auto _ : state) {
     const lyapcert::Dataset d = lyapcert::LoadCsv(path.string(), columns);
     benchmark::DoNotOptimize(d.xi.data());
@@ -74,6 +84,7 @@ void TimeLoadCsv(benchmark::State& state, const fs::path& path, const lyapcert::
   state.counters["MB/s"] =
       benchmark::Counter(bytes * iterations / 1e6, benchmark::Counter::kIsRate);
   state.counters["file_MB"] = bytes / 1e6;
+  state.counters["dataset_B/row"] = dataset_bytes;
   std::error_code ec;
   fs::remove(path, ec);
 }
@@ -134,11 +145,12 @@ void BM_MakeDataset(benchmark::State& state) {
   const Eigen::Index rows = state.range(0);
   const int axes = static_cast<int>(state.range(1));
   const lyapcert::RawSeries series = Series(rows, axes, true);
-  benchmark::DoNotOptimize(lyapcert::MakeDataset(series).xi.data());  // warm-up
+  const double dataset_bytes = DatasetBytesPerRow(lyapcert::MakeDataset(series));  // warm-up
   for (auto _ : state) {
     const lyapcert::Dataset d = lyapcert::MakeDataset(series);
     benchmark::DoNotOptimize(d.xi.data());
   }
+  state.counters["dataset_B/row"] = dataset_bytes;
   state.counters["rows/s"] =
       benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
