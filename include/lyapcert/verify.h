@@ -149,9 +149,10 @@ struct Verification {
                                      const Eigen::MatrixXd& input_gain = {});
 
 /// Verifies many candidate Q on one log (the learner's restarts, the convex
-/// cross-check's Q): what does not depend on Q — the input's part Bw, the
-/// free motion fitted to the log, the derivative window, the largest errors —
-/// is computed once, at construction. `data` must outlive the Verifier.
+/// cross-check's Q): what does not depend on Q — the free motion fitted to
+/// the log, the derivative window, the largest errors — is computed once, at
+/// construction (the input's part Bw is formed per block of samples with each
+/// Q: no N x n buffer is kept). `data` must outlive the Verifier.
 /// Verify and CertifiableRate above are one-shot uses of it.
 class Verifier {
  public:
