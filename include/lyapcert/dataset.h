@@ -111,6 +111,11 @@ struct LoadOptions {
   /// writer is silent — before it is an error naming the file; unset: wait
   /// (a regular file never waits).
   std::optional<double> read_timeout;
+  /// Keep the reference and state columns in Dataset::reference / state
+  /// (positions mode), which only the report's figures read. False frees
+  /// them once differentiated: 2m doubles per sample less (a 10⁷-row log,
+  /// docs/performance.md "Memory at scale"); the rest is the same.
+  bool keep_positions = true;
 };
 
 /// Reads a CSV log, streaming (memory follows the columns used), and

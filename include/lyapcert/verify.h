@@ -149,9 +149,10 @@ struct Verification {
                                      const Eigen::MatrixXd& input_gain = {});
 
 /// Verifies many candidate Q on one log (the learner's restarts, the convex
-/// cross-check's Q): what does not depend on Q — the input's part Bw, the
-/// free motion fitted to the log, the derivative window, the largest errors —
-/// is computed once, at construction. `data` must outlive the Verifier.
+/// cross-check's Q): what does not depend on Q — the free motion fitted to
+/// the log, the derivative window, the largest errors — is computed once, at
+/// construction (the input's part Bw is formed per block of samples with each
+/// Q: no N x n buffer is kept). `data` must outlive the Verifier.
 /// Verify and CertifiableRate above are one-shot uses of it.
 class Verifier {
  public:
@@ -173,7 +174,7 @@ class Verifier {
   /// Q-independent parts of the evaluation (internal; public for the
   /// verifier's own translation unit).
   struct Context {
-    Eigen::MatrixXd bw;             ///< N x n: B w (empty without input)
+    Eigen::MatrixXd gain;           ///< n x p: B (empty without input); B w is formed per block
     AutonomousFit autonomous;       ///< the best linear model of ξ̇ − Bw
     bool has_input = false;         ///< an input column with a non-zero gain
     double window_samples = 1;      ///< samples per derivative window
