@@ -13,6 +13,9 @@ foreach(source ${unit_tests})
     LYAPCERT_CLI="$<TARGET_FILE:lyapcert_cli>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# The signature test makes its keys with OpenSSL (as openssl genpkey would).
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+target_link_libraries(certificate_test PRIVATE OpenSSL::Crypto)
 
 # CLI-level tests (golden outputs, bad inputs, browser) register themselves here.
 file(GLOB cli_cmake CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)

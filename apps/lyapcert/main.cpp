@@ -185,8 +185,21 @@ struct LearnFlags {
 // these flags, never the ones a certificate file records (docs/certificate.md).
 struct VerifyFlags {
   lyapcert::VerifyOptions thresholds;
+  std::string key;  // --key: the issuer's Ed25519 public key
+
+  // "signature: valid (...)" when --key is given; throws InputError (exit
+  // 2) for an unsigned, otherwise signed or altered certificate.
+  [[nodiscard]] std::string CheckSignature(const lyapcert::StoredCertificate& cert,
+                                           const std::string& path) const {
+    if (key.empty()) return "";
+    return "signature: valid (" + lyapcert::CheckCertificateSignature(cert.json, path, key) + ", " +
+           key + ")\n";
+  }
 
   void Add(CLI::App& app) {
+    app.add_option("--key", key,
+                   "the issuer's Ed25519 public key (PEM): the certificate must carry its valid "
+                   "signature (certify --sign)");
     app.add_option("--violation-budget", thresholds.violation_budget,
                    "allowed share of violations outside the claimed set")
         ->capture_default_str();
@@ -265,17 +278,34 @@ struct ReportFlags {
   }
 };
 
-int RunCertify(const InputFlags& in, const LearnFlags& learn, const std::string& json_path,
+// Where certify writes its certificate, and the key it signs it with.
+struct CertificateFlags {
+  std::string json_path;
+  std::string sign_key;
+
+  void Add(CLI::App& app) {
+    app.add_option("--json", json_path, "write the certificate (JSON, written atomically)");
+    app.add_option("--sign", sign_key,
+                   "sign the certificate with this Ed25519 private key (PEM; openssl genpkey "
+                   "-algorithm ed25519): verify --key checks who issued it");
+  }
+};
+
+int RunCertify(const InputFlags& in, const LearnFlags& learn, const CertificateFlags& out,
                const ReportFlags& report, bool quiet, bool full) {
+  const std::string& json_path = out.json_path;
+  const std::string& sign_key = out.sign_key;
   lyapcert::CertifyOptions options = learn.Options();
   options.Validate();
+  if (!sign_key.empty()) lyapcert::CheckSigningKey(sign_key);  // before the work
   options.progress = TerminalProgress(quiet);
   lyapcert::LoadOptions load = in.Load();
   // Only the report's figures draw the reference and the state.
   load.keep_positions = !report.report.empty() || !report.plots.empty();
   const lyapcert::Dataset data = lyapcert::LoadLog(in.file, in.columns, load);
   const lyapcert::CertifyResult result = lyapcert::Certify(data, options);
-  const std::string json = lyapcert::CertificateJson(result, data, options, &in.columns, &load);
+  std::string json = lyapcert::CertificateJson(result, data, options, &in.columns, &load);
+  if (!sign_key.empty()) json = lyapcert::SignCertificate(json, sign_key);
   if (!json_path.empty()) lyapcert::WriteFileAtomically(json_path, json);
   if (!quiet) {
     std::cout << lyapcert::CertifySummary(result, data, full);
@@ -307,9 +337,10 @@ lyapcert::Dataset LoadLikeCertificate(const lyapcert::StoredCertificate& cert, I
 int RunVerify(const std::string& cert_path, const InputFlags& in, const VerifyFlags& flags,
               bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
+  const std::string signature = flags.CheckSignature(cert, cert_path);
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   const lyapcert::Reverification r = lyapcert::Reverify(cert, data, flags.thresholds);
-  if (!quiet) std::cout << lyapcert::VerifySummary(cert, data, r, cert_path);
+  if (!quiet) std::cout << signature << lyapcert::VerifySummary(cert, data, r, cert_path);
   return r.holds() ? kExitOk : kExitNegative;
 }
 
@@ -321,6 +352,8 @@ int RunVerify(const std::string& cert_path, const InputFlags& in, const VerifyFl
 int RunReport(const std::string& cert_path, const InputFlags& in, ReportFlags report,
               const VerifyFlags& flags, bool quiet) {
   const lyapcert::StoredCertificate cert = lyapcert::ReadCertificate(cert_path);
+  const std::string signature = flags.CheckSignature(cert, cert_path);
+  if (!quiet) std::cout << signature;
   const lyapcert::Dataset data = LoadLikeCertificate(cert, in);
   if (!cert.input_sha256.empty() && cert.input_sha256 != data.input_sha256 && !quiet) {
     std::cerr << "lyapcert: note: " << in.file
@@ -369,8 +402,9 @@ int RunDemo(const std::string& out_dir, const LearnFlags& learn, bool quiet) {
   ReportFlags report;
   report.report = (fs::path(out_dir) / "report.html").string();
   report.units = {"m"};
-  return RunCertify(in, learn, (fs::path(out_dir) / "certificate.json").string(), report, quiet,
-                    false);
+  CertificateFlags out;
+  out.json_path = (fs::path(out_dir) / "certificate.json").string();
+  return RunCertify(in, learn, out, report, quiet, false);
 }
 
 // `lyapcert topics FILE.ulg`: what a PX4 ULog holds, or (--dump) every
@@ -427,7 +461,7 @@ int main(int argc, char** argv) {
 
   bool quiet = false;
   bool full = false;
-  std::string json_path;
+  CertificateFlags certify_out;
 
   InputFlags certify_in;
   LearnFlags certify_learn;
@@ -435,7 +469,7 @@ int main(int argc, char** argv) {
       app.add_subcommand("certify", "learn a Lyapunov certificate from a log and verify it");
   certify_in.Add(*certify);
   certify_learn.Add(*certify);
-  certify->add_option("--json", json_path, "write the certificate (JSON, written atomically)");
+  certify_out.Add(*certify);
   ReportFlags certify_report;
   certify_report.Add(*certify, true);
   certify->add_flag("--quiet,-q", quiet, "print nothing; the exit code tells the verdict");
@@ -525,7 +559,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*certify)
-      return RunCertify(certify_in, certify_learn, json_path, certify_report, quiet, full);
+      return RunCertify(certify_in, certify_learn, certify_out, certify_report, quiet, full);
     if (*report) return RunReport(report_cert, report_in, report_flags, report_verify_flags, quiet);
     if (*verify) return RunVerify(cert_path, verify_in, verify_flags, quiet);
     if (*demo) return RunDemo(demo_dir, demo_learn, quiet);

@@ -52,6 +52,26 @@ struct StoredCertificate {
 /// Certificate.from_json); `source` stands for the file name in messages.
 [[nodiscard]] StoredCertificate ParseCertificate(std::string document, const std::string& source);
 
+/// Signatures (docs/certificate.md, "Signatures"): who issued a
+/// certificate, which its digest cannot say. Ed25519 through OpenSSL; keys
+/// are PEM files (openssl genpkey -algorithm ed25519; openssl pkey -pubout).
+///
+/// Throws InputError naming `key_pem` unless it is an Ed25519 private key.
+void CheckSigningKey(const std::string& key_pem);
+/// The certificate with a "signature" block: the key's public half and its
+/// signature of the digest's value. Throws InputError for a bad key or a
+/// certificate without a digest.
+[[nodiscard]] std::string SignCertificate(const std::string& certificate_json,
+                                          const std::string& key_pem);
+/// Checks that the certificate (its text; `source` names it in messages) is
+/// signed by the key in `public_key_pem` and that the signature matches its
+/// digest; returns a short description of the signer ("ed25519, key 1a2b...").
+/// Throws InputError (field "signature") when unsigned, signed by another
+/// key, or altered after signing. The digest itself is ReadCertificate's.
+[[nodiscard]] std::string CheckCertificateSignature(const std::string& certificate_json,
+                                                    const std::string& source,
+                                                    const std::string& public_key_pem);
+
 /// Writes `content` to `path` atomically (temporary file + rename); throws
 /// InputError if the directory is not writable.
 void WriteFileAtomically(const std::string& path, const std::string& content);

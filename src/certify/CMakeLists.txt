@@ -4,4 +4,5 @@ target_sources(lyapcert PRIVATE
   reverify.cpp
   summary.cpp
   digest.cpp
+  signature.cpp
   json_read.cpp)

@@ -3,6 +3,8 @@
 #include "lyapcert/certificate.h"
 
 #include <gtest/gtest.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -148,6 +150,69 @@ TEST(Certificate, IntegersAreRangeChecked) {
     EXPECT_NE(error.find("column 'dimension': "), std::string::npos) << error;
     EXPECT_NE(error.find("[2, 512]"), std::string::npos) << error;
   }
+}
+
+// A fresh Ed25519 key pair as PEM files in `dir` (what openssl genpkey and
+// openssl pkey -pubout write).
+void WriteKeyPair(const testing::TempDir& dir, const std::string& name) {
+  EVP_PKEY* key = EVP_PKEY_Q_keygen(nullptr, nullptr, "ED25519");
+  ASSERT_NE(key, nullptr);
+  FILE* secret = std::fopen(dir.File(name + ".pem").c_str(), "w");
+  FILE* pub = std::fopen(dir.File(name + ".pub").c_str(), "w");
+  ASSERT_TRUE(secret && pub);
+  EXPECT_EQ(PEM_write_PrivateKey(secret, key, nullptr, nullptr, 0, nullptr, nullptr), 1);
+  EXPECT_EQ(PEM_write_PUBKEY(pub, key), 1);
+  std::fclose(secret);
+  std::fclose(pub);
+  EVP_PKEY_free(key);
+}
+
+std::string SignatureError(const std::string& document, const std::string& key) {
+  try {
+    (void)CheckCertificateSignature(document, "cert.json", key);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Who issued it: a signature verifies with the issuer's public key only,
+// and not once anything it covers (the digest, hence every covered field)
+// or the signature itself has changed.
+TEST(Certificate, ASignatureNamesItsIssuerAndBreaksWithAnyAlteration) {
+  testing::TempDir dir("certificate_test");
+  WriteKeyPair(dir, "issuer");
+  WriteKeyPair(dir, "other");
+  const std::string unsigned_doc = Issued("stable_1axis").dump(2);
+  const std::string signed_doc = SignCertificate(unsigned_doc, dir.File("issuer.pem"));
+  const std::string signer =
+      CheckCertificateSignature(signed_doc, "cert.json", dir.File("issuer.pub"));
+  EXPECT_EQ(signer.rfind("ed25519, key ", 0), 0u) << signer;
+  // Signing leaves the digest valid: the signature is not a covered field.
+  const std::string path = dir.File("signed.json");
+  std::ofstream(path) << signed_doc;
+  EXPECT_EQ(ErrorOf(path), "");
+
+  EXPECT_NE(SignatureError(unsigned_doc, dir.File("issuer.pub")).find("not signed"),
+            std::string::npos);
+  EXPECT_NE(SignatureError(signed_doc, dir.File("other.pub")).find("made with another key"),
+            std::string::npos);
+  json edited = json::parse(signed_doc);
+  edited["lambda"] = 10.0;
+  certify::StampDigest(edited);  // re-stamped, as anyone could: the signature still breaks
+  EXPECT_NE(
+      SignatureError(edited.dump(), dir.File("issuer.pub")).find("altered after it was signed"),
+      std::string::npos);
+  json forged = json::parse(signed_doc);
+  std::string value = forged["signature"]["value"];
+  value[0] = value[0] == '0' ? '1' : '0';
+  forged["signature"]["value"] = value;
+  EXPECT_NE(SignatureError(forged.dump(), dir.File("issuer.pub")).find("altered"),
+            std::string::npos);
+  // Keys of the wrong kind are named.
+  EXPECT_THROW(CheckSigningKey(dir.File("issuer.pub")), InputError);
+  EXPECT_NE(SignatureError(signed_doc, dir.File("issuer.pem")).find("not a PEM public key"),
+            std::string::npos);
 }
 
 }  // namespace
