@@ -113,11 +113,10 @@ struct InputFlags {
                    "the state's measurement resolution (quantisation step), one value or one per "
                    "axis, e.g. 25 for ADS-B altitude in feet (default: detected from the log)")
         ->delimiter(',');
-    if (monitor) return;
-    app.add_option(
-        "--read-timeout", read_timeout,
-        "seconds to wait for the next byte of a FIFO or pipe before an error "
-        "(default: wait)");  // a stream has no window to select; malformed lines are always skipped
+    if (monitor) return;  // a stream has no window to select; malformed lines are always skipped
+    app.add_option("--read-timeout", read_timeout,
+                   "seconds to wait for the next byte of a FIFO or pipe before an error "
+                   "(default: wait)");
     app.add_option("--from", from, "first time stamp to use");
     app.add_option("--to", to, "last time stamp to use");
     app.add_flag("--skip-bad-rows", skip_bad_rows,

@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -25,6 +24,7 @@
 #include "data/csv_format.h"
 #include "data/sha256.h"
 #include "lyapcert/error.h"
+#include "support/option_check.h"
 
 namespace lyapcert {
 namespace data {
@@ -37,17 +37,6 @@ constexpr std::size_t kBlockBytes = 1 << 18;
 // file's apparent size: a sparse file (truncate -s 64G) or a device reports
 // a size its rows do not have.
 constexpr std::size_t kRowsForEstimate = 1024;
-// Reader bounds (docs/data.md; kMaxLineBytes, kMaxCellBytes in
-// csv_format.h): a longer line or cell is an error, so a stream without
-// line breaks (/dev/zero, a flood of bytes) never grows the buffer beyond
-// ~2 x kMaxLineBytes.
-
-std::string Seconds(double s) {
-  std::ostringstream out;
-  out << s;
-  return out.str();
-}
-
 // Reads lines from a file in large blocks, hashing every byte.
 class LineReader {
  public:
@@ -145,7 +134,7 @@ class LineReader {
         const int ready = ::poll(&p, 1, static_cast<int>(std::ceil(*timeout_ * 1000)));
         if (ready == 0) {
           throw InputError(path_, line_number_ + 1, "",
-                           "nothing to read for " + Seconds(*timeout_) +
+                           "nothing to read for " + internal::OptionValue(*timeout_) +
                                " s (read_timeout): is anything writing to it?");
         }
         if (ready < 0 && errno == EINTR) continue;

@@ -11,7 +11,9 @@
 
 namespace lyapcert::data {
 
-/// Longest line and longest cell the readers accept.
+/// Longest line and longest cell the readers accept (docs/data.md, "Reader
+/// bounds"): a longer one is an error, so a stream without line breaks
+/// (/dev/zero, a flood of bytes) never grows a buffer beyond ~2 lines.
 inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
 inline constexpr std::size_t kMaxCellBytes = 4096;
 

@@ -152,9 +152,6 @@ std::string SourceLabel(const MonitorOptions& options) {
   return options.source == "-" ? std::string("<stdin>") : options.source;
 }
 
-// The rows a window is built from: the load options of MonitorOptions
-// without from/to (the window is the time range) and with malformed lines
-// always skipped by the parser, never by the loader.
 std::unique_ptr<monitor::Recertifier> NewRecertifier(const MonitorOptions& options) {
   return std::make_unique<monitor::Recertifier>(options.certify, options.relearn_every,
                                                 options.every, options.confirm);
@@ -166,6 +163,9 @@ std::string JoinNames(const std::vector<std::string>& names) {
   return out;
 }
 
+// The rows a window is built from: the load options of MonitorOptions
+// without from/to (the window is the time range) and with malformed lines
+// always skipped by the parser, never by the loader.
 LoadOptions WindowLoadOptions(const LoadOptions& requested) {
   LoadOptions load = requested;
   load.from.reset();

@@ -9,14 +9,16 @@
 #include <memory>
 #include <string>
 
+#include "data/csv_format.h"
+
 namespace lyapcert {
 struct ColumnSpec;  // lyapcert/dataset.h (not included: Eigen after <resolv.h> breaks)
 }  // namespace lyapcert
 
 namespace lyapcert::monitor {
 
-/// Longest line a source buffers (the CSV reader's limit, docs/data.md).
-inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+/// Longest line a source buffers: the CSV reader's limit (docs/data.md).
+using data::kMaxLineBytes;
 
 class LineSource {
  public:

@@ -500,16 +500,24 @@ TEST(MonitorRun, RunsTheAlertCommandWhenTheStatusTurnsToNotCertified) {
 // once it has lasted `confirm` seconds of log time (a push the log does not
 // hold looks like growth while it lasts); until then the status is
 // inconclusive and says why.
-TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
+// The 20 s diverging loop replayed every 2 s with a 4 s confirmation: every
+// evaluation, and the summary.
+std::vector<MonitorEvaluation> ReplayDiverging(bool errors_only, MonitorSummary* summary) {
   TempDir dir;
   const std::string path = dir.File("diverging.csv");
-  WriteDivergingLog(path, 20, /*errors_only=*/true);
+  WriteDivergingLog(path, 20, errors_only);
   MonitorOptions options = Replay(path, 2);
   options.confirm = 4;
   std::vector<MonitorEvaluation> seen;
   options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
   std::ostringstream json, human;
-  const MonitorSummary summary = RunMonitor(options, json, human);
+  *summary = RunMonitor(options, json, human);
+  return seen;
+}
+
+TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
+  MonitorSummary summary;
+  const std::vector<MonitorEvaluation> seen = ReplayDiverging(/*errors_only=*/true, &summary);
   EXPECT_EQ(summary.alerts, 1u);
   double pending_since = -1, alerted = -1;
   for (const MonitorEvaluation& e : seen) {
@@ -529,15 +537,8 @@ TEST(MonitorRun, ANotCertifiedVerdictAlertsOnceItHasLastedTheConfirmationTime) {
 // Where the log holds its reference, growth it does not explain is the
 // error's own: it stands, and alerts, at the first evaluation that shows it.
 TEST(MonitorRun, GrowthTheLoggedReferenceDoesNotExplainAlertsAtOnce) {
-  TempDir dir;
-  const std::string path = dir.File("diverging.csv");
-  WriteDivergingLog(path, 20);
-  MonitorOptions options = Replay(path, 2);
-  options.confirm = 4;
-  std::vector<MonitorEvaluation> seen;
-  options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
-  std::ostringstream json, human;
-  const MonitorSummary summary = RunMonitor(options, json, human);
+  MonitorSummary summary;
+  const std::vector<MonitorEvaluation> seen = ReplayDiverging(/*errors_only=*/false, &summary);
   EXPECT_EQ(summary.alerts, 1u);
   const MonitorEvaluation* first = nullptr;
   for (const MonitorEvaluation& e : seen) {
