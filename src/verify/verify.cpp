@@ -225,6 +225,9 @@ struct Evaluated {
   double v_sigma = 0;         // V of the 1σ noise ellipse (binding axis)
   double noise_level = 0;     // floor_sigmas² · v_sigma
   double clean_level = 0;     // clean_sigmas² · v_sigma
+  // The largest level whose ellipse stays within max_bound_ratio of the
+  // largest error on every axis that left its noise floor (RaiseLevel's cap).
+  double level_cap = 0;
   GrowthEvidence growth;
   std::vector<bool> axis_orbit;  // per axis: its own block's orbit does not shrink
   AutonomousFit autonomous;      // the best linear model of ξ̇ − Bw
@@ -413,6 +416,12 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   ev.noise_level = options.floor_sigmas * options.floor_sigmas * ev.v_sigma;
   ev.clean_level = options.clean_sigmas * options.clean_sigmas * ev.v_sigma;
   ev.tau = DecreaseCorrelation(data, ev);
+  ev.level_cap = kInf;
+  for (int k = 0; k < m; ++k) {
+    if (Quiet(data, ev, k, options) || !(ev.q_inv(k, k) > 0)) continue;
+    const double reach = options.max_bound_ratio * ev.max_abs_error[k];
+    ev.level_cap = std::min(ev.level_cap, reach * reach / ev.q_inv(k, k));
+  }
   ev.autonomous = ctx.autonomous;
   ev.has_input = ctx.has_input;
   const bool uninformative = ev.autonomous.r_squared < kUninformativeRSquared;
@@ -452,6 +461,69 @@ struct LevelScan {
 // noisy one shares its window's noise with its neighbours.
 double Weight(const Evaluated& ev, double v) { return v >= ev.clean_level ? 1.0 : 1.0 / ev.tau; }
 
+double UpperViolationBound(const LevelScan& scan, double confidence) {
+  const auto trials = static_cast<long>(std::floor(scan.effective + 1e-9));
+  const auto failures =
+      std::min(trials, static_cast<long>(std::ceil(scan.effective_violations - 1e-9)));
+  return ClopperPearsonUpper(failures, trials, confidence);
+}
+
+// The scan's level is the smallest set outside which the violations stay
+// within the budget; when the evidence outside it is too thin for the
+// certifying bound, a larger set may still carry it: a claim of less, on the
+// samples above. Raising the level to a violation's threshold u_i leaves
+// that sample inside (or satisfied), so the candidates are the violations'
+// u_i, ascending, up to the level cap (docs/verdict.md, "the level the
+// evidence supports"). `scan` is replaced by the first candidate whose
+// bound passes; otherwise it is left as it was.
+void RaiseLevel(const Evaluated& ev, double lambda, const VerifyOptions& options, LevelScan* scan) {
+  struct Outside {
+    double v, u, w;
+  };
+  std::vector<Outside> outside;
+  outside.reserve(static_cast<std::size_t>(scan->outside));
+  for (Eigen::Index i = 0; i < ev.vd.rows(); ++i) {
+    const double v = ev.vd(i, 0);
+    if (v > scan->level) outside.push_back({v, Threshold(v, ev.vd(i, 1), lambda), Weight(ev, v)});
+  }
+  std::vector<Outside> violating;
+  for (const Outside& o : outside) {
+    if (o.u > scan->level) violating.push_back(o);
+  }
+  const auto by_v = [](const Outside& a, const Outside& b) { return a.v < b.v; };
+  const auto by_u = [](const Outside& a, const Outside& b) { return a.u < b.u; };
+  std::sort(outside.begin(), outside.end(), by_v);
+  std::sort(violating.begin(), violating.end(), by_u);
+  LevelScan raised = *scan;
+  std::size_t iv = 0, iu = 0;
+  long last_trials = -1, last_failures = -1;
+  while (iu < violating.size()) {
+    const double level = violating[iu].u;
+    if (level > ev.level_cap) return;
+    // Samples at or below the new level leave the count; so do violations
+    // whose threshold it reaches.
+    for (; iv < outside.size() && outside[iv].v <= level; ++iv) {
+      --raised.outside;
+      raised.effective -= outside[iv].w;
+      if (outside[iv].v >= ev.clean_level) --raised.clean;
+    }
+    for (; iu < violating.size() && violating[iu].u <= level; ++iu) {
+      --raised.violations;
+      raised.effective_violations -= violating[iu].w;
+    }
+    raised.level = level;
+    const auto trials = static_cast<long>(std::floor(raised.effective + 1e-9));
+    const auto failures = static_cast<long>(std::ceil(raised.effective_violations - 1e-9));
+    if (trials == last_trials && failures == last_failures) continue;  // the same bound
+    last_trials = trials;
+    last_failures = failures;
+    if (UpperViolationBound(raised, options.confidence) <= options.max_violation_bound) {
+      *scan = raised;
+      return;
+    }
+  }
+}
+
 LevelScan ScanLevel(const Evaluated& ev, double lambda, const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
   std::vector<double>& us = ev.scan_thresholds;
@@ -477,14 +549,10 @@ LevelScan ScanLevel(const Evaluated& ev, double lambda, const VerifyOptions& opt
       scan.effective_violations += w;
     }
   }
+  if (UpperViolationBound(scan, options.confidence) > options.max_violation_bound) {
+    RaiseLevel(ev, lambda, options, &scan);
+  }
   return scan;
-}
-
-double UpperViolationBound(const LevelScan& scan, double confidence) {
-  const auto trials = static_cast<long>(std::floor(scan.effective + 1e-9));
-  const auto failures =
-      std::min(trials, static_cast<long>(std::ceil(scan.effective_violations - 1e-9)));
-  return ClopperPearsonUpper(failures, trials, confidence);
 }
 
 std::string Join(const std::vector<std::string>& names) {

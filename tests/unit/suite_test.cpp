@@ -46,7 +46,6 @@ Miss KnownMiss(const std::string& name, Mode mode) {
   // without the input its forced orbit looks like an undamped one: inconclusive
   if (name == "sine_reference_stable")
     return mode == Mode::kErrors || mode == Mode::kGivenDerivatives ? Miss::kNotAlarm : Miss::kNone;
-  if (name == "adsb_capture_sparse") return Miss::kNotAlarm;  // inconclusive: thin evidence
   return Miss::kNone;
 }
 

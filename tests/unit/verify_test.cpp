@@ -9,6 +9,7 @@
 #include <random>
 #include <utility>
 
+#include "lyapcert/certify.h"
 #include "lyapcert/error.h"
 #include "lyapcert/scaling.h"
 #include "lyapcert/simulate.h"
@@ -243,6 +244,52 @@ TEST(Verify, NoiseFloorOnlyIsInconclusive) {
   const Verification v = Verify(d, Eigen::MatrixXd::Identity(2, 2), 0.1);
   EXPECT_EQ(v.verdict, Verdict::kInconclusive) << v.reason;
   EXPECT_NE(v.reason.find("noise floor"), std::string::npos);
+}
+
+// The claimed level may sit above the scan's (raised until the evidence
+// outside supports the certifying bound, docs/verdict.md): whatever level is
+// claimed, the counts reported outside it must be those of a plain recount,
+// and a raised level must keep every excited axis's bound within
+// max_bound_ratio. Checked on every labelled case at its learned certificate.
+TEST(Verify, CountsOutsideTheClaimedLevelMatchARecount) {
+  std::vector<LabelledCase> suite = LabelledSuite();
+  for (LabelledCase& c : ExtendedSuite()) suite.push_back(std::move(c));
+  const VerifyOptions options;
+  for (const LabelledCase& c : suite) {
+    CertifyOptions certify_options;
+    certify_options.cross_check = false;
+    const Dataset data = MakeDataset(Simulate(c.spec));
+    const CertifyResult r = Certify(data, certify_options);
+    const Verification& v = r.verification;
+    // The verifier evaluates the symmetric part of Q (its last bit may differ).
+    const Eigen::MatrixXd q = 0.5 * (r.q + r.q.transpose());
+    const Eigen::MatrixXd vc = EvaluateCertificate(data, q, r.lambda, r.input.gain);
+    const double clean_level =
+        std::pow(options.clean_sigmas / options.floor_sigmas, 2) * v.noise_level;
+    Eigen::Index outside = 0, violations = 0, clean = 0;
+    double effective = 0, effective_violations = 0;
+    for (Eigen::Index i = 0; i < vc.rows(); ++i) {
+      if (!(vc(i, 0) > v.level)) continue;
+      const double w = vc(i, 0) >= clean_level ? 1.0 : 1.0 / v.correlation_samples;
+      ++outside;
+      effective += w;
+      clean += vc(i, 0) >= clean_level;
+      if (DecreaseThreshold(vc(i, 0), vc(i, 2), r.lambda) > v.level) {
+        ++violations;
+        effective_violations += w;
+      }
+    }
+    EXPECT_EQ(v.samples_outside, outside) << c.spec.name;
+    EXPECT_EQ(v.violations, violations) << c.spec.name;
+    EXPECT_EQ(v.clean_samples, clean) << c.spec.name;
+    EXPECT_NEAR(v.effective_samples, effective, 1e-6 * std::max(1.0, effective)) << c.spec.name;
+    EXPECT_NEAR(v.effective_violations, effective_violations, 1e-6 * std::max(1.0, effective))
+        << c.spec.name;
+    if (r.verdict == Verdict::kCertified) {
+      EXPECT_LE(v.violation_rate_upper, options.max_violation_bound) << c.spec.name;
+      for (const AxisEvidence& axis : v.axes) EXPECT_LE(axis.bound_ratio, options.max_bound_ratio);
+    }
+  }
 }
 
 TEST(Verify, RejectsBadQ) {
