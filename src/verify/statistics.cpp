@@ -109,6 +109,14 @@ double ClopperPearsonUpper(long failures, long trials, double confidence) {
       static_cast<double>(trials), static_cast<double>(failures), 1.0 - confidence);
 }
 
+bool ClopperPearsonUpperAtMost(long failures, long trials, double confidence, double limit) {
+  if (trials <= 0 || failures >= trials) return limit >= 1.0;
+  if (!(limit < 1.0)) return true;
+  if (!(limit > 0.0)) return false;
+  const boost::math::binomial_distribution<double> at_limit(static_cast<double>(trials), limit);
+  return boost::math::cdf(at_limit, static_cast<double>(failures)) <= 1.0 - confidence;
+}
+
 }  // namespace lyapcert
 
 namespace lyapcert {

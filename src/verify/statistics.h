@@ -19,6 +19,11 @@ std::vector<double> SortedDescending(const double* x, std::size_t n);
 /// Returns 1 when trials == 0.
 double ClopperPearsonUpper(long failures, long trials, double confidence);
 
+/// ClopperPearsonUpper(failures, trials, confidence) <= limit, decided by one
+/// binomial CDF instead of the quantile's root search: the bound is at most
+/// `limit` iff P(X <= failures; trials, limit) <= 1 - confidence.
+bool ClopperPearsonUpperAtMost(long failures, long trials, double confidence, double limit);
+
 }  // namespace lyapcert
 
 namespace lyapcert {

@@ -461,11 +461,25 @@ struct LevelScan {
 // noisy one shares its window's noise with its neighbours.
 double Weight(const Evaluated& ev, double v) { return v >= ev.clean_level ? 1.0 : 1.0 / ev.tau; }
 
+// The binomial trials and failures of the effective counts: whole
+// independent samples, a partial violation counted as one.
+std::pair<long, long> Trials(double effective, double effective_violations) {
+  const auto trials = static_cast<long>(std::floor(effective + 1e-9));
+  const auto failures = std::min(trials, static_cast<long>(std::ceil(effective_violations - 1e-9)));
+  return {trials, failures};
+}
+
 double UpperViolationBound(const LevelScan& scan, double confidence) {
-  const auto trials = static_cast<long>(std::floor(scan.effective + 1e-9));
-  const auto failures =
-      std::min(trials, static_cast<long>(std::ceil(scan.effective_violations - 1e-9)));
+  const auto [trials, failures] = Trials(scan.effective, scan.effective_violations);
   return ClopperPearsonUpper(failures, trials, confidence);
+}
+
+// Whether the evidence supports a certificate: the 95 % violation bound is
+// within the certifying limit (one rule for the scan and the verdict).
+bool EvidenceSupports(double effective, double effective_violations, const VerifyOptions& options) {
+  const auto [trials, failures] = Trials(effective, effective_violations);
+  return ClopperPearsonUpperAtMost(failures, trials, options.confidence,
+                                   options.max_violation_bound);
 }
 
 // The scan's level is the smallest set outside which the violations stay
@@ -477,6 +491,9 @@ double UpperViolationBound(const LevelScan& scan, double confidence) {
 // evidence supports"). `scan` is replaced by the first candidate whose
 // bound passes; otherwise it is left as it was.
 void RaiseLevel(const Evaluated& ev, double lambda, const VerifyOptions& options, LevelScan* scan) {
+  // Raising only removes samples: hopeless when even none violating among
+  // all of them would not pass, or when no level above is a bound.
+  if (!(scan->level < ev.level_cap) || !EvidenceSupports(scan->effective, 0, options)) return;
   struct Outside {
     double v, u, w;
   };
@@ -512,12 +529,15 @@ void RaiseLevel(const Evaluated& ev, double lambda, const VerifyOptions& options
       raised.effective_violations -= violating[iu].w;
     }
     raised.level = level;
-    const auto trials = static_cast<long>(std::floor(raised.effective + 1e-9));
-    const auto failures = static_cast<long>(std::ceil(raised.effective_violations - 1e-9));
+    const auto [trials, failures] = Trials(raised.effective, raised.effective_violations);
     if (trials == last_trials && failures == last_failures) continue;  // the same bound
     last_trials = trials;
     last_failures = failures;
-    if (UpperViolationBound(raised, options.confidence) <= options.max_violation_bound) {
+    // The upper bound is at least the observed share: no CDF needed above it.
+    if (static_cast<double>(failures) > options.max_violation_bound * static_cast<double>(trials)) {
+      continue;
+    }
+    if (EvidenceSupports(raised.effective, raised.effective_violations, options)) {
       *scan = raised;
       return;
     }
@@ -549,7 +569,7 @@ LevelScan ScanLevel(const Evaluated& ev, double lambda, const VerifyOptions& opt
       scan.effective_violations += w;
     }
   }
-  if (UpperViolationBound(scan, options.confidence) > options.max_violation_bound) {
+  if (!EvidenceSupports(scan.effective, scan.effective_violations, options)) {
     RaiseLevel(ev, lambda, options, &scan);
   }
   return scan;
@@ -744,7 +764,7 @@ void Decide(const Dataset& data, const Evaluated& ev, double lambda, const Verif
     out->verdict = Verdict::kInconclusive;
     reason << "Q is too ill-conditioned in scaled coordinates (" << out->condition_scaled << " > "
            << options.max_condition << "): an axis could hide; it certifies nothing";
-  } else if (!(out->violation_rate_upper <= options.max_violation_bound)) {
+  } else if (!EvidenceSupports(out->effective_samples, out->effective_violations, options)) {
     out->verdict = Verdict::kInconclusive;
     reason << "contraction into V <= " << out->level
            << " is seen, but the evidence is thin: " << out->effective_samples

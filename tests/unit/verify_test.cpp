@@ -328,6 +328,27 @@ TEST(Statistics, ClopperPearsonKnownValues) {
   }
 }
 
+// The verdict's test of the bound (one CDF) agrees with the bound itself
+// (the quantile) everywhere except within rounding of the limit.
+TEST(Statistics, ClopperPearsonAtMostAgreesWithTheBound) {
+  int agreements = 0;
+  for (long trials : {0L, 1L, 5L, 11L, 12L, 40L, 200L, 5000L}) {
+    for (long failures = 0; failures <= std::min(trials, 60L); failures += 1 + failures / 4) {
+      for (double limit : {0.01, 0.1, 0.25, 0.5, 0.99}) {
+        const double bound = ClopperPearsonUpper(failures, trials, 0.95);
+        if (std::abs(bound - limit) < 1e-9) continue;
+        EXPECT_EQ(ClopperPearsonUpperAtMost(failures, trials, 0.95, limit), bound <= limit)
+            << failures << " of " << trials << ", limit " << limit << ", bound " << bound;
+        ++agreements;
+      }
+    }
+  }
+  EXPECT_GT(agreements, 200);
+  // 0 of 11 passes a 25 % limit (23.8 %), 0 of 10 does not (25.9 %).
+  EXPECT_TRUE(ClopperPearsonUpperAtMost(0, 11, 0.95, 0.25));
+  EXPECT_FALSE(ClopperPearsonUpperAtMost(0, 10, 0.95, 0.25));
+}
+
 TEST(Statistics, SortedDescendingMatchesAComparisonSort) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> normal;
