@@ -862,7 +862,7 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
 // within it; the decrease of V is not): the least of it on clean samples
 // (no budget: a noise-free orbit's slowest phase is not an outlier), a
 // budgeted quantile on noisy ones.
-double ObservedRate(const Dataset& data, const Evaluated& ev, double level,
+double ObservedRate(const Dataset& data, const Evaluated& ev, double level, double level_at_rest,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
   const auto half = static_cast<Eigen::Index>(std::ceil(0.5 * ev.window_samples));
@@ -876,28 +876,32 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level,
     const double sum_v = ev.vd.col(0).segment(lo, len).sum();
     return sum_v > 0 ? -ev.vd.col(1).segment(lo, len).sum() / sum_v : 0.0;
   };
-  auto collect = [&](double above, std::vector<double>* clean, std::vector<double>* noisy) {
+  auto collect = [&](double multiple, std::vector<double>* clean, std::vector<double>* noisy) {
     auto seg = segments.begin();
     for (Eigen::Index i = 0; i < n; ++i) {
       const double v = ev.vd(i, 0);
-      if (!(v > above) || !(v > 0)) continue;
+      if (!(v > 0)) continue;
       // Far above the noise (100x the clean level: 100 σ) a sample's own
-      // rate is exact enough; averaging would round off an orbit's slowest phase.
+      // rate is exact enough; averaging would round off an orbit's slowest
+      // phase. Such samples count from above the level at rest: the level
+      // at λ_level grows with the rate it is traded for (trap 13), and
+      // reading only above it would skip the slow phases of large orbits.
       if (v >= 100 * ev.clean_level) {
-        clean->push_back(-ev.vd(i, 1) / v);
+        if (v > multiple * level_at_rest) clean->push_back(-ev.vd(i, 1) / v);
         continue;
       }
+      if (!(v > multiple * level)) continue;
       while (seg != segments.end() && seg->end <= i) ++seg;
       const double rate = seg != segments.end() && i >= seg->begin ? averaged(*seg, i) : 0.0;
       (v >= ev.clean_level ? clean : noisy)->push_back(rate);
     }
   };
   std::vector<double> clean, noisy;
-  collect(kRateLevelMultiple * level, &clean, &noisy);
+  collect(kRateLevelMultiple, &clean, &noisy);
   if (static_cast<Eigen::Index>(clean.size() + noisy.size()) < kRateMinSamples) {
     clean.clear();
     noisy.clear();
-    collect(level, &clean, &noisy);
+    collect(1.0, &clean, &noisy);
   }
   if (clean.empty() && noisy.empty()) return 0;
   if (static_cast<Eigen::Index>(clean.size()) >= kRateMinSamples) {
@@ -916,9 +920,12 @@ Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& opti
   Rates r;
   r.level = LevelRate(data, ev, options, hint);
   if (!(r.level > 0)) return r;
+  // The level at rest (λ → 0: where V̇c ≤ 0 holds outside, within the
+  // budget) does not grow with the rate.
   const double level = ScanLevel(ev, r.level, options).level;
+  const double level_at_rest = ScanLevel(ev, 0.0, options).level;
   std::vector<double>().swap(ev.scan_thresholds);  // no more scans: N doubles freed
-  r.reported = std::min(r.level, ObservedRate(data, ev, level, options));
+  r.reported = std::min(r.level, ObservedRate(data, ev, level, level_at_rest, options));
   return r;
 }
 

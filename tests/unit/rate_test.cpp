@@ -1,0 +1,79 @@
+// The reported rate against known answers (DESIGN.md trap 13, issue 10):
+// on noise-free linear loops with exact derivatives, --method convex reports
+// λ_max within 2 % of the loop's best quadratic rate and never above it.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "lyapcert/certify.h"
+#include "support/linear_loop.h"
+
+namespace lyapcert {
+namespace {
+
+using testing::ClosedLoop;
+using testing::ExactLog;
+
+struct LinearLoop {
+  const char* name;
+  std::vector<double> stiffness, damping;  // per axis (diagonal K, D)
+  double coupling;                         // added to K's off-diagonal entries
+  double duration;                         // of each run, time units
+};
+
+// The best rate of a quadratic V for ξ̇ = Aξ (A diagonalisable): the largest
+// λ with AᵀQ + QA + λQ ≼ 0 for some Q ≻ 0 is 2·min|Re p| over A's poles.
+double BestQuadraticRate(const Eigen::MatrixXd& a) {
+  const Eigen::VectorXcd poles = Eigen::EigenSolver<Eigen::MatrixXd>(a).eigenvalues();
+  return 2 * (-poles.real().maxCoeff());
+}
+
+class NoiseFreeLinearLoop : public ::testing::TestWithParam<LinearLoop> {};
+
+TEST_P(NoiseFreeLinearLoop, ConvexRateIsTheBestRateNeverAbove) {
+  const LinearLoop& loop = GetParam();
+  const auto m = static_cast<Eigen::Index>(loop.stiffness.size());
+  Eigen::MatrixXd k = Eigen::MatrixXd::Constant(m, m, loop.coupling);
+  k.diagonal() = Eigen::Map<const Eigen::VectorXd>(loop.stiffness.data(), m);
+  const Eigen::MatrixXd d = Eigen::Map<const Eigen::VectorXd>(loop.damping.data(), m).asDiagonal();
+  const Eigen::MatrixXd a = ClosedLoop(k, d);
+  const double best = BestQuadraticRate(a);
+  ASSERT_GT(best, 0);
+  // Runs from 2n initial states in all directions (seeded), each long
+  // enough for the slowest mode to dominate its end.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  std::vector<Eigen::VectorXd> initial;
+  for (Eigen::Index i = 0; i < 2 * a.rows(); ++i) {
+    Eigen::VectorXd x(a.rows());
+    for (Eigen::Index j = 0; j < x.size(); ++j) x[j] = normal(rng);
+    initial.push_back(x);
+  }
+  std::vector<std::string> axes;
+  for (Eigen::Index j = 0; j < m; ++j) axes.push_back("x" + std::to_string(j));
+  const int steps = 600;
+  const Dataset data = ExactLog(a, initial, loop.duration / steps, steps, axes);
+  CertifyOptions options;
+  options.method = Method::kConvex;
+  options.cross_check = false;
+  const CertifyResult r = Certify(data, options);
+  ASSERT_EQ(r.verdict, Verdict::kCertified) << r.FullReport();
+  EXPECT_LE(r.verification.lambda_max, best * (1 + 1e-3)) << r.FullReport();
+  EXPECT_GE(r.verification.lambda_max, best * 0.98) << r.FullReport();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Loops, NoiseFreeLinearLoop,
+    ::testing::Values(LinearLoop{"underdamped_2", {4.0}, {2.0}, 0, 8},    // −1 ± i√3: 2
+                      LinearLoop{"fast_12", {100.0}, {12.0}, 0, 2},       // −6 ± 8i: 12
+                      LinearLoop{"slow_0_05", {0.0025}, {0.05}, 0, 600},  // −0.025 ± ...: 0.05
+                      LinearLoop{"real_poles", {2.0}, {3.0}, 0, 30},      // −1, −2: 2
+                      LinearLoop{"two_axes", {4.0, 9.0}, {2.0, 1.0}, 0, 30},  // slowest −0.5: 1
+                      LinearLoop{"two_coupled", {4.0, 3.0}, {2.5, 2.0}, 0.5, 30},
+                      LinearLoop{"three_axes", {100.0, 4.0, 1.0}, {10.0, 2.0, 1.6}, 0, 30}),
+    [](const ::testing::TestParamInfo<LinearLoop>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace lyapcert
