@@ -27,6 +27,16 @@ namespace {
 // not use it: it comes from the best certifiable rate of the learned Q.
 constexpr double kDefaultTrainingRateScaled = 0.1;
 
+// A second training runs at the rate of the free motion fitted to the log
+// (−2·max Re λ(Â): the best rate of a quadratic V for that linear model),
+// when the fit explains at least half of the accelerations' variance and
+// that rate is well above the default: a Q learned near the loop's own rate
+// certifies more of it (docs/learner.md). It only proposes candidates.
+constexpr double kRefitMinRSquared = 0.5;
+constexpr double kRefitMinRatio = 1.5;
+// Salt of the second training's seed (its restarts differ from the first's).
+constexpr std::uint64_t kRefitSeedSalt = 0x9e3779b97f4a7c15ULL;
+
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -51,7 +61,8 @@ std::vector<std::string> StateNames(const std::vector<std::string>& axes) {
 struct Candidate {
   Eigen::MatrixXd q;
   int run = -1;
-  double rate = 0;  // best certifiable λ of this Q
+  double refit_rate = 0;  // > 0: from the second training, at this rate (1/s)
+  double rate = 0;        // best certifiable λ of this Q
   Verification verification;
   double final_loss = std::numeric_limits<double>::infinity();
 };
@@ -322,6 +333,32 @@ std::vector<Candidate> NeuralCandidates(const ScaledData& scaled, double lambda_
   return candidates;
 }
 
+// The second training (kRefit*): candidates learned at the fitted free
+// motion's rate; none when the fit does not explain the log or its rate is
+// not well above `lambda_scaled`.
+std::vector<Candidate> RefitCandidates(const ScaledData& scaled, double lambda_scaled,
+                                       const CertifyOptions& options, const Dataset& data,
+                                       const Eigen::MatrixXd& gain, int threads) {
+  std::vector<Candidate> candidates;
+  const AutonomousFit fit = IdentifyAutonomous(data, gain);
+  const double fitted = -2 * fit.spectral_abscissa;  // 1/s
+  const double fitted_scaled = fitted / scaled.rate_scale;
+  if (!(fit.r_squared >= kRefitMinRSquared) || !(fitted_scaled > kRefitMinRatio * lambda_scaled)) {
+    return candidates;
+  }
+  const LearnResult refit =
+      LearnNeural(scaled, fitted_scaled, options.neural, options.seed ^ kRefitSeedSalt, threads);
+  for (const TrainingRun& run : refit.runs) {
+    if (run.diverged || !run.q_physical.allFinite()) continue;
+    Candidate c;
+    c.q = run.q_physical;
+    c.refit_rate = fitted;
+    if (!run.loss.empty()) c.final_loss = run.loss.back();
+    candidates.push_back(std::move(c));
+  }
+  return candidates;
+}
+
 // The reference reports the Q of its accepted run (else of its last try).
 std::vector<Candidate> PaperCandidates(const Dataset& data, const CertifyOptions& options,
                                        CertifyResult* result) {
@@ -437,6 +474,13 @@ void ChooseCandidate(std::vector<Candidate>& candidates, const TrainingRate& rat
   }
   result->best_run = best->run;
   result->q = best->q;
+  if (best->refit_rate > 0) {
+    std::ostringstream note;
+    note << "neural: the certificate's Q is from a second training at lambda = " << best->refit_rate
+         << " /s (the rate of the free motion fitted to the log; the runs "
+         << "listed trained at " << rate.scaled * scaled.rate_scale << " /s)";
+    result->notes.push_back(note.str());
+  }
   result->verify_options = options.verify;
   if (rate.given) {
     result->lambda = rate.fixed;
@@ -493,6 +537,12 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   switch (options.method) {
     case Method::kNeural:
       candidates = NeuralCandidates(scaled, rate.scaled, options, data, &result);
+      if (!rate.given) {
+        for (Candidate& c :
+             RefitCandidates(scaled, rate.scaled, options, data, gain, result.timings.threads)) {
+          candidates.push_back(std::move(c));
+        }
+      }
       break;
     case Method::kPaper:
       candidates = PaperCandidates(data, options, &result);

@@ -36,8 +36,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // independent samples (docs/verdict.md, eq. 4): isolated outliers at the very
 // top of the V range pass, a sustained run of them does not.
 constexpr double kScanFloorEffectiveSamples = 10;
-// The reported rate is read on samples this far above the level (V > 4v:
-// the level's share of V − v is at most a quarter there).
+// The reported rate is read on samples this far above the level at rest
+// (V > 4v₀: errors at least twice its bound).
 constexpr double kRateLevelMultiple = 4;
 constexpr Eigen::Index kRateMinSamples = 10;
 // The orbit evidence of a fitted linear model (docs/verdict.md): its slowest
@@ -857,12 +857,16 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
   return lo;
 }
 
-// The pure decay rate −V̇c/V observed on the samples far above the level,
-// averaged over one derivative window (the noise of V̇ estimates is shared
-// within it; the decrease of V is not): the least of it on clean samples
-// (no budget: a noise-free orbit's slowest phase is not an outlier), a
-// budgeted quantile on noisy ones.
-double ObservedRate(const Dataset& data, const Evaluated& ev, double level, double level_at_rest,
+// The pure decay rate −V̇c/V observed on large errors: the samples above
+// 4·v₀, v₀ the level at rest (λ → 0: where V̇c ≤ 0 holds outside, within the
+// budget), which does not grow with the rate it could be traded for (trap
+// 13). Far above the noise (100 σ) a sample's own rate, the least of them
+// (no budget: a noise-free orbit's slowest phase is not an outlier); nearer
+// the noise, −ΣV̇c/ΣV over one derivative window (the noise of V̇ estimates
+// is shared within it; the decrease of V is not), its budgeted quantile
+// (a least of many noisy windows is the noise's, not the loop's). The
+// reported rate is the smaller of the two.
+double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_rest,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
   const auto half = static_cast<Eigen::Index>(std::ceil(0.5 * ev.window_samples));
@@ -876,39 +880,34 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level, doub
     const double sum_v = ev.vd.col(0).segment(lo, len).sum();
     return sum_v > 0 ? -ev.vd.col(1).segment(lo, len).sum() / sum_v : 0.0;
   };
-  auto collect = [&](double multiple, std::vector<double>* clean, std::vector<double>* noisy) {
+  auto collect = [&](double above, std::vector<double>* own, std::vector<double>* windowed) {
     auto seg = segments.begin();
     for (Eigen::Index i = 0; i < n; ++i) {
       const double v = ev.vd(i, 0);
-      if (!(v > 0)) continue;
-      // Far above the noise (100x the clean level: 100 σ) a sample's own
-      // rate is exact enough; averaging would round off an orbit's slowest
-      // phase. Such samples count from above the level at rest: the level
-      // at λ_level grows with the rate it is traded for (trap 13), and
-      // reading only above it would skip the slow phases of large orbits.
+      if (!(v > above) || !(v > 0)) continue;
       if (v >= 100 * ev.clean_level) {
-        if (v > multiple * level_at_rest) clean->push_back(-ev.vd(i, 1) / v);
+        own->push_back(-ev.vd(i, 1) / v);
         continue;
       }
-      if (!(v > multiple * level)) continue;
       while (seg != segments.end() && seg->end <= i) ++seg;
-      const double rate = seg != segments.end() && i >= seg->begin ? averaged(*seg, i) : 0.0;
-      (v >= ev.clean_level ? clean : noisy)->push_back(rate);
+      windowed->push_back(seg != segments.end() && i >= seg->begin ? averaged(*seg, i) : 0.0);
     }
   };
-  std::vector<double> clean, noisy;
-  collect(kRateLevelMultiple, &clean, &noisy);
-  if (static_cast<Eigen::Index>(clean.size() + noisy.size()) < kRateMinSamples) {
-    clean.clear();
-    noisy.clear();
-    collect(1.0, &clean, &noisy);
+  std::vector<double> own, windowed;
+  collect(kRateLevelMultiple * level_at_rest, &own, &windowed);
+  if (static_cast<Eigen::Index>(own.size() + windowed.size()) < kRateMinSamples) {
+    own.clear();
+    windowed.clear();
+    collect(level_at_rest, &own, &windowed);
   }
-  if (clean.empty() && noisy.empty()) return 0;
-  if (static_cast<Eigen::Index>(clean.size()) >= kRateMinSamples) {
-    return std::max(0.0, *std::min_element(clean.begin(), clean.end()));
+  if (own.empty() && windowed.empty()) return 0;
+  double rate = kInf;
+  if (!own.empty()) rate = *std::min_element(own.begin(), own.end());
+  // A handful of windows next to many exact samples adds only noise.
+  if (own.empty() || static_cast<Eigen::Index>(windowed.size()) >= kRateMinSamples) {
+    rate = std::min(rate, Quantile(windowed, options.violation_budget));
   }
-  clean.insert(clean.end(), noisy.begin(), noisy.end());
-  return std::max(0.0, Quantile(clean, options.violation_budget));
+  return std::max(0.0, rate);
 }
 
 struct Rates {
@@ -920,12 +919,9 @@ Rates RateOf(const Dataset& data, const Evaluated& ev, const VerifyOptions& opti
   Rates r;
   r.level = LevelRate(data, ev, options, hint);
   if (!(r.level > 0)) return r;
-  // The level at rest (λ → 0: where V̇c ≤ 0 holds outside, within the
-  // budget) does not grow with the rate.
-  const double level = ScanLevel(ev, r.level, options).level;
   const double level_at_rest = ScanLevel(ev, 0.0, options).level;
   std::vector<double>().swap(ev.scan_thresholds);  // no more scans: N doubles freed
-  r.reported = std::min(r.level, ObservedRate(data, ev, level, level_at_rest, options));
+  r.reported = std::min(r.level, ObservedRate(data, ev, level_at_rest, options));
   return r;
 }
 

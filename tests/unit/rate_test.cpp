@@ -6,6 +6,9 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "lyapcert/certify.h"
 #include "support/linear_loop.h"
@@ -32,17 +35,14 @@ double BestQuadraticRate(const Eigen::MatrixXd& a) {
 
 class NoiseFreeLinearLoop : public ::testing::TestWithParam<LinearLoop> {};
 
-TEST_P(NoiseFreeLinearLoop, ConvexRateIsTheBestRateNeverAbove) {
-  const LinearLoop& loop = GetParam();
+// Runs from 2n initial states in all directions (seeded), each long enough
+// for the slowest mode to dominate its end; its best quadratic rate.
+std::pair<Dataset, double> ExactRuns(const LinearLoop& loop) {
   const auto m = static_cast<Eigen::Index>(loop.stiffness.size());
   Eigen::MatrixXd k = Eigen::MatrixXd::Constant(m, m, loop.coupling);
   k.diagonal() = Eigen::Map<const Eigen::VectorXd>(loop.stiffness.data(), m);
   const Eigen::MatrixXd d = Eigen::Map<const Eigen::VectorXd>(loop.damping.data(), m).asDiagonal();
   const Eigen::MatrixXd a = ClosedLoop(k, d);
-  const double best = BestQuadraticRate(a);
-  ASSERT_GT(best, 0);
-  // Runs from 2n initial states in all directions (seeded), each long
-  // enough for the slowest mode to dominate its end.
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal;
   std::vector<Eigen::VectorXd> initial;
@@ -54,7 +54,12 @@ TEST_P(NoiseFreeLinearLoop, ConvexRateIsTheBestRateNeverAbove) {
   std::vector<std::string> axes;
   for (Eigen::Index j = 0; j < m; ++j) axes.push_back("x" + std::to_string(j));
   const int steps = 600;
-  const Dataset data = ExactLog(a, initial, loop.duration / steps, steps, axes);
+  return {ExactLog(a, initial, loop.duration / steps, steps, axes), BestQuadraticRate(a)};
+}
+
+TEST_P(NoiseFreeLinearLoop, ConvexRateIsTheBestRateNeverAbove) {
+  const auto [data, best] = ExactRuns(GetParam());
+  ASSERT_GT(best, 0);
   CertifyOptions options;
   options.method = Method::kConvex;
   options.cross_check = false;
@@ -62,6 +67,19 @@ TEST_P(NoiseFreeLinearLoop, ConvexRateIsTheBestRateNeverAbove) {
   ASSERT_EQ(r.verdict, Verdict::kCertified) << r.FullReport();
   EXPECT_LE(r.verification.lambda_max, best * (1 + 1e-3)) << r.FullReport();
   EXPECT_GE(r.verification.lambda_max, best * 0.98) << r.FullReport();
+}
+
+// The default learner, with its second training at the fitted free motion's
+// rate (docs/learner.md): never above, and most of the best rate (94–100 %
+// measured; the first training alone gave 24–98 %).
+TEST_P(NoiseFreeLinearLoop, NeuralRateIsNearTheBestRateNeverAbove) {
+  const auto [data, best] = ExactRuns(GetParam());
+  CertifyOptions options;
+  options.cross_check = false;
+  const CertifyResult r = Certify(data, options);
+  ASSERT_EQ(r.verdict, Verdict::kCertified) << r.FullReport();
+  EXPECT_LE(r.verification.lambda_max, best * (1 + 1e-3)) << r.FullReport();
+  EXPECT_GE(r.verification.lambda_max, best * 0.9) << r.FullReport();
 }
 
 INSTANTIATE_TEST_SUITE_P(
