@@ -366,6 +366,35 @@ GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
 
 using Context = Verifier::Context;
 
+// The data's own quadratic form: each component of ξ in units of its RMS
+// over the log, Q₁ = diag(1/rms_j²). It does not depend on any learned Q.
+Eigen::MatrixXd UnitRmsForm(const Dataset& data) {
+  const Eigen::Index n = data.dimension();
+  const double samples = static_cast<double>(std::max<Eigen::Index>(1, data.samples()));
+  Eigen::VectorXd w(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double ms = data.xi.col(j).squaredNorm() / samples;
+    w[j] = ms > 0 ? 1.0 / ms : 1.0;
+  }
+  return w.asDiagonal();
+}
+
+// FindGrowth in the form V = ξᵀqξ (q n x n), its noise ellipse as Evaluate's.
+GrowthEvidence FormGrowth(const Dataset& data, const Eigen::MatrixXd& q,
+                          const Eigen::MatrixXd& gain, const VerifyOptions& options) {
+  const Eigen::Index n = data.samples();
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = data.xi.row(i).dot(data.xi.row(i) * q);
+  const Eigen::MatrixXd q_inv = q.inverse();
+  double v_sigma = 0;
+  for (int k = 0; k < data.axis_count(); ++k) {
+    const double sigma = NoiseStd(data, k);
+    if (q_inv(k, k) > 0) v_sigma = std::max(v_sigma, sigma * sigma / q_inv(k, k));
+  }
+  const auto input_part = [&](Eigen::Index i) { return InputPart(data, q, gain, i); };
+  return FindGrowth(data, v.data(), input_part, v_sigma, options);
+}
+
 Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   CheckGain(data, gain);
   Context ctx;
@@ -434,9 +463,19 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   };
   ev.gain = ctx.gain;
   const auto input_part = [&](Eigen::Index i) { return InputPart(data, ev.q, ev.gain, i); };
+  // Decisive growth must show in the data's own metric as well: growth that
+  // one Q's shape makes of a window ending on a gust is no evidence, and a
+  // different but equally good Q would not see it (docs/verdict.md).
+  const Eigen::MatrixXd unit_rms = UnitRmsForm(data);
   ev.growth = gate(FindGrowth(data, ev.vd.col(0).data(), input_part, ev.v_sigma, options));
+  if (ev.growth.decisive && !gate(FormGrowth(data, unit_rms, ev.gain, options)).decisive) {
+    ev.growth.decisive = false;
+  }
   for (int k = 0; k < m; ++k) {
     GrowthEvidence axis = gate(AxisGrowth(data, ev.q, ctx.gain, k, options));
+    if (axis.decisive && !gate(AxisGrowth(data, unit_rms, ctx.gain, k, options)).decisive) {
+      axis.decisive = false;
+    }
     ev.axis_orbit.push_back(axis.orbit);
     if (axis.decisive && !ev.growth.decisive && !Quiet(data, ev, k, options)) {
       ev.growth = axis;
