@@ -348,12 +348,18 @@ std::vector<Candidate> RefitCandidates(const ScaledData& scaled, double lambda_s
   }
   const LearnResult refit =
       LearnNeural(scaled, fitted_scaled, options.neural, options.seed ^ kRefitSeedSalt, threads);
+  // Its lowest-loss run only: each candidate costs a full verification (the
+  // rate search), and the restarts of one training differ little in rate.
+  const TrainingRun* best = nullptr;
   for (const TrainingRun& run : refit.runs) {
-    if (run.diverged || !run.q_physical.allFinite()) continue;
+    if (run.diverged || !run.q_physical.allFinite() || run.loss.empty()) continue;
+    if (best == nullptr || run.loss.back() < best->loss.back()) best = &run;
+  }
+  if (best != nullptr) {
     Candidate c;
-    c.q = run.q_physical;
+    c.q = best->q_physical;
     c.refit_rate = fitted;
-    if (!run.loss.empty()) c.final_loss = run.loss.back();
+    c.final_loss = best->loss.back();
     candidates.push_back(std::move(c));
   }
   return candidates;
