@@ -179,7 +179,12 @@ class Verifier {
     bool has_input = false;         ///< an input column with a non-zero gain
     double window_samples = 1;      ///< samples per derivative window
     Eigen::VectorXd max_abs_error;  ///< largest |e_k| per axis
+    Eigen::MatrixXd unit_rms;       ///< diag(1/rms_j²) of ξ: the growth check's own form
   };
+
+  /// The free motion fitted to the data (IdentifyAutonomous with this gain),
+  /// computed once with the verifier.
+  [[nodiscard]] const AutonomousFit& autonomous() const { return context_.autonomous; }
 
  private:
   const Dataset& data_;

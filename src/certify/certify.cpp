@@ -333,36 +333,32 @@ std::vector<Candidate> NeuralCandidates(const ScaledData& scaled, double lambda_
   return candidates;
 }
 
-// The second training (kRefit*): candidates learned at the fitted free
-// motion's rate; none when the fit does not explain the log or its rate is
-// not well above `lambda_scaled`.
-std::vector<Candidate> RefitCandidates(const ScaledData& scaled, double lambda_scaled,
-                                       const CertifyOptions& options, const Dataset& data,
-                                       const Eigen::MatrixXd& gain, int threads) {
-  std::vector<Candidate> candidates;
-  const AutonomousFit fit = IdentifyAutonomous(data, gain);
+// The second training (kRefit*): its lowest-loss run, learned at the rate
+// of the free motion fitted to the log (`fit`, the verifier's); none when
+// the fit does not explain the log or its rate is not well above
+// `lambda_scaled`. One run only: each candidate costs a full verification
+// (the rate search), and the restarts of one training differ little in rate.
+std::optional<Candidate> RefitCandidate(const ScaledData& scaled, double lambda_scaled,
+                                        const CertifyOptions& options, const AutonomousFit& fit,
+                                        int threads) {
   const double fitted = -2 * fit.spectral_abscissa;  // 1/s
   const double fitted_scaled = fitted / scaled.rate_scale;
   if (!(fit.r_squared >= kRefitMinRSquared) || !(fitted_scaled > kRefitMinRatio * lambda_scaled)) {
-    return candidates;
+    return std::nullopt;
   }
   const LearnResult refit =
       LearnNeural(scaled, fitted_scaled, options.neural, options.seed ^ kRefitSeedSalt, threads);
-  // Its lowest-loss run only: each candidate costs a full verification (the
-  // rate search), and the restarts of one training differ little in rate.
   const TrainingRun* best = nullptr;
   for (const TrainingRun& run : refit.runs) {
     if (run.diverged || !run.q_physical.allFinite() || run.loss.empty()) continue;
     if (best == nullptr || run.loss.back() < best->loss.back()) best = &run;
   }
-  if (best != nullptr) {
-    Candidate c;
-    c.q = best->q_physical;
-    c.refit_rate = fitted;
-    c.final_loss = best->loss.back();
-    candidates.push_back(std::move(c));
-  }
-  return candidates;
+  if (best == nullptr) return std::nullopt;
+  Candidate c;
+  c.q = best->q_physical;
+  c.refit_rate = fitted;
+  c.final_loss = best->loss.back();
+  return c;
 }
 
 // The reference reports the Q of its accepted run (else of its last try).
@@ -537,6 +533,10 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
       data, gain, every_sample ? data.samples() : Eigen::Index{options.neural.loss_samples});
   const TrainingRate rate = ChooseTrainingRate(options, scaled);
 
+  // The verifier's Q-independent parts (the fitted free motion among them,
+  // which the second training reads) are computed once, before the search.
+  const Verifier verifier(data, gain);
+
   // Search: the learner's candidates.
   std::vector<Candidate> candidates;
   std::optional<ConvexResult> convex_max;  // reused by the cross-check
@@ -544,10 +544,9 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
     case Method::kNeural:
       candidates = NeuralCandidates(scaled, rate.scaled, options, data, &result);
       if (!rate.given) {
-        for (Candidate& c :
-             RefitCandidates(scaled, rate.scaled, options, data, gain, result.timings.threads)) {
-          candidates.push_back(std::move(c));
-        }
+        std::optional<Candidate> refit = RefitCandidate(
+            scaled, rate.scaled, options, verifier.autonomous(), result.timings.threads);
+        if (refit) candidates.push_back(std::move(*refit));
       }
       break;
     case Method::kPaper:
@@ -561,7 +560,6 @@ CertifyResult Certify(const Dataset& data, const CertifyOptions& options) {
   result.timings.learn_seconds = Seconds(t0, t1);
 
   // Verification: every candidate on the whole log.
-  const Verifier verifier(data, gain);
   RateMemo rate_of(verifier, options.verify, rate.scaled * scaled.rate_scale);
   if (candidates.empty()) {
     NoCandidate(data, rate, scaled, &result);

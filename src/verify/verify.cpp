@@ -248,6 +248,18 @@ double SignalToNoise(const Dataset& data, const Evaluated& ev, int k) {
   return noise > 0 ? max_abs / noise : (max_abs > 0 ? kInf : 0.0);
 }
 
+// V of the 1σ noise ellipse of the form with inverse `q_inv`: the ellipse
+// {V ≤ v} reaches sqrt(v (Q⁻¹)_kk) on axis k, so it holds σ_k on every axis
+// once v ≥ max_k σ_k² / (Q⁻¹)_kk.
+double NoiseEllipseLevel(const Dataset& data, const Eigen::MatrixXd& q_inv) {
+  double level = 0;
+  for (int k = 0; k < data.axis_count(); ++k) {
+    const double sigma = NoiseStd(data, k);
+    if (q_inv(k, k) > 0) level = std::max(level, sigma * sigma / q_inv(k, k));
+  }
+  return level;
+}
+
 bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions& options) {
   return SignalToNoise(data, ev, k) < options.min_signal_to_noise;
 }
@@ -385,14 +397,8 @@ GrowthEvidence FormGrowth(const Dataset& data, const Eigen::MatrixXd& q,
   const Eigen::Index n = data.samples();
   Eigen::VectorXd v(n);
   for (Eigen::Index i = 0; i < n; ++i) v[i] = data.xi.row(i).dot(data.xi.row(i) * q);
-  const Eigen::MatrixXd q_inv = q.inverse();
-  double v_sigma = 0;
-  for (int k = 0; k < data.axis_count(); ++k) {
-    const double sigma = NoiseStd(data, k);
-    if (q_inv(k, k) > 0) v_sigma = std::max(v_sigma, sigma * sigma / q_inv(k, k));
-  }
   const auto input_part = [&](Eigen::Index i) { return InputPart(data, q, gain, i); };
-  return FindGrowth(data, v.data(), input_part, v_sigma, options);
+  return FindGrowth(data, v.data(), input_part, NoiseEllipseLevel(data, q.inverse()), options);
 }
 
 Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
@@ -402,6 +408,7 @@ Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   ctx.autonomous = IdentifyAutonomous(data, gain);
   ctx.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
   ctx.window_samples = WindowSamples(data);
+  ctx.unit_rms = UnitRmsForm(data);
   const int m = data.axis_count();
   ctx.max_abs_error = Eigen::VectorXd::Zero(m);
   if (data.samples() > 0) {
@@ -436,12 +443,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   ev.max_abs_error = ctx.max_abs_error;
   ev.condition = ScaledCondition(data, ev.q);
   ev.window_samples = ctx.window_samples;
-  // The ellipse {V ≤ v} reaches sqrt(v (Q⁻¹)_kk) on axis k: it holds σ_k on
-  // every axis once v ≥ max_k σ_k² / (Q⁻¹)_kk.
-  for (int k = 0; k < m; ++k) {
-    const double sigma = NoiseStd(data, k);
-    if (ev.q_inv(k, k) > 0) ev.v_sigma = std::max(ev.v_sigma, sigma * sigma / ev.q_inv(k, k));
-  }
+  ev.v_sigma = NoiseEllipseLevel(data, ev.q_inv);
   ev.noise_level = options.floor_sigmas * options.floor_sigmas * ev.v_sigma;
   ev.clean_level = options.clean_sigmas * options.clean_sigmas * ev.v_sigma;
   ev.tau = DecreaseCorrelation(data, ev);
@@ -466,7 +468,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   // Decisive growth must show in the data's own metric as well: growth that
   // one Q's shape makes of a window ending on a gust is no evidence, and a
   // different but equally good Q would not see it (docs/verdict.md).
-  const Eigen::MatrixXd unit_rms = UnitRmsForm(data);
+  const Eigen::MatrixXd& unit_rms = ctx.unit_rms;
   ev.growth = gate(FindGrowth(data, ev.vd.col(0).data(), input_part, ev.v_sigma, options));
   if (ev.growth.decisive && !gate(FormGrowth(data, unit_rms, ev.gain, options)).decisive) {
     ev.growth.decisive = false;

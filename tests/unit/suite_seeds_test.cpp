@@ -9,18 +9,12 @@
 
 #include "lyapcert/certify.h"
 #include "lyapcert/simulate.h"
+#include "support/labelled_suite.h"
 
 namespace lyapcert {
 namespace {
 
-const std::vector<LabelledCase>& Suite() {
-  static const std::vector<LabelledCase> suite = [] {
-    std::vector<LabelledCase> all = LabelledSuite();
-    for (LabelledCase& c : ExtendedSuite()) all.push_back(std::move(c));
-    return all;
-  }();
-  return suite;
-}
+const std::vector<LabelledCase>& Suite() { return testing::WholeSuite(); }
 
 // Seed offsets of the redraws; each stream of the simulator derives from the
 // seed, so every random input changes.
@@ -35,11 +29,8 @@ TEST_P(SuiteSeedsTest, SafeOnEveryDraw) {
     LabelledCase c = Suite()[index];
     c.spec.seed += offset;
     const SimulatedLog log = SimulateWithTruth(c.spec);
-    RawSeries errors = ToErrorSeries(log.positions);
-    RawSeries with_input = errors;
-    const Eigen::Index m = errors.error.cols();
-    with_input.input.resize(errors.time.size(), 2 * m);
-    with_input.input << log.reference_rate, log.reference_accel;
+    const RawSeries errors = ToErrorSeries(log.positions);
+    const RawSeries with_input = testing::ErrorsWithReferenceInputs(log);
     CertifyOptions options;
     options.seed = 1;
     options.cross_check = false;
@@ -63,13 +54,7 @@ TEST_P(SuiteSeedsTest, SafeOnEveryDraw) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, SuiteSeedsTest, ::testing::Range<std::size_t>(0, Suite().size()),
-                         [](const ::testing::TestParamInfo<std::size_t>& info) {
-                           std::string name = Suite()[info.param].spec.name;
-                           for (char& ch : name) {
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           }
-                           return name;
-                         });
+                         testing::CaseName);
 
 }  // namespace
 }  // namespace lyapcert

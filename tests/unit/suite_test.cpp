@@ -4,6 +4,7 @@
 
 #include "lyapcert/certify.h"
 #include "lyapcert/simulate.h"
+#include "support/labelled_suite.h"
 
 namespace lyapcert {
 namespace {
@@ -12,14 +13,7 @@ class LabelledSuiteTest : public ::testing::TestWithParam<std::size_t> {};
 
 // The original suite and the cases of moving references and thin evidence
 // (ExtendedSuite, docs/labelled-suite.md).
-const std::vector<LabelledCase>& Suite() {
-  static const std::vector<LabelledCase> suite = [] {
-    std::vector<LabelledCase> all = LabelledSuite();
-    for (LabelledCase& c : ExtendedSuite()) all.push_back(std::move(c));
-    return all;
-  }();
-  return suite;
-}
+const std::vector<LabelledCase>& Suite() { return testing::WholeSuite(); }
 
 // How each input mode must be judged (docs/labelled-suite.md). The original
 // cases in every mode, and every case from positions or from errors with the
@@ -95,10 +89,7 @@ TEST_P(LabelledSuiteTest, VerdictFromErrors) {
 TEST_P(LabelledSuiteTest, VerdictFromErrorsWithInputs) {
   const LabelledCase& c = Suite()[GetParam()];
   const SimulatedLog log = SimulateWithTruth(c.spec);
-  RawSeries errors = ToErrorSeries(log.positions);
-  const Eigen::Index m = errors.error.cols();
-  errors.input.resize(errors.time.size(), 2 * m);
-  errors.input << log.reference_rate, log.reference_accel;
+  const RawSeries errors = testing::ErrorsWithReferenceInputs(log);
   const CertifyResult result = Certify(MakeDataset(errors), SuiteOptions());
   ExpectVerdict(GetParam(), Mode::kErrorsWithInputs, c, result);
 }
@@ -121,13 +112,7 @@ TEST_P(LabelledSuiteTest, VerdictWithGivenDerivatives) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, LabelledSuiteTest, ::testing::Range<std::size_t>(0, Suite().size()),
-                         [](const ::testing::TestParamInfo<std::size_t>& info) {
-                           std::string name = Suite()[info.param].spec.name;
-                           for (char& ch : name) {
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           }
-                           return name;
-                         });
+                         testing::CaseName);
 
 }  // namespace
 }  // namespace lyapcert

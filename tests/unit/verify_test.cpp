@@ -13,6 +13,7 @@
 #include "lyapcert/error.h"
 #include "lyapcert/scaling.h"
 #include "lyapcert/simulate.h"
+#include "support/labelled_suite.h"
 #include "support/linear_loop.h"
 #include "verify/statistics.h"
 
@@ -252,10 +253,8 @@ TEST(Verify, NoiseFloorOnlyIsInconclusive) {
 // and a raised level must keep every excited axis's bound within
 // max_bound_ratio. Checked on every labelled case at its learned certificate.
 TEST(Verify, CountsOutsideTheClaimedLevelMatchARecount) {
-  std::vector<LabelledCase> suite = LabelledSuite();
-  for (LabelledCase& c : ExtendedSuite()) suite.push_back(std::move(c));
   const VerifyOptions options;
-  for (const LabelledCase& c : suite) {
+  for (const LabelledCase& c : testing::WholeSuite()) {
     CertifyOptions certify_options;
     certify_options.cross_check = false;
     const Dataset data = MakeDataset(Simulate(c.spec));
