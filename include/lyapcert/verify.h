@@ -195,6 +195,14 @@ class Verifier {
 
 namespace lyapcert {
 
+/// A certificate is stated at a rate large errors are seen to decay at: a
+/// certified verdict at a λ above `v.lambda_max` (the decrease held there only
+/// because the level or the violation budget bought rate, DESIGN.md trap 13)
+/// becomes inconclusive, its reason saying which rate the log supports.
+/// Verify applies it whenever it computes the rate; a caller that states the
+/// certificate at a λ of its own after the rate search applies it itself.
+void HoldToReportedRate(Verification* v);
+
 /// The confidence statement of a verification, in words a safety assessor
 /// can sign (or the words that say why it does not support a certificate).
 [[nodiscard]] std::string ConfidenceStatement(const Verification& v, const VerifyOptions& options);

@@ -495,6 +495,7 @@ void ChooseCandidate(std::vector<Candidate>& candidates, const TrainingRate& rat
     result->lambda = best->rate > 0 ? 0.5 * best->rate : rate.scaled * scaled.rate_scale;
     result->verification = verifier.Verify(result->q, result->lambda, rank_options);
     result->verification.lambda_max = best->rate;
+    HoldToReportedRate(&result->verification);  // no candidate's rate: λ_train is not shown
   }
   result->verdict = result->verification.verdict;
   result->l = result->q.llt().matrixL();

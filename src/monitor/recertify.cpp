@@ -330,7 +330,10 @@ void Recertifier::ApplyPersistence(bool provisional, bool stands_at_once, double
     evaluation->reason = "the previous certificate fails here (" + evaluation->reason +
                          "); a Q is being learned on this window to confirm";
   } else if (evaluation->status == Verdict::kNotCertified &&
+             last_status_ != Verdict::kNotCertified &&
              t_end - *not_certified_since_ < confirm_seconds_) {
+    // Only a turn to not_certified waits to be confirmed: one that continues
+    // a standing alert (growth that stood at once, say) is the same alert.
     evaluation->status = Verdict::kInconclusive;
     evaluation->reason = "not certified since t = " + FormatTime(*not_certified_since_) + " (" +
                          evaluation->reason + "); an alert needs it to last " +

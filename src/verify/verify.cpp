@@ -996,6 +996,7 @@ Verification Verifier::Verify(const Eigen::MatrixXd& q, double lambda,
     const Rates r = RateOf(data_, ev, options, lambda);
     out.lambda_level = r.level;
     out.lambda_max = r.reported;
+    HoldToReportedRate(&out);
   }
   return out;
 }
@@ -1018,6 +1019,29 @@ double CertifiableRate(const Dataset& data, const Eigen::MatrixXd& q, const Veri
 }  // namespace lyapcert
 
 namespace lyapcert {
+
+void HoldToReportedRate(Verification* v) {
+  // The rate search resolves λ_max to 1e-3 relative: a λ within that of it
+  // is the same rate.
+  constexpr double kRateResolution = 2e-3;
+  if (v->verdict != Verdict::kCertified || v->lambda <= v->lambda_max * (1 + kRateResolution)) {
+    return;
+  }
+  std::ostringstream reason;
+  reason << "contraction at rate " << v->lambda
+         << "/s is not shown: the decrease holds outside V <= " << v->level
+         << " only because the level or the violation budget buys rate; ";
+  if (v->lambda_max > 0) {
+    reason << "large errors decay at " << v->lambda_max
+           << "/s under this V (lambda_max): state the certificate at a rate no higher, or leave "
+              "lambda unset";
+  } else {
+    reason << "large errors show no decay under this V: leave lambda unset, or give a longer log "
+              "or a larger excursion";
+  }
+  v->verdict = Verdict::kInconclusive;
+  v->reason = reason.str();
+}
 
 std::string ConfidenceStatement(const Verification& v, const VerifyOptions& options) {
   std::ostringstream s;

@@ -74,9 +74,14 @@ TEST(Certificate, RelaxedThresholdsWithAValidDigestStillFail) {
   ASSERT_EQ(r.threshold_differences.size(), 5u);
   EXPECT_EQ(r.threshold_differences[0],
             "violation budget: issued with 0.99, judged with 0.05 (stricter here)");
-  // The same certificate judged with the relaxed thresholds would pass: the
-  // test above is not vacuous.
-  EXPECT_TRUE(Reverify(cert, data, cert.verify).holds());
+  // Judged with the relaxed thresholds the level rule passes (the test above
+  // is not vacuous); what still refuses it is the rate its large errors show,
+  // which no threshold relaxes (HoldToReportedRate).
+  const Reverification relaxed = Reverify(cert, data, cert.verify);
+  EXPECT_GE(relaxed.verification.lambda_level, cert.lambda);
+  EXPECT_FALSE(relaxed.holds());
+  EXPECT_NE(relaxed.verification.reason.find("is not shown"), std::string::npos)
+      << relaxed.verification.reason;
 }
 
 // ParseCertificate (the Python package's from_json) reads what ReadCertificate

@@ -70,9 +70,19 @@ TEST(Verify, BestRateOfTheLyapunovSolutionIsAtLeastItsWorstSampleRate) {
   EXPECT_LE(v.lambda_max, strict * 1.01);
   EXPECT_GE(v.lambda_max, strict * (1 - 2e-3));
   EXPECT_EQ(CertifiableRate(data, q), v.lambda_max);
-  // The rule is monotone in λ: certified just below, not far above.
-  EXPECT_EQ(Verify(data, q, 0.99 * best).verdict, Verdict::kCertified);
-  EXPECT_NE(Verify(data, q, 1.05 * best).verdict, Verdict::kCertified);
+  // The level rule is monotone in λ: certified just below, not far above.
+  VerifyOptions level_only;
+  level_only.compute_rate = false;
+  EXPECT_EQ(Verify(data, q, 0.99 * best, level_only).verdict, Verdict::kCertified);
+  EXPECT_NE(Verify(data, q, 1.05 * best, level_only).verdict, Verdict::kCertified);
+  // With the rate computed, a certificate is stated no faster than large
+  // errors decay: between λ_max and the level's rate the level bought the
+  // rate (trap 13), and the verdict says so.
+  ASSERT_LT(v.lambda_max, 0.98 * best);
+  const Verification above = Verify(data, q, 0.99 * best);
+  EXPECT_EQ(above.verdict, Verdict::kInconclusive);
+  EXPECT_NE(above.reason.find("is not shown"), std::string::npos) << above.reason;
+  EXPECT_EQ(Verify(data, q, 0.99 * v.lambda_max).verdict, Verdict::kCertified);
 }
 
 // The level rate as docs/verdict.md states it, decided by the public
