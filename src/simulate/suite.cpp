@@ -625,6 +625,22 @@ std::vector<LabelledCase> ExtendedSuite() {
                          "a very slowly growing oscillation (zeta -0.01, omega_n 1 rad/s, "
                          "growth 0.01 1/s): 0.05 to 1 over five minutes at 10 Hz"));
   }
+  {
+    // The joint and load above, moved further than the load pushes it: the
+    // bound then sits inside what the log visited (trap 14, the certified side).
+    SimulationSpec s = SecondOrder("disturbance_dominated_joint_stepped", "joint", 80.0, 0.7);
+    s.duration = 10;
+    s.sample_period = 0.002;
+    s.steps = {{1.25, 0, 0.03}, {3.75, 0, -0.06}, {6.25, 0, 0.06}, {8.75, 0, -0.06}};
+    s.sensor_noise = 1e-4;
+    s.disturbance = 120.0;
+    s.disturbance_bandwidth = 0.5;
+    s.seed = seed++;
+    suite.push_back(Case(s, Verdict::kCertified,
+                         "the stiff joint under the same slow, large load, with four setpoint "
+                         "steps of 0.03-0.06 rad, as large as the load's push: contraction is "
+                         "seen beyond the load's ball"));
+  }
   return suite;
 }
 

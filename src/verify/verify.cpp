@@ -906,7 +906,8 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
 // the noise, −ΣV̇c/ΣV over one derivative window (the noise of V̇ estimates
 // is shared within it; the decrease of V is not), its budgeted quantile
 // (a least of many noisy windows is the noise's, not the loop's). The
-// reported rate is the smaller of the two.
+// reported rate is the smaller of the two. With fewer than 10 samples above
+// 4·v₀, all samples above v₀, own and windowed alike, at the budgeted quantile.
 double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_rest,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
@@ -937,9 +938,14 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   std::vector<double> own, windowed;
   collect(kRateLevelMultiple * level_at_rest, &own, &windowed);
   if (static_cast<Eigen::Index>(own.size() + windowed.size()) < kRateMinSamples) {
+    // Few samples far above the level at rest: the rate is read on all
+    // samples outside it, with the budget that level was itself granted (its
+    // forgiven violations would otherwise make any rate 0).
     own.clear();
     windowed.clear();
     collect(level_at_rest, &own, &windowed);
+    own.insert(own.end(), windowed.begin(), windowed.end());
+    return own.empty() ? 0.0 : std::max(0.0, Quantile(own, options.violation_budget));
   }
   if (own.empty() && windowed.empty()) return 0;
   double rate = kInf;

@@ -1235,6 +1235,7 @@ TEST(ExtendedSuiteTest, HasTheListedCasesWithDistinctSeeds) {
       {"disturbance_dominated_joint", Verdict::kCertified},
       {"coupled_weak_axis", Verdict::kCertified},
       {"growing_oscillation_slow", Verdict::kNotCertified},
+      {"disturbance_dominated_joint_stepped", Verdict::kCertified},
   };
   const std::vector<LabelledCase> suite = ExtendedSuite();
   ASSERT_EQ(suite.size(), expected.size());
