@@ -9,3 +9,7 @@ endforeach()
 
 # Large positions logs for the memory-at-scale figures (docs/performance.md).
 add_executable(make_tracking_log ${CMAKE_CURRENT_SOURCE_DIR}/make_tracking_log.cpp)
+
+# The noisy-rate table of docs/verdict.md ("The reported rate").
+add_executable(noisy_rate_table ${CMAKE_CURRENT_SOURCE_DIR}/noisy_rate_table.cpp)
+target_link_libraries(noisy_rate_table PRIVATE lyapcert::lyapcert)

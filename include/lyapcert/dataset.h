@@ -50,6 +50,10 @@ struct Dataset {
   /// Samples dropped because they lie in a segment (between time gaps) too
   /// short for a local fit: fewer than 2·degree + 2 = 8 samples.
   std::size_t samples_dropped_short_segments = 0;
+  /// Samples dropped because they lie between a segment's start or end and a
+  /// jump less than one smoothing window (or one fit) from it: their
+  /// derivative fit would be one-sided over too few samples.
+  std::size_t samples_dropped_at_jumps = 0;
   /// ULog input: state samples before the first sample of a series held
   /// onto them (reference, input), dropped (docs/data.md).
   std::size_t samples_before_reference = 0;

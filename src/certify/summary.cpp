@@ -30,6 +30,10 @@ std::string CertifySummary(const CertifyResult& result, const Dataset& data, boo
     s << ", " << data.samples_before_reference
       << " state samples before the first reference/input sample dropped";
   }
+  if (data.samples_dropped_at_jumps > 0) {
+    s << ", " << data.samples_dropped_at_jumps
+      << " samples within one smoothing window of a step at the log's edge dropped";
+  }
   s << "\n" << (full ? result.FullReport() : result.BriefReport());
   return s.str();
 }

@@ -147,13 +147,15 @@ double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const Local
 // and than both neighbouring changes (a step, not a fast but smooth motion).
 // For an error series, also larger than ten quantisation steps.
 // Each segment is split at its jumps; a piece too short for a fit stays
-// attached to its neighbour.
+// attached to its neighbour. `jumps_at` (if not null) receives the index of
+// every jump's first sample, split or not.
 // `quanta`: per column of y its QuantisationStep for an error series, null
 // for a reference. `scratch` holds at least N - 1 doubles.
 std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                   const std::vector<Segment>& segments,
                                   const std::vector<double>* quanta, double* scratch,
-                                  std::size_t* jump_count) {
+                                  std::size_t* jump_count,
+                                  std::vector<Eigen::Index>* jumps_at = nullptr) {
   constexpr double kTypicalMultiple = 20;
   constexpr double kNeighbourMultiple = 5;
   constexpr double kQuantumMultiple = 10;
@@ -193,6 +195,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
     for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i) {
       if (!jump[static_cast<std::size_t>(i)]) continue;
       ++count;
+      if (jumps_at) jumps_at->push_back(i);
       if (i - begin >= min_piece && seg.end - i >= min_piece) {
         pieces.push_back({begin, i});
         begin = i;
@@ -504,9 +507,66 @@ class DatasetBuilder {
     return r.size() == 1 ? r[0] : r[static_cast<std::size_t>(k)];
   }
 
+  // A jump less than one smoothing window after a segment's start (or
+  // before its end) leaves a piece whose fit is one-sided over fewer samples
+  // than the window: its ė, ë are mostly noise (a piece too short for any
+  // fit even straddles the jump), and one such sample can dominate a
+  // learner's mean loss and the fitted free motion. Those pieces are
+  // dropped; returns whether any was (the window is then chosen again, on
+  // what is kept: a merged jump looks like fast motion to its selection).
+  bool DropEdgePieces(const std::vector<Eigen::Index>& jumps_at) {
+    if (jumps_at.empty()) return false;
+    const double window = positions_ ? Window(s_.state) : Window(out_.xi.leftCols(m_));
+    const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
+    const Eigen::VectorXd& t = s_.time;
+    std::vector<Segment> kept;  // per segment, the part between its edge pieces
+    std::size_t next = 0;
+    for (const Segment& seg : out_.segments) {
+      Eigen::Index head = seg.begin;
+      Eigen::Index tail = seg.end;
+      const std::size_t first = next;
+      while (next < jumps_at.size() && jumps_at[next] < seg.end) ++next;
+      if (first < next) {
+        // Only an isolated step: a staircase (a reference from a slower
+        // planner) has no piece long enough to fit, wherever the log starts.
+        const Eigen::Index i = jumps_at[first];
+        const Eigen::Index after = first + 1 < next ? jumps_at[first + 1] : seg.end;
+        if ((t[i] - t[seg.begin] < window || i - seg.begin < min_piece) && after - i >= min_piece)
+          head = i;
+        const Eigen::Index j = jumps_at[next - 1];
+        const Eigen::Index before = first + 1 < next ? jumps_at[next - 2] : seg.begin;
+        if ((t[seg.end - 1] - t[j] < window || seg.end - j < min_piece) && j - before >= min_piece)
+          tail = j;
+      }
+      if (tail - head >= min_piece) kept.push_back({head, tail});
+    }
+    Eigen::Index kept_samples = 0;
+    for (const Segment& k : kept) kept_samples += k.end - k.begin;
+    if (kept_samples == s_.time.size()) return false;
+    std::vector<Eigen::Index> keep;
+    keep.reserve(static_cast<std::size_t>(kept_samples));
+    out_.segments.clear();
+    for (const Segment& k : kept) {
+      const auto begin = static_cast<Eigen::Index>(keep.size());
+      for (Eigen::Index i = k.begin; i < k.end; ++i) keep.push_back(i);
+      out_.segments.push_back({begin, static_cast<Eigen::Index>(keep.size())});
+    }
+    out_.samples_dropped_at_jumps = static_cast<std::size_t>(s_.time.size() - kept_samples);
+    KeepRows(keep, &s_);
+    Eigen::MatrixXd xi(kept_samples, 2 * m_);
+    for (Eigen::Index i = 0; i < kept_samples; ++i)
+      xi.row(i).head(m_) = out_.xi.row(keep[static_cast<std::size_t>(i)]).head(m_);
+    out_.xi = std::move(xi);
+    if (s_.time.size() < options_.min_samples || out_.segments.empty()) {
+      TooFew(" after dropping " + std::to_string(out_.samples_dropped_at_jumps) +
+             " samples between a segment's edge and a jump less than one smoothing window (" +
+             Number(window) + ") from it");
+    }
+    return true;
+  }
+
   // The derivatives to estimate and the noise floor per axis.
   void EstimateDerivatives() {
-    const auto error = out_.xi.leftCols(m_);
     // Fits never straddle a jump of the reference (a setpoint step makes e
     // jump while x stays continuous): the derivative there is one-sided.
     // The measurement's grid, per axis: the state's in positions mode (a
@@ -518,11 +578,21 @@ class DatasetBuilder {
       quanta[static_cast<std::size_t>(k)] =
           given > 0
               ? given
-              : (positions_ ? QuantisationStep(s_.state.col(k)) : QuantisationStep(error.col(k)));
+              : (positions_ ? QuantisationStep(s_.state.col(k)) : QuantisationStep(out_.xi.col(k)));
     }
-    pieces_ = positions_
-                  ? SplitAtJumps(s_.reference, out_.segments, nullptr, Scratch(), &out_.jumps)
-                  : SplitAtJumps(error, out_.segments, &quanta, Scratch(), &out_.jumps);
+    const auto split = [&](std::vector<Eigen::Index>* jumps_at) {
+      std::size_t count = 0;
+      pieces_ = positions_ ? SplitAtJumps(s_.reference, out_.segments, nullptr, Scratch(), &count,
+                                          jumps_at)
+                           : SplitAtJumps(out_.xi.leftCols(m_), out_.segments, &quanta, Scratch(),
+                                          &count, jumps_at);
+      return count;
+    };
+    std::vector<Eigen::Index> jumps_at;
+    out_.jumps = split(&jumps_at);
+    const bool derivatives_given = !positions_ && Given(s_.error_rate) && Given(s_.error_accel);
+    if (!derivatives_given && DropEdgePieces(jumps_at)) split(nullptr);
+    const auto error = out_.xi.leftCols(m_);
     out_.noise_std.resize(m_);
     if (positions_) {
       DifferentiatePositions();

@@ -277,5 +277,81 @@ TEST(MakeDataset, TooFewAfterDroppingShortSegments) {
   EXPECT_HAS(ErrorOf(s), "too few samples: 0 in segments of at least 8 samples");
 }
 
+// A stable loop whose log starts `lead` samples before a unit setpoint step:
+// e = r − x with x = 1 − e^{−t}(1 + t) after the step, white noise on x.
+RawSeries StepShortlyAfterTheStart(Eigen::Index lead, bool errors) {
+  const Eigen::Index n = 1000;
+  const double dt = 0.01;
+  RawSeries s;
+  s.source = "sim";
+  s.axes = {"x"};
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, dt * static_cast<double>(n - 1));
+  Eigen::MatrixXd r(n, 1);
+  Eigen::MatrixXd x(n, 1);
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> gauss(0, 1e-3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i - lead) * dt;
+    r(i, 0) = i >= lead ? 1 : 0;
+    x(i, 0) = (i >= lead ? 1 - std::exp(-t) * (1 + t) : 0) + gauss(rng);
+  }
+  if (errors) {
+    s.error = r - x;
+  } else {
+    s.reference = r;
+    s.state = x;
+  }
+  return s;
+}
+
+TEST(MakeDataset, APieceBeforeAStepNearTheStartIsDropped) {
+  for (const bool errors : {false, true}) {
+    for (const Eigen::Index lead : {4, 9}) {
+      SCOPED_TRACE(testing::Message() << (errors ? "errors" : "positions") << ", lead " << lead);
+      const Dataset d = MakeDataset(StepShortlyAfterTheStart(lead, errors));
+      EXPECT_EQ(d.jumps, 1u);
+      EXPECT_EQ(d.samples_dropped_at_jumps, static_cast<std::size_t>(lead));
+      ASSERT_EQ(d.samples(), 1000 - lead);
+      EXPECT_DOUBLE_EQ(d.time[0], 0.01 * static_cast<double>(lead));
+      // Every estimate is the step response's: ė = −t e^{−t}, ë = (t − 1)e^{−t}
+      // for e = e^{−t}(1 + t) (a one-sided fit at the step's own side only).
+      double worst_rate = 0;
+      double worst_accel = 0;
+      for (Eigen::Index i = 0; i < d.samples(); ++i) {
+        const double t = d.time[i] - d.time[0];
+        worst_rate = std::max(worst_rate, std::abs(d.xi(i, 1) + t * std::exp(-t)));
+        worst_accel = std::max(worst_accel, std::abs(d.xi_dot(i, 1) - (t - 1) * std::exp(-t)));
+      }
+      EXPECT_LT(worst_rate, 0.05);
+      EXPECT_LT(worst_accel, 1.0);
+    }
+  }
+}
+
+TEST(MakeDataset, AStepFarFromTheEdgesDropsNothing) {
+  const Dataset d = MakeDataset(StepShortlyAfterTheStart(300, false));
+  EXPECT_EQ(d.jumps, 1u);
+  EXPECT_EQ(d.samples_dropped_at_jumps, 0u);
+  EXPECT_EQ(d.samples(), 1000);
+}
+
+TEST(MakeDataset, AStaircaseReferenceIsNotDroppedAtTheEdges) {
+  // A reference from a slower planner: a new level every other sample. No
+  // piece between its steps can be fitted wherever the log starts, so none
+  // is dropped (the fits are merged across them, as before).
+  RawSeries s;
+  const Eigen::Index n = 200;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.01 * static_cast<double>(n - 1));
+  s.reference.resize(n, 1);
+  s.state.resize(n, 1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.reference(i, 0) = i < 40 ? static_cast<double>(i / 2) : 20.0;
+    s.state(i, 0) = 0.5 * static_cast<double>(std::min<Eigen::Index>(i, 40));
+  }
+  const Dataset d = MakeDataset(s);
+  EXPECT_EQ(d.samples_dropped_at_jumps, 0u);
+  EXPECT_EQ(d.samples(), n);
+}
+
 }  // namespace
 }  // namespace lyapcert
