@@ -79,8 +79,8 @@ lyapcert::SimulationSpec Spec(const Loop& loop, double best, std::uint64_t seed,
   std::uniform_real_distribution<double> size(1.0, 1.5);
   for (int j = 0; j < kSteps; ++j) {
     const double sign = j % 2 == 0 ? 1 : -1;
-    spec.steps.push_back({spec.duration * (j + offset) / kSteps, static_cast<int>(j % m),
-                          sign * size(rng)});
+    spec.steps.push_back(
+        {spec.duration * (j + offset) / kSteps, static_cast<int>(j % m), sign * size(rng)});
   }
   return spec;
 }
