@@ -478,16 +478,24 @@ class DatasetBuilder {
       kept_samples += seg.end - seg.begin;
     }
     if (out_.samples_dropped_short_segments == 0) return;
-    KeepRows(keep_segments, &s_);
-    Eigen::MatrixXd xi(static_cast<Eigen::Index>(keep_segments.size()), 2 * m_);
-    for (Eigen::Index i = 0; i < xi.rows(); ++i)
-      xi.row(i).head(m_) = out_.xi.row(keep_segments[static_cast<std::size_t>(i)]).head(m_);
-    out_.xi = std::move(xi);
-    if (s_.time.size() < options_.min_samples || out_.segments.empty()) {
-      TooFew(" in segments of at least " + std::to_string(MinSegmentSamples(kFitDegree)) +
+    KeepSamples(keep_segments, [&] {
+      return " in segments of at least " + std::to_string(MinSegmentSamples(kFitDegree)) +
              " samples (" + std::to_string(out_.samples_dropped_short_segments) +
-             " samples in shorter pieces between time gaps > " + Number(gap) + " dropped)");
-    }
+             " samples in shorter pieces between time gaps > " + Number(gap) + " dropped)";
+    });
+  }
+
+  // Keeps the rows `keep` of the series and of ξ's e block (out_.segments
+  // already index the kept rows); too few left is an error, `why()` saying
+  // what was dropped.
+  template <typename Why>
+  void KeepSamples(const std::vector<Eigen::Index>& keep, const Why& why) {
+    KeepRows(keep, &s_);
+    Eigen::MatrixXd xi(static_cast<Eigen::Index>(keep.size()), 2 * m_);
+    for (Eigen::Index i = 0; i < xi.rows(); ++i)
+      xi.row(i).head(m_) = out_.xi.row(keep[static_cast<std::size_t>(i)]).head(m_);
+    out_.xi = std::move(xi);
+    if (s_.time.size() < options_.min_samples || out_.segments.empty()) TooFew(why());
   }
 
   double Window(const Eigen::Ref<const Eigen::MatrixXd>& y) const {
@@ -512,11 +520,8 @@ class DatasetBuilder {
   // than the window: its ė, ë are mostly noise (a piece too short for any
   // fit even straddles the jump), and one such sample can dominate a
   // learner's mean loss and the fitted free motion. Those pieces are
-  // dropped; returns whether any was (the window is then chosen again, on
-  // what is kept: a merged jump looks like fast motion to its selection).
-  bool DropEdgePieces(const std::vector<Eigen::Index>& jumps_at) {
-    if (jumps_at.empty()) return false;
-    const double window = positions_ ? Window(s_.state) : Window(out_.xi.leftCols(m_));
+  // dropped; returns whether any was. `window`: the one the fits would use.
+  bool DropEdgePieces(const std::vector<Eigen::Index>& jumps_at, double window) {
     const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
     const Eigen::VectorXd& t = s_.time;
     std::vector<Segment> kept;  // per segment, the part between its edge pieces
@@ -552,16 +557,11 @@ class DatasetBuilder {
       out_.segments.push_back({begin, static_cast<Eigen::Index>(keep.size())});
     }
     out_.samples_dropped_at_jumps = static_cast<std::size_t>(s_.time.size() - kept_samples);
-    KeepRows(keep, &s_);
-    Eigen::MatrixXd xi(kept_samples, 2 * m_);
-    for (Eigen::Index i = 0; i < kept_samples; ++i)
-      xi.row(i).head(m_) = out_.xi.row(keep[static_cast<std::size_t>(i)]).head(m_);
-    out_.xi = std::move(xi);
-    if (s_.time.size() < options_.min_samples || out_.segments.empty()) {
-      TooFew(" after dropping " + std::to_string(out_.samples_dropped_at_jumps) +
+    KeepSamples(keep, [&] {
+      return " after dropping " + std::to_string(out_.samples_dropped_at_jumps) +
              " samples between a segment's edge and a jump less than one smoothing window (" +
-             Number(window) + ") from it");
-    }
+             Number(window) + ") from it";
+    });
     return true;
   }
 
@@ -591,12 +591,22 @@ class DatasetBuilder {
     std::vector<Eigen::Index> jumps_at;
     out_.jumps = split(&jumps_at);
     const bool derivatives_given = !positions_ && Given(s_.error_rate) && Given(s_.error_accel);
-    if (!derivatives_given && DropEdgePieces(jumps_at)) split(nullptr);
+    // The fits' window, chosen once and kept unless samples are dropped (then
+    // chosen again on what is kept: a merged jump looks like fast motion to
+    // its selection).
+    double window = 0;  // 0: not chosen yet (a window is > 0)
+    if (!derivatives_given && !jumps_at.empty()) {
+      window = positions_ ? Window(s_.state) : Window(out_.xi.leftCols(m_));
+      if (DropEdgePieces(jumps_at, window)) {
+        split(nullptr);
+        window = 0;
+      }
+    }
     const auto error = out_.xi.leftCols(m_);
     out_.noise_std.resize(m_);
     if (positions_) {
-      DifferentiatePositions();
-    } else if (Given(s_.error_rate) && Given(s_.error_accel)) {
+      DifferentiatePositions(window > 0 ? window : Window(s_.state));
+    } else if (derivatives_given) {
       // Nothing to differentiate: the noise floor comes from one local fit at
       // the narrowest window W0 = 2d·h (docs/data.md), on strided centres.
       const double window =
@@ -604,7 +614,7 @@ class DatasetBuilder {
       out_.noise_std = ResidualNoiseStd(s_.time, error, pieces_, window, kFitDegree, kNoiseCentres);
       out_.smoothing_window = window;
     } else {
-      DifferentiateErrors();
+      DifferentiateErrors(window > 0 ? window : Window(error));
     }
     // Noise floor per axis: never below the quantisation noise q/sqrt(12) of
     // the inputs.
@@ -628,9 +638,8 @@ class DatasetBuilder {
   // One column is fitted at a time, straight into the dataset's own columns
   // (ẋ into ξ's ė, ẍ into ξ̇'s ë, the residuals into ξ̇'s ė until it is
   // written; ṙ, r̈ into the input's layout): no N x m fit matrices.
-  void DifferentiatePositions() {
+  void DifferentiatePositions(double window) {
     const Eigen::Index n = s_.time.size();
-    const double window = Window(s_.state);
     out_.smoothing_window = window;
     out_.xi_dot.resize(n, 2 * m_);
     PrefaultForWrite(out_.xi_dot.data(),
@@ -681,9 +690,8 @@ class DatasetBuilder {
     if (!options_.keep_positions) s_.reference.resize(0, 0);
   }
 
-  void DifferentiateErrors() {
+  void DifferentiateErrors(double window) {
     const auto error = out_.xi.leftCols(m_);
-    const double window = Window(error);
     fit_ = FitLocalPolynomial(s_.time, error, pieces_, window, kFitDegree);
     out_.smoothing_window = window;
     for (Eigen::Index k = 0; k < m_; ++k)
