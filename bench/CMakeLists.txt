@@ -13,3 +13,4 @@ add_executable(make_tracking_log ${CMAKE_CURRENT_SOURCE_DIR}/make_tracking_log.c
 # The noisy-rate table of docs/verdict.md ("The reported rate").
 add_executable(noisy_rate_table ${CMAKE_CURRENT_SOURCE_DIR}/noisy_rate_table.cpp)
 target_link_libraries(noisy_rate_table PRIVATE lyapcert::lyapcert)
+target_include_directories(noisy_rate_table PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit)

@@ -40,6 +40,11 @@ constexpr double kScanFloorEffectiveSamples = 10;
 // (V > 4v₀: errors at least twice its bound).
 constexpr double kRateLevelMultiple = 4;
 constexpr Eigen::Index kRateMinSamples = 10;
+// V's decay over a horizon of up to 4 derivative windows, ended before V
+// falls below 2v₀ (both ends clear of the noise): long enough that the
+// noise of V at its ends is small against the decay between them.
+constexpr double kHorizonWindows = 4;
+constexpr double kHorizonFloorMultiple = 2;
 // The orbit evidence of a fitted linear model (docs/verdict.md): its slowest
 // mode has a damping ratio of at most 2 % and it explains at least 85 % of
 // the accelerations' variance. An unmeasured coloured disturbance (gusts)
@@ -898,6 +903,56 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
   return lo;
 }
 
+// The decay of V itself over a horizon from each sample i above `above`:
+// −(ln(V_e/V_i) − ∫ g/V dt)/(t_e − t_i), e the last sample within `horizon`
+// of t_i before V first falls below `floor` (in i's segment), g the input's
+// share of V̇. It reads no derivative of ξ̇: the bias of ë (a smoothing
+// window spanning a large share of a slow oscillation's period) does not
+// enter. Horizons shorter than `shortest` are skipped (noise of V at both
+// ends would dominate).
+std::vector<double> HorizonRates(const Dataset& data, const Evaluated& ev, double above,
+                                 double floor, double shortest, double horizon) {
+  std::vector<double> rates;
+  const auto v = ev.vd.col(0);
+  const bool input = ev.has_input;
+  std::vector<double> integral;  // ∫ g/V dt from the run's first sample
+  for (const Segment& s : SegmentsOf(data)) {
+    Eigen::Index run = s.begin;
+    while (run < s.end) {
+      if (!(v[run] >= floor) || !(v[run] > 0)) {
+        ++run;
+        continue;
+      }
+      Eigen::Index end = run;
+      while (end < s.end && v[end] >= floor && v[end] > 0) ++end;
+      integral.assign(static_cast<std::size_t>(end - run), 0.0);
+      if (input) {
+        double prev = InputPart(data, ev.q, ev.gain, run) / v[run];
+        for (Eigen::Index k = run + 1; k < end; ++k) {
+          const double cur = InputPart(data, ev.q, ev.gain, k) / v[k];
+          integral[static_cast<std::size_t>(k - run)] =
+              integral[static_cast<std::size_t>(k - 1 - run)] +
+              0.5 * (prev + cur) * (data.time[k] - data.time[k - 1]);
+          prev = cur;
+        }
+      }
+      Eigen::Index e = run;
+      for (Eigen::Index i = run; i < end; ++i) {
+        e = std::max(e, i);
+        while (e + 1 < end && data.time[e + 1] <= data.time[i] + horizon) ++e;
+        if (!(v[i] > above)) continue;
+        const double span = data.time[e] - data.time[i];
+        if (span < shortest || !(span > 0)) continue;
+        const double forced = integral[static_cast<std::size_t>(e - run)] -
+                              integral[static_cast<std::size_t>(i - run)];
+        rates.push_back(-(std::log(v[e] / v[i]) - forced) / span);
+      }
+      run = end;
+    }
+  }
+  return rates;
+}
+
 // The pure decay rate −V̇c/V observed on large errors: the samples above
 // 4·v₀, v₀ the level at rest (λ → 0: where V̇c ≤ 0 holds outside, within the
 // budget), which does not grow with the rate it could be traded for (trap
@@ -906,8 +961,11 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
 // the noise, −ΣV̇c/ΣV over one derivative window (the noise of V̇ estimates
 // is shared within it; the decrease of V is not), its budgeted quantile
 // (a least of many noisy windows is the noise's, not the loop's). The
-// reported rate is the smaller of the two. With fewer than 10 samples above
-// 4·v₀, all samples above v₀, own and windowed alike, at the budgeted quantile.
+// reported rate is the smaller of the two, or, where larger, the budgeted
+// quantile of V's decay over a horizon (HorizonRates): a window spanning a
+// share of a slow oscillation's period biases ë, so V̇, on large and small
+// samples alike, but not V. With fewer than 10 samples above 4·v₀, all
+// samples above v₀, own and windowed alike, at the budgeted quantile.
 double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_rest,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
@@ -937,6 +995,18 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   };
   std::vector<double> own, windowed;
   collect(kRateLevelMultiple * level_at_rest, &own, &windowed);
+  // Near the noise, V's own decay over a horizon as well (HorizonRates): it
+  // reads no ë, whose bias the windows above share. The larger is reported.
+  double horizon_rate = 0;
+  if (!windowed.empty()) {
+    const double window = data.smoothing_window;
+    std::vector<double> horizons =
+        HorizonRates(data, ev, kRateLevelMultiple * level_at_rest,
+                     kHorizonFloorMultiple * level_at_rest, window, kHorizonWindows * window);
+    if (static_cast<Eigen::Index>(horizons.size()) >= kRateMinSamples) {
+      horizon_rate = Quantile(horizons, options.violation_budget);
+    }
+  }
   if (static_cast<Eigen::Index>(own.size() + windowed.size()) < kRateMinSamples) {
     // Few samples far above the level at rest: the rate is read on all
     // samples outside it, with the budget that level was itself granted (its
@@ -954,7 +1024,9 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   if (own.empty() || static_cast<Eigen::Index>(windowed.size()) >= kRateMinSamples) {
     rate = std::min(rate, Quantile(windowed, options.violation_budget));
   }
-  return std::max(0.0, rate);
+  // The horizon sharpens a decay the samples show; it never shows one they
+  // do not (growth in a window's last samples has no horizon yet).
+  return rate > 0 ? std::max(rate, horizon_rate) : 0.0;
 }
 
 struct Rates {

@@ -232,11 +232,13 @@ struct SeedSweep {
 SeedSweep Sweep(const char* name, int seeds, double bound,
                 const std::function<Replay(std::uint64_t)>& replay_seed, double change) {
   SeedSweep sweep;
-  std::ostringstream delays;
+  std::ostringstream delays, stable_counts;
   for (int k = 0; k < seeds; ++k) {
     const std::uint64_t seed = 100 + static_cast<std::uint64_t>(k);
     const Replay replay = replay_seed(seed);
-    EXPECT_EQ(Count(replay, change).not_certified, 0) << name << ", seed " << seed;
+    const Counts stable = Count(replay, change);
+    EXPECT_EQ(stable.not_certified, 0) << name << ", seed " << seed;
+    stable_counts << " " << stable.certified << "/" << stable.inconclusive;
     const Alert alert = FindAlert(replay, change);
     if (std::isnan(alert.time)) {
       ADD_FAILURE() << name << ", seed " << seed << ": never alerted";
@@ -249,7 +251,9 @@ SeedSweep Sweep(const char* name, int seeds, double bound,
     sweep.alerts_late += delay > bound;
   }
   std::cout << "[ measured ] " << name << ", seeds 100-" << 99 + seeds << ": alerts after"
-            << delays.str() << " s (bound " << bound << " s)\n";
+            << delays.str() << " s (bound " << bound
+            << " s); full windows before the change, certified/inconclusive:" << stable_counts.str()
+            << "\n";
   return sweep;
 }
 
