@@ -7,6 +7,10 @@
 // with their inputs, and the original 18 cases get exactly their verdict.
 #include <gtest/gtest.h>
 
+#include <iostream>
+#include <sstream>
+#include <string>
+
 #include "lyapcert/certify.h"
 #include "lyapcert/simulate.h"
 #include "support/labelled_suite.h"
@@ -25,6 +29,7 @@ class SuiteSeedsTest : public ::testing::TestWithParam<std::size_t> {};
 TEST_P(SuiteSeedsTest, SafeOnEveryDraw) {
   const std::size_t index = GetParam();
   const bool original = index < LabelledSuite().size();
+  std::ostringstream verdicts;
   for (const std::uint64_t offset : kRedraws) {
     LabelledCase c = Suite()[index];
     c.spec.seed += offset;
@@ -49,8 +54,14 @@ TEST_P(SuiteSeedsTest, SafeOnEveryDraw) {
         EXPECT_NE(run.result.verdict, Verdict::kNotCertified) << why;
       }
       if (original) EXPECT_EQ(run.result.verdict, c.expected) << why;
+      verdicts << " " << to_string(run.result.verdict);
     }
+    verdicts << " |";
   }
+  // The sweep's figures in docs/labelled-suite.md are read from these lines.
+  std::cout << "[ measured ] " << Suite()[index].spec.name << " (expected "
+            << to_string(Suite()[index].expected)
+            << "), per draw positions / errors / with inputs:" << verdicts.str() << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, SuiteSeedsTest, ::testing::Range<std::size_t>(0, Suite().size()),
