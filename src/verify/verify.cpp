@@ -906,16 +906,24 @@ double LevelRate(const Dataset& data, const Evaluated& ev, const VerifyOptions& 
 // The decay of V itself over a horizon from each sample i above `above`:
 // −(ln(V_e/V_i) − ∫ g/V dt)/(t_e − t_i), e the last sample within `horizon`
 // of t_i before V first falls below `floor` (in i's segment), g the input's
-// share of V̇. It reads no derivative of ξ̇: the bias of ë (a smoothing
-// window spanning a large share of a slow oscillation's period) does not
-// enter. Horizons shorter than `shortest` are skipped (noise of V at both
-// ends would dominate).
-std::vector<double> HorizonRates(const Dataset& data, const Evaluated& ev, double above,
-                                 double floor, double shortest, double horizon) {
-  std::vector<double> rates;
+// share of V̇; and beside it the same horizon's −∫ V̇c/V dt/(t_e − t_i),
+// which would equal it were V̇ exact. The first reads no derivative of ξ̇:
+// the bias of ë (a smoothing window spanning a large share of a slow
+// oscillation's period) does not enter it. Horizons shorter than
+// `shortest` are skipped (noise of V at both ends would dominate).
+struct Horizons {
+  std::vector<double> of_v;     // from V's own change
+  std::vector<double> of_vdot;  // from the estimated V̇c, same horizons
+};
+
+Horizons HorizonRates(const Dataset& data, const Evaluated& ev, double above, double floor,
+                      double shortest, double horizon) {
+  Horizons out;
   const auto v = ev.vd.col(0);
+  const auto vdot = ev.vd.col(1);
   const bool input = ev.has_input;
-  std::vector<double> integral;  // ∫ g/V dt from the run's first sample
+  // From the run's first sample: ∫ g/V dt and ∫ V̇c/V dt (trapezoid).
+  std::vector<double> forced, decrease;
   for (const Segment& s : SegmentsOf(data)) {
     Eigen::Index run = s.begin;
     while (run < s.end) {
@@ -925,15 +933,18 @@ std::vector<double> HorizonRates(const Dataset& data, const Evaluated& ev, doubl
       }
       Eigen::Index end = run;
       while (end < s.end && v[end] >= floor && v[end] > 0) ++end;
-      integral.assign(static_cast<std::size_t>(end - run), 0.0);
-      if (input) {
-        double prev = InputPart(data, ev.q, ev.gain, run) / v[run];
-        for (Eigen::Index k = run + 1; k < end; ++k) {
-          const double cur = InputPart(data, ev.q, ev.gain, k) / v[k];
-          integral[static_cast<std::size_t>(k - run)] =
-              integral[static_cast<std::size_t>(k - 1 - run)] +
-              0.5 * (prev + cur) * (data.time[k] - data.time[k - 1]);
-          prev = cur;
+      const auto at = [&](Eigen::Index k) { return static_cast<std::size_t>(k - run); };
+      forced.assign(at(end), 0.0);
+      decrease.assign(at(end), 0.0);
+      double g_prev = input ? InputPart(data, ev.q, ev.gain, run) / v[run] : 0.0;
+      for (Eigen::Index k = run + 1; k < end; ++k) {
+        const double dt = data.time[k] - data.time[k - 1];
+        decrease[at(k)] =
+            decrease[at(k - 1)] + 0.5 * (vdot[k] / v[k] + vdot[k - 1] / v[k - 1]) * dt;
+        if (input) {
+          const double g = InputPart(data, ev.q, ev.gain, k) / v[k];
+          forced[at(k)] = forced[at(k - 1)] + 0.5 * (g_prev + g) * dt;
+          g_prev = g;
         }
       }
       Eigen::Index e = run;
@@ -943,14 +954,13 @@ std::vector<double> HorizonRates(const Dataset& data, const Evaluated& ev, doubl
         if (!(v[i] > above)) continue;
         const double span = data.time[e] - data.time[i];
         if (span < shortest || !(span > 0)) continue;
-        const double forced = integral[static_cast<std::size_t>(e - run)] -
-                              integral[static_cast<std::size_t>(i - run)];
-        rates.push_back(-(std::log(v[e] / v[i]) - forced) / span);
+        out.of_v.push_back(-(std::log(v[e] / v[i]) - (forced[at(e)] - forced[at(i)])) / span);
+        out.of_vdot.push_back(-(decrease[at(e)] - decrease[at(i)]) / span);
       }
       run = end;
     }
   }
-  return rates;
+  return out;
 }
 
 // The pure decay rate −V̇c/V observed on large errors: the samples above
@@ -995,16 +1005,22 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   };
   std::vector<double> own, windowed;
   collect(kRateLevelMultiple * level_at_rest, &own, &windowed);
-  // Near the noise, V's own decay over a horizon as well (HorizonRates): it
-  // reads no ë, whose bias the windows above share. The larger is reported.
+  // Near the noise, the bias of V̇ that V's own decay over a horizon reveals
+  // (HorizonRates): the median horizon rate of V less that of V̇c on the same
+  // horizons. The rate read below may be raised by that much, never above
+  // the horizons' own budgeted quantile, and never where V̇ is not biased
+  // low: averaging over a horizon alone would read the fast modes of a
+  // coupled loop's transients as the loop's rate (a 2-axis loop: 110 %).
+  double bias = 0;
   double horizon_rate = 0;
   if (!windowed.empty()) {
     const double window = data.smoothing_window;
-    std::vector<double> horizons =
+    Horizons horizons =
         HorizonRates(data, ev, kRateLevelMultiple * level_at_rest,
                      kHorizonFloorMultiple * level_at_rest, window, kHorizonWindows * window);
-    if (static_cast<Eigen::Index>(horizons.size()) >= kRateMinSamples) {
-      horizon_rate = Quantile(horizons, options.violation_budget);
+    if (static_cast<Eigen::Index>(horizons.of_v.size()) >= kRateMinSamples) {
+      bias = Quantile(horizons.of_v, 0.5) - Quantile(horizons.of_vdot, 0.5);
+      horizon_rate = Quantile(horizons.of_v, options.violation_budget);
     }
   }
   if (static_cast<Eigen::Index>(own.size() + windowed.size()) < kRateMinSamples) {
@@ -1024,9 +1040,10 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   if (own.empty() || static_cast<Eigen::Index>(windowed.size()) >= kRateMinSamples) {
     rate = std::min(rate, Quantile(windowed, options.violation_budget));
   }
-  // The horizon sharpens a decay the samples show; it never shows one they
-  // do not (growth in a window's last samples has no horizon yet).
-  return rate > 0 ? std::max(rate, horizon_rate) : 0.0;
+  // The bias sharpens a decay the samples show; it never shows one they do
+  // not (growth in a window's last samples has no horizon yet).
+  if (!(rate > 0)) return 0.0;
+  return bias > 0 ? std::max(rate, std::min(rate + bias, horizon_rate)) : rate;
 }
 
 struct Rates {

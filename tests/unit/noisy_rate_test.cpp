@@ -2,7 +2,8 @@
 // loop's best quadratic rate by more than 5 %, and at least half of it on
 // these well-excited logs — the loops of docs/verdict.md's noisy-rate table,
 // on two seeds and both step placements. The 3-axis loop with a 10× spread of
-// time scales is a stated miss on the second (docs/verdict.md).
+// time scales is a stated miss on the second, as is the ζ 0.1 loop on seeds 5
+// and 7 of the table (48–49 %; docs/verdict.md).
 #include <gtest/gtest.h>
 
 #include <cstdint>
