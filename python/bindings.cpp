@@ -3,7 +3,7 @@
 // option types) and passes plain dicts; this file maps them onto RawSeries,
 // LoadOptions, CertifyOptions and VerifyOptions the way apps/lyapcert/main.cpp
 // maps its flags, so that the same data and options give the CLI's results
-// (and the CLI's printed texts: CertifySummary, VerifySummary).
+// (and the CLI's printed texts: CertifySummary, VerifySummary, CertificateFileSummary).
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -229,6 +229,10 @@ void CheckCertificate(const std::string& json, const std::string& label) {
   (void)lyapcert::ParseCertificate(json, label);
 }
 
+std::string CertificateSummary(const std::string& json, const std::string& label) {
+  return lyapcert::CertificateFileSummary(lyapcert::ParseCertificate(json, label), label);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_lyapcert, m) {
@@ -240,6 +244,7 @@ PYBIND11_MODULE(_lyapcert, m) {
   m.def("verify", &VerifyArrays, py::arg("json"), py::arg("label"), py::arg("series"),
         py::arg("load"), py::arg("thresholds"), py::arg("outputs"));
   m.def("check_certificate", &CheckCertificate, py::arg("json"), py::arg("label"));
+  m.def("certificate_summary", &CertificateSummary, py::arg("json"), py::arg("label"));
   // The CLI validates the options before it reads the data; so does certify().
   m.def(
       "check_options", [](const py::dict& options) { CertifyFrom(options).Validate(); },

@@ -55,4 +55,11 @@ void ValidateThresholds(const VerifyOptions& thresholds);
                                         const Reverification& reverification,
                                         const std::string& certificate_name);
 
+/// What a certificate file says, read from the file alone (the Python
+/// Certificate's summary() of a loaded file): its verdict and why, λ and
+/// λ_max, the level, ε and its violations, the confidence statement and each
+/// axis' ultimate bound. `source` names the file.
+[[nodiscard]] std::string CertificateFileSummary(const StoredCertificate& certificate,
+                                                 const std::string& source);
+
 }  // namespace lyapcert

@@ -524,25 +524,7 @@ class Certificate:
         file has no learner's run: its summary is the file's verdict, V and bounds."""
         if self._summaries is not None:
             return _Text(self._summaries[1 if full else 0])
-        return _Text(self._file_summary())
-
-    def _file_summary(self):
-        d = self.document
-        lines = [f"lyapcert certificate {self._source} (lyapcert {d.get('version', '?')})",
-                 f"verdict: {self.verdict}", f"  why: {self.reason}",
-                 f"  decay rate lambda = {self.lambda_:.4g} /s (best certifiable lambda_max = "
-                 f"{self.lambda_max:.4g} /s)"]
-        v = self.violations
-        lines.append(f"  outside V <= {self.level:.4g}: dV/dt + lambda V <= epsilon = "
-                     f"{self.epsilon:.4g} ({v.get('count', 0)} of {v.get('samples_outside', 0)} "
-                     f"samples violate, {100 * self.violation_rate:.4g}%)")
-        statement = self.confidence.get("statement")
-        if statement:
-            lines.append(f"  confidence: {statement}")
-        for b in self.bounds:
-            lines.append(f"  ultimate bound: |{b['axis']}| <= {b['bound']:.4g} (largest seen "
-                         f"{b['max_abs_error']:.4g}, {100 * b['ratio']:.4g}%; {b['verdict']})")
-        return "\n".join(lines) + "\n"
+        return _Text(_lyapcert.certificate_summary(self._json, self._source))
 
     def verify(self, t, **kwargs):
         """verify(self, t, ...): see lyapcert.verify."""

@@ -58,6 +58,17 @@ def test_json_round_trip(cert, tmp_path):
     assert "verdict: certified" in loaded.summary()  # from the file's fields
 
 
+def test_file_summary_says_what_certify_said(cert):
+    """A loaded certificate's summary (C++ CertificateFileSummary, from the file's fields)
+    repeats the lines certify printed: verdict, why, rate, level, confidence, bounds."""
+    lines = lyapcert.Certificate.from_json(cert.to_json()).summary().splitlines()
+    assert lines[0].startswith("lyapcert certificate <json> (lyapcert ")
+    assert any(line.startswith("  ultimate bound: |") for line in lines)
+    printed = cert.summary().splitlines()
+    for line in lines[1:]:
+        assert line in printed
+
+
 def test_cli_certificate_loads(cli_certificate):
     """A certificate the CLI wrote reads with the same fields."""
     path = cli_certificate

@@ -1,8 +1,12 @@
 // The texts `lyapcert certify` and `lyapcert verify` print, and the Python
 // package's summary() returns: written once, here.
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include "certify/json_read.h"
+#include "lyapcert/certificate.h"
 #include "lyapcert/certify.h"
 #include "lyapcert/reverify.h"
 #include "lyapcert/version.h"
@@ -66,6 +70,45 @@ std::string VerifySummary(const StoredCertificate& certificate, const Dataset& d
   }
   if (!certificate.input_sha256.empty() && certificate.input_sha256 == data.input_sha256) {
     s << "  same input as the certificate (sha256 matches)\n";
+  }
+  return s.str();
+}
+
+std::string CertificateFileSummary(const StoredCertificate& certificate,
+                                   const std::string& source) {
+  const nlohmann::json doc = certify::ParseLocated(certificate.json, source);
+  // A non-finite figure is written as null (docs/certificate.md).
+  const auto number = [](const nlohmann::json& j) {
+    return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  };
+  const auto field = [&](const char* key) {
+    return doc.contains(key) ? number(doc[key]) : std::numeric_limits<double>::quiet_NaN();
+  };
+  const auto text = [](const nlohmann::json& j, const char* key) {
+    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+  };
+  std::ostringstream s;
+  s.precision(4);
+  s << "lyapcert certificate " << source << " (lyapcert "
+    << (certificate.version.empty() ? "?" : certificate.version) << ")\n"
+    << "verdict: " << to_string(certificate.verdict) << "\n"
+    << "  why: " << text(doc, "reason") << "\n"
+    << "  decay rate lambda = " << certificate.lambda
+    << " /s (best certifiable lambda_max = " << field("lambda_max") << " /s)\n";
+  const nlohmann::json violations = doc.value("violations", nlohmann::json::object());
+  s << "  outside V <= " << certificate.level
+    << ": dV/dt + lambda V <= epsilon = " << certificate.epsilon << " ("
+    << violations.value("count", 0) << " of " << violations.value("samples_outside", 0)
+    << " samples violate, " << 100 * field("violation_rate") << "%)\n";
+  const nlohmann::json confidence = doc.value("confidence", nlohmann::json::object());
+  if (const std::string statement = text(confidence, "statement"); !statement.empty()) {
+    s << "  confidence: " << statement << "\n";
+  }
+  for (const nlohmann::json& b : doc.value("ultimate_bound", nlohmann::json::array())) {
+    s << "  ultimate bound: |" << text(b, "axis")
+      << "| <= " << number(b.value("bound", nlohmann::json())) << " (largest seen "
+      << number(b.value("max_abs_error", nlohmann::json())) << ", "
+      << 100 * number(b.value("ratio", nlohmann::json())) << "%; " << text(b, "verdict") << ")\n";
   }
   return s.str();
 }
