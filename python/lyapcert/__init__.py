@@ -521,7 +521,8 @@ class Certificate:
 
     def summary(self, full=False):
         """What `lyapcert certify` prints (--full: `full=True`). A certificate read from a
-        file has no learner's run: its summary is the file's verdict, V and bounds."""
+        file has no learner's run: its summary is the file's verdict, rate, level, confidence
+        and bounds, as certify printed them."""
         if self._summaries is not None:
             return _Text(self._summaries[1 if full else 0])
         return _Text(_lyapcert.certificate_summary(self._json, self._source))
