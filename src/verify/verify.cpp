@@ -922,8 +922,26 @@ Horizons HorizonRates(const Dataset& data, const Evaluated& ev, double above, do
   const auto v = ev.vd.col(0);
   const auto vdot = ev.vd.col(1);
   const bool input = ev.has_input;
-  // From the run's first sample: ∫ g/V dt and ∫ V̇c/V dt (trapezoid).
-  std::vector<double> forced, decrease;
+  // The statistics read from them are a median and a 5 % quantile of heavily
+  // overlapping horizons: on a very long log every stride-th start is enough
+  // (at most ≈ 10⁶ kept, 16 MB; every start below 10⁶ samples).
+  const Eigen::Index stride = 1 + data.samples() / 1'000'000;
+  // ∫ g/V dt and ∫ V̇c/V dt (trapezoid) from the run's first sample to i
+  // and to e: both ends only move forward, so two running sums suffice.
+  struct Integrals {
+    double forced = 0, decrease = 0;
+  };
+  const auto step = [&](Eigen::Index k, Integrals* sums) {  // adds [k, k + 1]
+    const double dt = data.time[k + 1] - data.time[k];
+    sums->decrease += 0.5 * (vdot[k] / v[k] + vdot[k + 1] / v[k + 1]) * dt;
+    if (input) {
+      sums->forced += 0.5 *
+                      (InputPart(data, ev.q, ev.gain, k) / v[k] +
+                       InputPart(data, ev.q, ev.gain, k + 1) / v[k + 1]) *
+                      dt;
+    }
+  };
+  Eigen::Index started = 0;  // horizon starts seen, for the stride
   for (const Segment& s : SegmentsOf(data)) {
     Eigen::Index run = s.begin;
     while (run < s.end) {
@@ -933,29 +951,23 @@ Horizons HorizonRates(const Dataset& data, const Evaluated& ev, double above, do
       }
       Eigen::Index end = run;
       while (end < s.end && v[end] >= floor && v[end] > 0) ++end;
-      const auto at = [&](Eigen::Index k) { return static_cast<std::size_t>(k - run); };
-      forced.assign(at(end), 0.0);
-      decrease.assign(at(end), 0.0);
-      double g_prev = input ? InputPart(data, ev.q, ev.gain, run) / v[run] : 0.0;
-      for (Eigen::Index k = run + 1; k < end; ++k) {
-        const double dt = data.time[k] - data.time[k - 1];
-        decrease[at(k)] =
-            decrease[at(k - 1)] + 0.5 * (vdot[k] / v[k] + vdot[k - 1] / v[k - 1]) * dt;
-        if (input) {
-          const double g = InputPart(data, ev.q, ev.gain, k) / v[k];
-          forced[at(k)] = forced[at(k - 1)] + 0.5 * (g_prev + g) * dt;
-          g_prev = g;
-        }
-      }
+      Integrals to_i, to_e;
       Eigen::Index e = run;
       for (Eigen::Index i = run; i < end; ++i) {
-        e = std::max(e, i);
-        while (e + 1 < end && data.time[e + 1] <= data.time[i] + horizon) ++e;
+        if (i > run) step(i - 1, &to_i);
+        if (e < i) {
+          step(e, &to_e);
+          ++e;
+        }
+        while (e + 1 < end && data.time[e + 1] <= data.time[i] + horizon) {
+          step(e, &to_e);
+          ++e;
+        }
         if (!(v[i] > above)) continue;
         const double span = data.time[e] - data.time[i];
-        if (span < shortest || !(span > 0)) continue;
-        out.of_v.push_back(-(std::log(v[e] / v[i]) - (forced[at(e)] - forced[at(i)])) / span);
-        out.of_vdot.push_back(-(decrease[at(e)] - decrease[at(i)]) / span);
+        if (span < shortest || !(span > 0) || started++ % stride != 0) continue;
+        out.of_v.push_back(-(std::log(v[e] / v[i]) - (to_e.forced - to_i.forced)) / span);
+        out.of_vdot.push_back(-(to_e.decrease - to_i.decrease) / span);
       }
       run = end;
     }
