@@ -983,11 +983,11 @@ Horizons HorizonRates(const Dataset& data, const Evaluated& ev, double above, do
 // the noise, −ΣV̇c/ΣV over one derivative window (the noise of V̇ estimates
 // is shared within it; the decrease of V is not), its budgeted quantile
 // (a least of many noisy windows is the noise's, not the loop's). The
-// reported rate is the smaller of the two, or, where larger, the budgeted
-// quantile of V's decay over a horizon (HorizonRates): a window spanning a
-// share of a slow oscillation's period biases ë, so V̇, on large and small
-// samples alike, but not V. With fewer than 10 samples above 4·v₀, all
-// samples above v₀, own and windowed alike, at the budgeted quantile.
+// reported rate is the smaller of the two, raised by the bias of V̇ that V's
+// own decay over horizons reveals (a window spanning a share of a slow
+// oscillation's period biases ë, so V̇, on large and small samples alike, but
+// not V). With fewer than 10 samples above 4·v₀, all samples above v₀, own
+// and windowed alike, at the budgeted quantile.
 double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_rest,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
@@ -1017,24 +1017,6 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   };
   std::vector<double> own, windowed;
   collect(kRateLevelMultiple * level_at_rest, &own, &windowed);
-  // Near the noise, the bias of V̇ that V's own decay over a horizon reveals
-  // (HorizonRates): the median horizon rate of V less that of V̇c on the same
-  // horizons. The rate read below may be raised by that much, never above
-  // the horizons' own budgeted quantile, and never where V̇ is not biased
-  // low: averaging over a horizon alone would read the fast modes of a
-  // coupled loop's transients as the loop's rate (a 2-axis loop: 110 %).
-  double bias = 0;
-  double horizon_rate = 0;
-  if (!windowed.empty()) {
-    const double window = data.smoothing_window;
-    Horizons horizons =
-        HorizonRates(data, ev, kRateLevelMultiple * level_at_rest,
-                     kHorizonFloorMultiple * level_at_rest, window, kHorizonWindows * window);
-    if (static_cast<Eigen::Index>(horizons.of_v.size()) >= kRateMinSamples) {
-      bias = Quantile(horizons.of_v, 0.5) - Quantile(horizons.of_vdot, 0.5);
-      horizon_rate = Quantile(horizons.of_v, options.violation_budget);
-    }
-  }
   if (static_cast<Eigen::Index>(own.size() + windowed.size()) < kRateMinSamples) {
     // Few samples far above the level at rest: the rate is read on all
     // samples outside it, with the budget that level was itself granted (its
@@ -1055,6 +1037,24 @@ double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_re
   // The bias sharpens a decay the samples show; it never shows one they do
   // not (growth in a window's last samples has no horizon yet).
   if (!(rate > 0)) return 0.0;
+  // Near the noise (some windows), the bias of V̇ that V's own decay over a
+  // horizon reveals (HorizonRates): the median horizon rate of V less that
+  // of V̇c on the same horizons. The rate may be raised by that much, never
+  // above the horizons' own budgeted quantile, and never where V̇ is not
+  // biased low: averaging over a horizon alone would read the fast modes of
+  // a coupled loop's transients as the loop's rate (a 2-axis loop: 110 %).
+  double bias = 0;
+  double horizon_rate = 0;
+  if (!windowed.empty()) {
+    const double window = data.smoothing_window;
+    Horizons horizons =
+        HorizonRates(data, ev, kRateLevelMultiple * level_at_rest,
+                     kHorizonFloorMultiple * level_at_rest, window, kHorizonWindows * window);
+    if (static_cast<Eigen::Index>(horizons.of_v.size()) >= kRateMinSamples) {
+      bias = Quantile(horizons.of_v, 0.5) - Quantile(horizons.of_vdot, 0.5);
+      horizon_rate = Quantile(horizons.of_v, options.violation_budget);
+    }
+  }
   return bias > 0 ? std::max(rate, std::min(rate + bias, horizon_rate)) : rate;
 }
 
