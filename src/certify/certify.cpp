@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "certify/summary_lines.h"
 #include "learn/neural/objectives.h"
 #include "learn/neural/scaled_rows.h"
 #include "lyapcert/error.h"
@@ -594,12 +595,9 @@ std::string CertifyResult::BriefReport() const {
   std::vector<std::string> axes;
   for (const auto& a : verification.axes) axes.push_back(a.name);
   if (q.size() > 0 && q.allFinite() && q.norm() > 0) s << "  " << FormatQuadratic(q, axes) << "\n";
-  s << "  decay rate lambda = " << lambda
-    << " /s (best certifiable lambda_max = " << verification.lambda_max << " /s)\n";
-  s << "  outside V <= " << verification.level
-    << ": dV/dt + lambda V <= epsilon = " << verification.epsilon << " (" << verification.violations
-    << " of " << verification.samples_outside << " samples violate, "
-    << 100 * verification.violation_rate << "%)\n";
+  certify::WriteRateLine(s, lambda, verification.lambda_max);
+  certify::WriteLevelLine(s, verification.level, verification.epsilon, verification.violations,
+                          verification.samples_outside, verification.violation_rate);
   s << "  confidence: " << ConfidenceStatement(verification, verify_options) << "\n";
   if (input.inputs() > 0) {
     const Eigen::MatrixXd per_unit = ErrorPerUnitInput(q, input.gain, lambda);
@@ -624,8 +622,8 @@ std::string CertifyResult::BriefReport() const {
       << (verification.growth.orbit ? "; the orbit does not shrink" : "") << "\n";
   }
   for (const auto& a : verification.axes) {
-    s << "  ultimate bound: |" << a.name << "| <= " << a.ultimate_bound << " (largest seen "
-      << a.max_abs_error << ", " << 100 * a.bound_ratio << "%; " << to_string(a.verdict) << ")\n";
+    certify::WriteBoundLine(s, a.name, a.ultimate_bound, a.max_abs_error, a.bound_ratio,
+                            to_string(a.verdict));
   }
   s << "  paper's epsilon (max over all samples) = " << verification.epsilon_max << "\n";
   if (convex.status != ConvexStatus::kNotRun) {

@@ -1,11 +1,15 @@
 // The texts `lyapcert certify` and `lyapcert verify` print, and the Python
 // package's summary() returns: written once, here.
+#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "certify/json_read.h"
+#include "certify/summary_lines.h"
 #include "lyapcert/certificate.h"
 #include "lyapcert/certify.h"
 #include "lyapcert/reverify.h"
@@ -24,6 +28,28 @@ std::string ThresholdsText(const VerifyOptions& t) {
 }
 
 }  // namespace
+
+namespace certify {
+
+void WriteRateLine(std::ostream& s, double lambda, double lambda_max) {
+  s << "  decay rate lambda = " << lambda << " /s (best certifiable lambda_max = " << lambda_max
+    << " /s)\n";
+}
+
+void WriteLevelLine(std::ostream& s, double level, double epsilon, std::int64_t violations,
+                    std::int64_t samples_outside, double violation_rate) {
+  s << "  outside V <= " << level << ": dV/dt + lambda V <= epsilon = " << epsilon << " ("
+    << violations << " of " << samples_outside << " samples violate, " << 100 * violation_rate
+    << "%)\n";
+}
+
+void WriteBoundLine(std::ostream& s, std::string_view axis, double bound, double max_abs_error,
+                    double ratio, std::string_view verdict) {
+  s << "  ultimate bound: |" << axis << "| <= " << bound << " (largest seen " << max_abs_error
+    << ", " << 100 * ratio << "%; " << verdict << ")\n";
+}
+
+}  // namespace certify
 
 std::string CertifySummary(const CertifyResult& result, const Dataset& data, bool full) {
   std::ostringstream s;
@@ -92,23 +118,20 @@ std::string CertificateFileSummary(const StoredCertificate& certificate,
   s << "lyapcert certificate " << source << " (lyapcert "
     << (certificate.version.empty() ? "?" : certificate.version) << ")\n"
     << "verdict: " << to_string(certificate.verdict) << "\n"
-    << "  why: " << text(doc, "reason") << "\n"
-    << "  decay rate lambda = " << certificate.lambda
-    << " /s (best certifiable lambda_max = " << field("lambda_max") << " /s)\n";
+    << "  why: " << text(doc, "reason") << "\n";
+  certify::WriteRateLine(s, certificate.lambda, field("lambda_max"));
   const nlohmann::json violations = doc.value("violations", nlohmann::json::object());
-  s << "  outside V <= " << certificate.level
-    << ": dV/dt + lambda V <= epsilon = " << certificate.epsilon << " ("
-    << violations.value("count", 0) << " of " << violations.value("samples_outside", 0)
-    << " samples violate, " << 100 * field("violation_rate") << "%)\n";
+  certify::WriteLevelLine(
+      s, certificate.level, certificate.epsilon, violations.value("count", std::int64_t{0}),
+      violations.value("samples_outside", std::int64_t{0}), field("violation_rate"));
   const nlohmann::json confidence = doc.value("confidence", nlohmann::json::object());
   if (const std::string statement = text(confidence, "statement"); !statement.empty()) {
     s << "  confidence: " << statement << "\n";
   }
   for (const nlohmann::json& b : doc.value("ultimate_bound", nlohmann::json::array())) {
-    s << "  ultimate bound: |" << text(b, "axis")
-      << "| <= " << number(b.value("bound", nlohmann::json())) << " (largest seen "
-      << number(b.value("max_abs_error", nlohmann::json())) << ", "
-      << 100 * number(b.value("ratio", nlohmann::json())) << "%; " << text(b, "verdict") << ")\n";
+    certify::WriteBoundLine(s, text(b, "axis"), number(b.value("bound", nlohmann::json())),
+                            number(b.value("max_abs_error", nlohmann::json())),
+                            number(b.value("ratio", nlohmann::json())), text(b, "verdict"));
   }
   return s.str();
 }

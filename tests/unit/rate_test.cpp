@@ -3,7 +3,6 @@
 // λ_max within 2 % of the loop's best quadratic rate and never above it.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
 #include <string>
@@ -16,6 +15,7 @@
 namespace lyapcert {
 namespace {
 
+using testing::BestQuadraticRate;
 using testing::ClosedLoop;
 using testing::ExactLog;
 
@@ -25,13 +25,6 @@ struct LinearLoop {
   double coupling;                         // added to K's off-diagonal entries
   double duration;                         // of each run, time units
 };
-
-// The best rate of a quadratic V for ξ̇ = Aξ (A diagonalisable): the largest
-// λ with AᵀQ + QA + λQ ≼ 0 for some Q ≻ 0 is 2·min|Re p| over A's poles.
-double BestQuadraticRate(const Eigen::MatrixXd& a) {
-  const Eigen::VectorXcd poles = Eigen::EigenSolver<Eigen::MatrixXd>(a).eigenvalues();
-  return 2 * (-poles.real().maxCoeff());
-}
 
 class NoiseFreeLinearLoop : public ::testing::TestWithParam<LinearLoop> {};
 

@@ -21,6 +21,13 @@ inline Eigen::MatrixXd ClosedLoop(const Eigen::MatrixXd& k, const Eigen::MatrixX
   return a;
 }
 
+// The best rate of a quadratic V for ξ̇ = Aξ (A diagonalisable, stable): the
+// largest λ with AᵀQ + QA + λQ ≼ 0 for some Q ≻ 0 is 2·min|Re p| over A's
+// poles.
+inline double BestQuadraticRate(const Eigen::MatrixXd& a) {
+  return -2 * Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues().real().maxCoeff();
+}
+
 // Solves AᵀQ + QA = −P by vectorisation (small n only).
 inline Eigen::MatrixXd SolveLyapunov(const Eigen::MatrixXd& a, const Eigen::MatrixXd& p) {
   const Eigen::Index n = a.rows();

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cstdint>
 #include <initializer_list>
@@ -13,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "linear_loop.h"  // this directory
 #include "lyapcert/simulate.h"
 
 namespace lyapcert::testing {
@@ -45,15 +45,10 @@ inline std::vector<NoisyLoop> NoisyLoops() {
   };
 }
 
-// 2·min|Re p| over the eigenvalues p of A = [0 I; −K −D]: the best rate of
-// any quadratic V.
+// The best rate of any quadratic V for the loop: 2·min|Re p| over the poles
+// of A = [0 I; −K −D].
 inline double BestRate(const NoisyLoop& loop) {
-  const Eigen::Index m = loop.k.rows();
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * m, 2 * m);
-  a.topRightCorner(m, m).setIdentity();
-  a.bottomLeftCorner(m, m) = -loop.k;
-  a.bottomRightCorner(m, m) = -loop.d;
-  return 2 * a.eigenvalues().real().cwiseAbs().minCoeff();
+  return BestQuadraticRate(ClosedLoop(loop.k, loop.d));
 }
 
 // Six steps (alternating sign, axis j mod m), the first `offset` of a step
