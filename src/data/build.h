@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "lyapcert/dataset.h"
 
@@ -41,7 +42,9 @@ void PrefaultForWrite(void* data, std::size_t bytes);
 
 /// Smallest step q such that (almost) every change between consecutive
 /// samples is a whole multiple of q; 0 when the series is not quantised.
-double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x);
+/// The changes onto the samples `except` (sorted indices) are not read.
+double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const std::vector<Eigen::Index>& except = {});
 
 /// The rule of QuantisationStep on the non-zero |changes| of a series of
 /// `steps` consecutive differences, wherever they are kept (the monitor
@@ -82,6 +85,23 @@ double QuantumOfChanges(const EachChange& each_change, std::size_t steps) {
   });
   const double share = count < kMinChanges ? 1.0 : kQuantisedShare;
   return static_cast<double>(multiples) >= share * static_cast<double>(count) ? q : 0.0;
+}
+
+/// Whether a change d between consecutive samples of an error series is a
+/// setpoint step that moves its grid: e = r − x of a quantised x is on x's
+/// grid shifted by r, so a step of r by other than whole quanta moves it.
+/// Such a change is 5 times both neighbouring changes (`before`, `after`;
+/// 0 where the series held its value; SplitAtJumps' neighbour rule, whose
+/// size rule needs the grid) and not a whole multiple of the `smallest`
+/// change. QuantumOfChanges is then asked again without those changes
+/// (ADS-B altitude from errors, trap 12); a series on no grid has its other
+/// changes off it as well.
+inline bool MovesTheGrid(double d, double before, double after, double smallest) {
+  constexpr double kNeighbourMultiple = 5;
+  constexpr double kTolerance = 1e-6;  // QuantumOfChanges'
+  const double ratio = d / smallest;
+  const bool on_grid = std::abs(ratio - std::round(ratio)) <= kTolerance * ratio;
+  return d > kNeighbourMultiple * std::max(before, after) && !on_grid;
 }
 
 }  // namespace lyapcert::data

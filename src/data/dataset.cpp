@@ -225,14 +225,19 @@ void PrefaultForWrite(void* data, std::size_t bytes) {
 #endif
 }
 
-double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
+double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const std::vector<Eigen::Index>& except) {
   const auto each_change = [&](const auto& visit) {
+    auto skip = except.begin();
     for (Eigen::Index i = 1; i < x.size(); ++i) {
+      while (skip != except.end() && *skip < i) ++skip;
+      if (skip != except.end() && *skip == i) continue;
       const double d = std::abs(x[i] - x[i - 1]);
       if (d > 0) visit(d);
     }
   };
-  return QuantumOfChanges(each_change, x.size() > 0 ? static_cast<std::size_t>(x.size() - 1) : 0);
+  const auto steps = x.size() > 0 ? static_cast<std::size_t>(x.size() - 1) : 0;
+  return QuantumOfChanges(each_change, steps - std::min(steps, except.size()));
 }
 
 void CheckOptions(const LoadOptions& o, const std::string& source) {
@@ -515,6 +520,28 @@ class DatasetBuilder {
     return r.size() == 1 ? r[0] : r[static_cast<std::size_t>(k)];
   }
 
+  // QuantisationStep of the error on axis k, asked again without the
+  // changes at setpoint steps that move its grid (MovesTheGrid) when the
+  // series as a whole is on none.
+  [[nodiscard]] double ErrorQuantum(Eigen::Index k) const {
+    const auto e = out_.xi.col(k);
+    const double q = QuantisationStep(e);
+    if (q > 0 || e.size() < 3) return q;
+    const Eigen::Index n = e.size();
+    double smallest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 1; i < n; ++i) {
+      const double d = std::abs(e[i] - e[i - 1]);
+      if (d > 0) smallest = std::min(smallest, d);
+    }
+    std::vector<Eigen::Index> steps;
+    for (Eigen::Index i = 1; i < n; ++i) {
+      const double before = i > 1 ? std::abs(e[i - 1] - e[i - 2]) : 0.0;
+      const double after = i + 1 < n ? std::abs(e[i + 1] - e[i]) : 0.0;
+      if (MovesTheGrid(std::abs(e[i] - e[i - 1]), before, after, smallest)) steps.push_back(i);
+    }
+    return steps.empty() ? 0.0 : QuantisationStep(e, steps);
+  }
+
   // A jump less than one smoothing window after a segment's start (or
   // before its end) leaves a piece whose fit is one-sided over fewer samples
   // than the window: its ė, ë are mostly noise (a piece too short for any
@@ -576,9 +603,7 @@ class DatasetBuilder {
     for (Eigen::Index k = 0; k < m_; ++k) {
       const double given = GivenResolution(k);
       quanta[static_cast<std::size_t>(k)] =
-          given > 0
-              ? given
-              : (positions_ ? QuantisationStep(s_.state.col(k)) : QuantisationStep(out_.xi.col(k)));
+          given > 0 ? given : (positions_ ? QuantisationStep(s_.state.col(k)) : ErrorQuantum(k));
     }
     const auto split = [&](std::vector<Eigen::Index>* jumps_at) {
       std::size_t count = 0;

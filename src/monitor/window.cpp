@@ -1,5 +1,6 @@
 #include "monitor/window.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -74,6 +75,7 @@ void ResolutionTracker::Push(const RowLayout& layout, const std::vector<double>&
   const auto m = static_cast<std::size_t>(layout.axes);
   const std::size_t first = layout.positions ? m : 0;  // the state's values, or the error's
   if (changes_.size() != m) Clear();                   // other columns: another sensor
+  errors_ = !layout.positions;
   if (last_.size() != m) {
     changes_.resize(m);
     dropped_at_.resize(m, 0);
@@ -107,11 +109,36 @@ void ResolutionTracker::Clear() {
 std::vector<double> ResolutionTracker::Resolution() const {
   std::vector<double> out;
   for (std::size_t a = 0; a < changes_.size(); ++a) {
+    const std::deque<Change>& kept = changes_[a];
     // The steps the kept changes stand for: all since the newest dropped one.
+    const std::size_t steps = steps_ - dropped_at_[a];
     const auto each_change = [&](const auto& visit) {
-      for (const Change& c : changes_[a]) visit(c.size);
+      for (const Change& c : kept) visit(c.size);
     };
-    out.push_back(data::QuantumOfChanges(each_change, steps_ - dropped_at_[a]));
+    double q = data::QuantumOfChanges(each_change, steps);
+    if (q == 0 && errors_ && !kept.empty()) {
+      // Again without the setpoint steps that move an error's grid, as
+      // data::QuantisationStep's caller does for an error series.
+      double smallest = kept.front().size;
+      for (const Change& c : kept) smallest = std::min(smallest, c.size);
+      std::vector<bool> moves(kept.size());
+      std::size_t moved = 0;
+      for (std::size_t i = 0; i < kept.size(); ++i) {
+        // A neighbouring step without a kept change held the value.
+        const double before =
+            i > 0 && kept[i - 1].step + 1 == kept[i].step ? kept[i - 1].size : 0.0;
+        const double after =
+            i + 1 < kept.size() && kept[i + 1].step == kept[i].step + 1 ? kept[i + 1].size : 0.0;
+        moves[i] = data::MovesTheGrid(kept[i].size, before, after, smallest);
+        moved += moves[i] ? 1 : 0;
+      }
+      const auto each_other = [&](const auto& visit) {
+        for (std::size_t i = 0; i < kept.size(); ++i)
+          if (!moves[i]) visit(kept[i].size);
+      };
+      if (moved > 0) q = data::QuantumOfChanges(each_other, steps - std::min(steps, moved));
+    }
+    out.push_back(q);
   }
   return out;
 }

@@ -61,7 +61,9 @@ class ResolutionTracker {
   void NewStream();
   /// Forget everything (the stream's clock went back: a new run).
   void Clear();
-  /// Per axis, data::QuantisationStep's rule on the kept changes (0: none seen).
+  /// Per axis, data::QuantisationStep's rule on the kept changes (0: none seen);
+  /// for an error series again without the steps that move its grid
+  /// (data::MovesTheGrid), as MakeDataset does.
   [[nodiscard]] std::vector<double> Resolution() const;
 
  private:
@@ -74,6 +76,7 @@ class ResolutionTracker {
   std::vector<std::size_t> dropped_at_;  // step of the newest change dropped (0: none)
   std::vector<double> last_;
   std::size_t steps_ = 0;  // steps seen (rows − 1)
+  bool errors_ = false;    // an error series (no reference): its grid may move at a step
 };
 
 }  // namespace lyapcert::monitor

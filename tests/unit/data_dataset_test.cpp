@@ -179,6 +179,39 @@ TEST(MakeDataset, QuantisedDataHasANoiseFloor) {
   EXPECT_LT(d.noise_std[0], 25.0);
 }
 
+// The same sensor logged as errors e = r − x around a setpoint step that is
+// not a whole number of quanta (2,412.7 ft): e's grid moves at the step, so
+// the series as a whole is on no grid, but every change other than the
+// step's is on x's 25 ft grid.
+TEST(MakeDataset, AQuantisedErrorKeepsItsGridAcrossASetpointStep) {
+  const Eigen::Index n = 80;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 2400);
+  s.error.resize(n, 1);
+  constexpr double kStep = 2412.7;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = s.time[i] - 120;
+    const double r = t < 0 ? 33000 : 33000 + kStep;
+    const double alt =
+        t < 0 ? 33000 : 33000 + kStep * (1 - std::exp(-t / 150) * (1 + t / 150));  // critical
+    s.error(i, 0) = r - 25 * std::round(alt / 25);
+  }
+  EXPECT_EQ(data::QuantisationStep(s.error.col(0)), 0.0);
+  const Dataset d = MakeDataset(s);
+  EXPECT_EQ(d.jumps, 1U);
+  EXPECT_GE(d.noise_std[0], 25 / std::sqrt(12.0) * (1 - 1e-12));
+  // Unquantised, with 0.5 ft of noise, the same error is on no grid: its
+  // floor is the noise's.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0, 0.5);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = s.time[i] - 120;
+    s.error(i, 0) = t < 0 ? 0 : kStep * std::exp(-t / 150) * (1 + t / 150);
+    s.error(i, 0) += gauss(rng);
+  }
+  EXPECT_LT(MakeDataset(s).noise_std[0], 2.0);
+}
+
 TEST(MakeDataset, SetpointStepsAreNotANoiseFloor) {
   // A reference with three unit steps; the state tracks it smoothly with
   // tiny noise. The steps must not become a 1/sqrt(12) noise floor.

@@ -318,6 +318,24 @@ TEST(MonitorResolutionTracker, KeepsOnlyTheNewestChanges) {
   EXPECT_EQ(tracker.Resolution(), std::vector<double>{0.0});
 }
 
+// An error stream e = r − x of a 25 ft altitude whose setpoint steps by
+// 2,412.7 ft: the error's grid moves at the step; the grid of the changes
+// around it is still found, as MakeDataset finds it.
+TEST(MonitorResolutionTracker, AnErrorsGridSurvivesASetpointStepThatMovesIt) {
+  RowLayout layout;
+  layout.positions = false;
+  layout.axes = 1;
+  ResolutionTracker tracker;
+  // Sparse samples of a capture: slow to start, as a second-order loop is.
+  const std::vector<double> altitude = {33000, 33000, 33000, 33025, 33175, 33525, 34100, 34650,
+                                        35025, 35250, 35375, 35425, 35425, 35400, 35400, 35425};
+  for (std::size_t i = 0; i < altitude.size() + 20; ++i) {  // then 20 samples level
+    const double r = i < 3 ? 33000 : 33000 + 2412.7;
+    tracker.Push(layout, {r - altitude[std::min(i, altitude.size() - 1)]});
+  }
+  EXPECT_EQ(tracker.Resolution(), std::vector<double>{25.0});
+}
+
 }  // namespace
 }  // namespace lyapcert::monitor
 
