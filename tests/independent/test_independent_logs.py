@@ -1,0 +1,84 @@
+"""The verdict on logs of an independent simulator (independent_logs.py), through the
+CLI and its CSV reader, from positions and from errors alone: each class on two draws.
+
+From positions every stable class is certified and every unstable one not certified;
+the noise floor is inconclusive. Two classes are only asked never to alarm: a sparse
+ADS-B capture (9 of 10 draws certified, the other with too few independent samples) and
+a disturbance-dominated joint (8 of 10: DESIGN.md trap 14). From errors alone an
+unstable log is never certified and a stable one never not_certified; the classes whose
+reference steps (or moves slowly against the loop) are certified. A certified linear
+loop's lambda_max is at most 5 % above its best quadratic rate, the 1 kHz quantised
+encoder's at most 20 % (114 % on one draw of an earlier version of the generator).
+Measured on ten other draws (tests/independent/sweep.py; docs/labelled-suite.md), the
+weakly excited coupled loop read 108 % once: a stated miss these two draws do not hit.
+"""
+import json
+import os
+import subprocess
+
+import pytest
+
+import independent_logs
+
+SEEDS = (1, 2)
+NAMES = [c.name for c in independent_logs.cases(0)]
+RATE_MARGIN = {"encoder_joint_1khz": 1.20}
+
+
+@pytest.fixture(scope="session")
+def cli():
+    path = os.environ.get("LYAPCERT_CLI")
+    if not path:
+        pytest.skip("LYAPCERT_CLI is not set (run through ctest)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def logs(tmp_path_factory):
+    """Simulates each (seed, class) once, on first use: {(seed, name): (case, path)}."""
+    folder = tmp_path_factory.mktemp("independent")
+    made = {}
+
+    def log(seed, name):
+        if (seed, name) not in made:
+            case = next(c for c in independent_logs.cases(seed) if c.name == name)
+            path = str(folder / f"{name}_{seed}.csv")
+            independent_logs.write_log(path, *independent_logs.simulate(case, seed))
+            made[(seed, name)] = (case, path)
+        return made[(seed, name)]
+    return log
+
+
+def certify(cli, path, tmp_dir, columns):
+    out = os.path.join(tmp_dir, os.path.basename(path) + "." + columns[0].lstrip("-") + ".json")
+    run = subprocess.run([cli, "certify", path, *columns, "--json", out, "--quiet"],
+                         capture_output=True, text=True, check=False)
+    assert run.returncode in (0, 1), run.stderr
+    with open(out, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def check(verdict, expected, label):
+    if expected == "not_alarm":
+        assert verdict != "not_certified"
+    elif expected is None:  # only safe
+        assert verdict != ("certified" if label == "unstable" else "not_certified")
+    else:
+        assert verdict == expected
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("name", NAMES)
+def test_verdict(cli, logs, tmp_path, name, seed):
+    case, path = logs(seed, name)
+    m = case.axes
+    axes = lambda prefix: ",".join(f"{prefix}{k}" for k in range(m))  # noqa: E731
+    from_positions = certify(cli, path, str(tmp_path),
+                             ["--reference", axes("r"), "--state", axes("x")])
+    from_errors = certify(cli, path, str(tmp_path), ["--error", axes("e")])
+    check(from_positions["verdict"], case.expect, case.label)
+    check(from_errors["verdict"], case.expect_errors, case.label)
+    if from_positions["verdict"] == "certified" and case.best > 0:
+        margin = RATE_MARGIN.get(name, 1.05)
+        assert from_positions["lambda_max"] <= margin * case.best, (
+            from_positions["lambda_max"], case.best)
