@@ -43,6 +43,9 @@ struct Dataset {
   double reference_window = 0;
   /// Reference (or error) jumps found; no derivative fit straddles one.
   std::size_t jumps = 0;
+  /// The first sample of each jump kept (sorted): e jumps there with the
+  /// reference, so no growth is measured across one (docs/verdict.md).
+  std::vector<Eigen::Index> jump_starts;
   std::string input_sha256;             ///< hex SHA-256 of the input bytes (empty if in memory)
   std::size_t rows_read = 0;            ///< data rows read from the file
   std::size_t rows_skipped = 0;         ///< rows dropped by skip_bad_rows

@@ -623,10 +623,12 @@ class DatasetBuilder {
     if (!derivatives_given && !jumps_at.empty()) {
       window = positions_ ? Window(s_.state) : Window(out_.xi.leftCols(m_));
       if (DropEdgePieces(jumps_at, window)) {
-        split(nullptr);
+        jumps_at.clear();
+        split(&jumps_at);
         window = 0;
       }
     }
+    out_.jump_starts = jumps_at;
     const auto error = out_.xi.leftCols(m_);
     out_.noise_std.resize(m_);
     if (positions_) {

@@ -14,6 +14,7 @@ weakly excited coupled loop read 108 % once: a stated miss these two draws do no
 """
 import json
 import os
+import re
 import subprocess
 
 import pytest
@@ -21,6 +22,12 @@ import pytest
 import independent_logs
 
 SEEDS = (1, 2)
+# The monitor (default 30 s window, an evaluation every 2 s) replays these: no alert on a
+# stable loop, an alert after the loss of damping. Seed 101's 1 Hz altitude hold alerted
+# three times when a window ending soon after a setpoint step read the step as growth.
+MONITORED = [("altitude_hold_1hz", 101), ("smoothed_steps", 1), ("minimum_jerk_joints", 1),
+             ("coupled_weak_axis", 1), ("disturbance_dominated_joint", 1),
+             ("loss_of_damping", 1)]
 NAMES = [c.name for c in independent_logs.cases(0)]
 RATE_MARGIN = {"encoder_joint_1khz": 1.20}
 
@@ -67,15 +74,33 @@ def check(verdict, expected, label):
         assert verdict == expected
 
 
+def axes(prefix, m):
+    return ",".join(f"{prefix}{k}" for k in range(m))
+
+
+@pytest.mark.parametrize("name,seed", MONITORED)
+def test_monitor_replay(cli, logs, name, seed):
+    case, path = logs(seed, name)
+    run = subprocess.run([cli, "monitor", path, "--reference", axes("r", case.axes), "--state",
+                          axes("x", case.axes), "--replay", "max"],
+                         capture_output=True, text=True, check=False)
+    alerts = re.search(r"(\d+) alerts", run.stdout + run.stderr)
+    assert alerts, run.stdout[-2000:] + run.stderr[-2000:]
+    if case.label == "unstable":
+        assert int(alerts.group(1)) >= 1
+    else:
+        assert int(alerts.group(1)) == 0, [
+            line for line in run.stdout.splitlines() if "not_certified" in line][:3]
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("name", NAMES)
 def test_verdict(cli, logs, tmp_path, name, seed):
     case, path = logs(seed, name)
     m = case.axes
-    axes = lambda prefix: ",".join(f"{prefix}{k}" for k in range(m))  # noqa: E731
     from_positions = certify(cli, path, str(tmp_path),
-                             ["--reference", axes("r"), "--state", axes("x")])
-    from_errors = certify(cli, path, str(tmp_path), ["--error", axes("e")])
+                             ["--reference", axes("r", m), "--state", axes("x", m)])
+    from_errors = certify(cli, path, str(tmp_path), ["--error", axes("e", m)])
     check(from_positions["verdict"], case.expect, case.label)
     check(from_errors["verdict"], case.expect_errors, case.label)
     if from_positions["verdict"] == "certified" and case.best > 0:
