@@ -516,7 +516,9 @@ int main(int argc, char** argv) {
   monitor_learn.Add(*monitor);
   monitor->add_option("--listen", monitor_options.listen,
                       "HOST:PORT: take rows over TCP (one client at a time)");
-  monitor->add_option("--window", monitor_options.window, "window length in seconds of log time");
+  monitor->add_option("--window", monitor_options.window,
+                      "window length in seconds of log time (default: 30, or 100 sample "
+                      "intervals of a slower stream)");
   monitor->add_option("--every", monitor_options.every, "log time between evaluations, seconds");
   monitor->add_option("--confirm", monitor_options.confirm,
                       "log time a not_certified verdict must last before it alerts, seconds "

@@ -50,6 +50,10 @@ struct MonitorEvaluation {
 /// The evaluation as one JSON object on one line (no newline): "t",
 /// "status", "lambda_max", "epsilon", "ultimate_bound", "violation_rate",
 /// "latency_ms" and the other fields of MonitorEvaluation but `q`.
+/// The default window (MonitorOptions::window unset) for a stream whose
+/// median sample interval is `median_interval`: max(30, 100 · interval).
+[[nodiscard]] double MonitorWindowSeconds(double median_interval);
+
 [[nodiscard]] std::string MonitorEvaluationJson(const MonitorEvaluation& evaluation,
                                                 const std::vector<std::string>& axes);
 
@@ -69,8 +73,11 @@ struct MonitorOptions {
   /// differentiator window, gap factor and min_samples are used; from/to and
   /// skip_bad_rows are not (malformed lines are always skipped and counted).
   LoadOptions load;
-  /// Length of the window in log time units (seconds by convention).
-  double window = 30;
+  /// Length of the window in log time units (seconds by convention). Unset:
+  /// the longer of 30 s and 100 sample intervals (the median of the stream's
+  /// first 10), so a slowly sampled loop's window holds enough samples to
+  /// show a capture's decay (MonitorWindowSeconds).
+  std::optional<double> window;
   /// Log time between two evaluations.
   double every = 2;
   /// Log time a not_certified verdict must last before it stands (and

@@ -41,6 +41,8 @@ constexpr Eigen::Index kDashboardPoints = 400;
 // Relative slack on "the stream has lasted a full window" (time stamps are
 // decimal fractions in the log).
 constexpr double kWindowSlack = 1e-9;
+// The window without --window: at least this long (log seconds).
+constexpr double kDefaultWindowSeconds = 30;
 
 nlohmann::ordered_json Number(double value) {
   return std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json(nullptr);
@@ -223,8 +225,10 @@ class MonitorRun {
       }
     }
     human_err_ << "lyapcert monitor: " << (live_ ? "following " : "replaying ") << label_
-               << ", window " << FormatNumber(options.window) << " s, every "
-               << FormatNumber(options.every) << " s\n";
+               << ", window "
+               << (options.window ? FormatNumber(*options.window) + " s"
+                                  : std::string("30 s or 100 sample intervals if longer"))
+               << ", every " << FormatNumber(options.every) << " s\n";
     human_err_.flush();
   }
 
@@ -383,10 +387,32 @@ class MonitorRun {
              " samples in the window; the oldest are dropped (shorter window)");
       }
     }
-    window_->DropBefore(t - options_.window);
+    ChooseWindow(t);
+    window_->DropBefore(t - window_seconds_);
     ++summary_.rows;
     last_row_wall_ = Clock::now();
     if (t >= next_tick_) due_ = true;
+  }
+
+  // Without --window: the window follows the median of the stream's first
+  // intervals until 10 are seen (MonitorWindowSeconds), then stays.
+  void ChooseWindow(double t) {
+    if (window_chosen_) return;
+    if (have_last_time_ && t > last_time_) first_intervals_.push_back(t - last_time_);
+    have_last_time_ = true;
+    last_time_ = t;
+    if (first_intervals_.empty()) return;
+    std::vector<double> sorted = first_intervals_;
+    std::nth_element(sorted.begin(),
+                     sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    window_seconds_ = MonitorWindowSeconds(sorted[sorted.size() / 2]);
+    if (first_intervals_.size() >= kWindowIntervals) {
+      window_chosen_ = true;
+      if (window_seconds_ > kDefaultWindowSeconds) {
+        Note("window " + FormatNumber(window_seconds_) + " s: 100 sample intervals of " +
+             FormatNumber(sorted[sorted.size() / 2]) + " s (give --window to choose another)");
+      }
+    }
   }
 
   void Evaluate() {
@@ -412,7 +438,7 @@ class MonitorRun {
     if (dashboard_) {
       dashboard_->Publish(
           DashboardJson(evaluation, axes, have_data ? &recertifier_->window_dataset() : nullptr,
-                        options_.window, label_),
+                        window_seconds_, label_),
           MonitorEvaluationJson(evaluation, axes));
     }
     ++summary_.evaluations;
@@ -444,7 +470,7 @@ class MonitorRun {
     evaluation.t = t;
     evaluation.samples = static_cast<Eigen::Index>(window_->size());
     evaluation.window_span = t - window_->front_time();
-    evaluation.window_full = t - stream_start_ >= options_.window * (1 - kWindowSlack);
+    evaluation.window_full = t - stream_start_ >= window_seconds_ * (1 - kWindowSlack);
     evaluation.malformed_rows = summary_.malformed_rows;
     return evaluation;
   }
@@ -506,6 +532,13 @@ class MonitorRun {
   bool due_ = false;
   bool skip_until_restart_ = false;
   bool capacity_warned_ = false;
+  static constexpr std::size_t kWindowIntervals = 10;
+  // The window's length: --window, else chosen from the first intervals.
+  double window_seconds_ = options_.window.value_or(kDefaultWindowSeconds);
+  bool window_chosen_ = options_.window.has_value();
+  std::vector<double> first_intervals_;
+  double last_time_ = 0;
+  bool have_last_time_ = false;
   Clock::time_point replay_wall_start_;
   double replay_log_start_ = 0;
   bool replay_started_ = false;
@@ -513,6 +546,13 @@ class MonitorRun {
 };
 
 }  // namespace
+
+double MonitorWindowSeconds(double median_interval) {
+  constexpr double kSamples = 100;
+  return std::isfinite(median_interval) && median_interval > 0
+             ? std::max(kDefaultWindowSeconds, kSamples * median_interval)
+             : kDefaultWindowSeconds;
+}
 
 std::string MonitorEvaluationJson(const MonitorEvaluation& evaluation,
                                   const std::vector<std::string>& axes) {
@@ -528,8 +568,10 @@ void MonitorOptions::Validate() const {
   if (!source.empty() && !listen.empty()) {
     throw InputError("", 0, "listen", "give either a source file or a listen address, not both");
   }
-  RequireOption(window > 0 && std::isfinite(window), "window", "a positive number of seconds",
-                window);
+  if (window) {
+    RequireOption(*window > 0 && std::isfinite(*window), "window", "a positive number of seconds",
+                  *window);
+  }
   RequireOption(every > 0 && std::isfinite(every), "every", "a positive number of seconds", every);
   RequireOption(confirm >= 0 && std::isfinite(confirm), "confirm", "a number of seconds >= 0",
                 confirm);

@@ -22,12 +22,15 @@ import pytest
 import independent_logs
 
 SEEDS = (1, 2)
-# The monitor (default 30 s window, an evaluation every 2 s) replays these: no alert on a
-# stable loop, an alert after the loss of damping. Seed 101's 1 Hz altitude hold alerted
-# three times when a window ending soon after a setpoint step read the step as growth.
-MONITORED = [("altitude_hold_1hz", 101), ("smoothed_steps", 1), ("minimum_jerk_joints", 1),
-             ("coupled_weak_axis", 1), ("disturbance_dominated_joint", 1),
-             ("loss_of_damping", 1)]
+# The monitor replays these (an evaluation every 2 s; the window given, or None: the
+# default): no alert on a stable loop, an alert after the loss of damping. Seed 101's 1 Hz
+# altitude hold alerted three times in a 30 s window that ended soon after a setpoint step
+# (the step's jump read as growth); seed 6's once in the then default 30 s window, a
+# seventh of its period (the default is now 100 sample intervals if longer).
+MONITORED = [("altitude_hold_1hz", 101, 30), ("altitude_hold_1hz", 6, None),
+             ("smoothed_steps", 1, None), ("minimum_jerk_joints", 1, None),
+             ("coupled_weak_axis", 1, None), ("disturbance_dominated_joint", 1, None),
+             ("loss_of_damping", 1, None)]
 NAMES = [c.name for c in independent_logs.cases(0)]
 RATE_MARGIN = {"encoder_joint_1khz": 1.20}
 
@@ -78,12 +81,14 @@ def axes(prefix, m):
     return ",".join(f"{prefix}{k}" for k in range(m))
 
 
-@pytest.mark.parametrize("name,seed", MONITORED)
-def test_monitor_replay(cli, logs, name, seed):
+@pytest.mark.parametrize("name,seed,window", MONITORED)
+def test_monitor_replay(cli, logs, name, seed, window):
     case, path = logs(seed, name)
-    run = subprocess.run([cli, "monitor", path, "--reference", axes("r", case.axes), "--state",
-                          axes("x", case.axes), "--replay", "max"],
-                         capture_output=True, text=True, check=False)
+    command = [cli, "monitor", path, "--reference", axes("r", case.axes), "--state",
+               axes("x", case.axes), "--replay", "max"]
+    if window is not None:
+        command += ["--window", str(window)]
+    run = subprocess.run(command, capture_output=True, text=True, check=False)
     alerts = re.search(r"(\d+) alerts", run.stdout + run.stderr)
     assert alerts, run.stdout[-2000:] + run.stderr[-2000:]
     if case.label == "unstable":

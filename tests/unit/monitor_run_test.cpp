@@ -179,6 +179,47 @@ TEST(MonitorRun, EvaluatesEveryTickOfLogTimeAndBoundsTheWindow) {
   EXPECT_EQ(summary.latencies_ms.size(), 3u);
 }
 
+// Without --window: 30 s at 100 Hz (100 intervals are 1 s), 100 intervals of
+// a 1 Hz stream (a slow loop's capture spans minutes), chosen from the first
+// intervals and said once.
+TEST(MonitorRun, TheDefaultWindowHoldsAHundredSampleIntervals) {
+  EXPECT_EQ(MonitorWindowSeconds(0.01), 30.0);
+  EXPECT_EQ(MonitorWindowSeconds(1.0), 100.0);
+  EXPECT_EQ(MonitorWindowSeconds(45.0), 4500.0);
+  EXPECT_EQ(MonitorWindowSeconds(0.0), 30.0);
+  TempDir dir;
+  const std::string path = dir.File("log.csv");
+  std::ofstream(path) << ShortLog(150);
+  for (const double every : {0.01, 1.0}) {
+    // The 100 Hz log, and every 100th row of it (1 Hz), with no window given.
+    std::ifstream in(path);
+    std::ostringstream kept;
+    std::string line;
+    for (int i = 0; std::getline(in, line); ++i) {
+      if (i == 0 || (i - 1) % static_cast<int>(std::lround(every / 0.01)) == 0)
+        kept << line << '\n';
+    }
+    const std::string thinned = dir.File("thinned.csv");
+    std::ofstream(thinned) << kept.str();
+    MonitorOptions options = Replay(thinned, 10);
+    options.window.reset();
+    std::vector<MonitorEvaluation> seen;
+    options.on_evaluation = [&](const MonitorEvaluation& e) { seen.push_back(e); };
+    std::ostringstream json, human;
+    (void)RunMonitor(options, json, human);
+    ASSERT_EQ(seen.size(), 15u);
+    const double window = every < 0.1 ? 30 : 100;
+    for (const MonitorEvaluation& e : seen) {
+      EXPECT_EQ(e.window_full, e.t >= window) << "t = " << e.t << ", every " << every;
+      EXPECT_LE(e.window_span, window + 1e-9);
+    }
+    EXPECT_NEAR(seen.back().window_span, window, 1e-6);
+    EXPECT_EQ(human.str().find("window 100 s: 100 sample intervals") != std::string::npos,
+              every > 0.1)
+        << human.str();
+  }
+}
+
 TEST(MonitorRun, RingBufferCapacityBoundsTheSamplesAndIsReported) {
   TempDir dir;
   const std::string path = dir.File("log.csv");
