@@ -23,10 +23,10 @@ import independent_logs
 
 SEEDS = (1, 2)
 # The monitor replays these (an evaluation every 2 s; the window given, or None: the
-# default): no alert on a stable loop or the noise floor, an alert on each unstable one. Seed 101's 1 Hz
-# altitude hold alerted three times in a 30 s window that ended soon after a setpoint step
-# (the step's jump read as growth); seed 6's once in the then default 30 s window, a
-# seventh of its period (the default is now 100 sample intervals if longer).
+# default): no alert on a stable loop or the noise floor, an alert on each unstable one.
+# Seed 101's 1 Hz altitude hold alerted three times in a 30 s window that ended soon after
+# a setpoint step (the step's jump read as growth); seed 6's once in the then default 30 s
+# window, a seventh of its period (the default is now 100 sample intervals if longer).
 MONITORED = [("altitude_hold_1hz", 101, 30), ("altitude_hold_1hz", 6, None),
              ("smoothed_steps", 1, None), ("minimum_jerk_joints", 1, None),
              ("coupled_weak_axis", 1, None), ("disturbance_dominated_joint", 1, None),
