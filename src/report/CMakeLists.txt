@@ -13,6 +13,7 @@ set(report_web_src ${CMAKE_SOURCE_DIR}/web)
 if(LYAPCERT_WEB_MODULES)
   set(report_modules ${LYAPCERT_WEB_MODULES})
   set(report_modules_stamp ${LYAPCERT_WEB_MODULES}/echarts/dist/echarts.min.js)
+  set(report_modules_changed ${report_modules_stamp})
 else()
   find_program(LYAPCERT_NPM npm)
   if(NOT LYAPCERT_NPM)
@@ -33,6 +34,11 @@ else()
     DEPENDS ${report_web_src}/package.json ${report_web_src}/package-lock.json
     COMMENT "npm ci in ${report_web_bin} (web/package-lock.json)"
     VERBATIM)
+  # What changes the installed modules. The stamp itself is the output of a
+  # rule that only lyapcert_web_modules may drive: listed in another target's
+  # rule too, the Makefile generator runs npm ci twice at once under -j
+  # (ENOTEMPTY on a fresh build tree).
+  set(report_modules_changed ${report_web_src}/package-lock.json)
 endif()
 add_custom_target(lyapcert_web_modules DEPENDS ${report_modules_stamp})
 set_property(GLOBAL PROPERTY LYAPCERT_REPORT_NODE_MODULES ${report_modules})
@@ -55,12 +61,13 @@ add_custom_command(
   OUTPUT ${report_assets_cpp}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${report_assets_cpp} "-DASSETS=${report_assets}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
-  DEPENDS ${report_asset_files} ${report_modules_stamp} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${report_asset_files} ${report_modules_changed} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
           ${CMAKE_SOURCE_DIR}/cmake/embed_bytes.cmake
   COMMENT "Embedding the report page and the chart library"
   VERBATIM)
 # The rule lives in this directory while lyapcert is defined at the top: a
 # target here runs it first (the GENERATED property is global, CMP0118).
 add_custom_target(lyapcert_report_assets DEPENDS ${report_assets_cpp})
+add_dependencies(lyapcert_report_assets lyapcert_web_modules)
 add_dependencies(lyapcert lyapcert_report_assets)
 target_sources(lyapcert PRIVATE ${report_assets_cpp})
