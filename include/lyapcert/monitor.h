@@ -47,13 +47,13 @@ struct MonitorEvaluation {
   Eigen::MatrixXd q;               ///< the Q verified, physical units (empty if none)
 };
 
-/// The evaluation as one JSON object on one line (no newline): "t",
-/// "status", "lambda_max", "epsilon", "ultimate_bound", "violation_rate",
-/// "latency_ms" and the other fields of MonitorEvaluation but `q`.
 /// The default window (MonitorOptions::window unset) for a stream whose
 /// median sample interval is `median_interval`: max(30, 100 · interval).
 [[nodiscard]] double MonitorWindowSeconds(double median_interval);
 
+/// The evaluation as one JSON object on one line (no newline): "t",
+/// "status", "lambda_max", "epsilon", "ultimate_bound", "violation_rate",
+/// "latency_ms" and the other fields of MonitorEvaluation but `q`.
 [[nodiscard]] std::string MonitorEvaluationJson(const MonitorEvaluation& evaluation,
                                                 const std::vector<std::string>& axes);
 

@@ -42,9 +42,7 @@ void PrefaultForWrite(void* data, std::size_t bytes);
 
 /// Smallest step q such that (almost) every change between consecutive
 /// samples is a whole multiple of q; 0 when the series is not quantised.
-/// The changes onto the samples `except` (sorted indices) are not read.
-double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x,
-                        const std::vector<Eigen::Index>& except = {});
+double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// The rule of QuantisationStep on the non-zero |changes| of a series of
 /// `steps` consecutive differences, wherever they are kept (the monitor
@@ -102,6 +100,43 @@ inline bool MovesTheGrid(double d, double before, double after, double smallest)
   const double ratio = d / smallest;
   const bool on_grid = std::abs(ratio - std::round(ratio)) <= kTolerance * ratio;
   return d > kNeighbourMultiple * std::max(before, after) && !on_grid;
+}
+
+/// One change between consecutive samples and its neighbouring changes (0
+/// where the series held its value); d = 0 is a held value, no change.
+struct NeighbouredChange {
+  double d = 0, before = 0, after = 0;
+};
+
+/// QuantumOfChanges of an error series, asked again without the changes that
+/// move its grid (MovesTheGrid); 0 when none does. `change_at(i)`, i in
+/// [0, count), gives each NeighbouredChange (and may be called several
+/// times); `steps` as for QuantumOfChanges. MakeDataset and the monitor's
+/// ResolutionTracker both ask this when the whole series is on no grid.
+template <typename ChangeAt>
+double QuantumWithoutGridMoves(std::size_t count, const ChangeAt& change_at, std::size_t steps) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < count; ++i) {
+    const double d = change_at(i).d;
+    if (d > 0) smallest = std::min(smallest, d);
+  }
+  std::vector<char> moves(count, 0);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const NeighbouredChange c = change_at(i);
+    if (c.d > 0 && MovesTheGrid(c.d, c.before, c.after, smallest)) {
+      moves[i] = 1;
+      ++moved;
+    }
+  }
+  if (moved == 0) return 0.0;
+  const auto each_other = [&](const auto& visit) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const double d = moves[i] ? 0.0 : change_at(i).d;
+      if (d > 0) visit(d);
+    }
+  };
+  return QuantumOfChanges(each_other, steps - std::min(steps, moved));
 }
 
 }  // namespace lyapcert::data

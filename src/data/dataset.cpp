@@ -225,19 +225,14 @@ void PrefaultForWrite(void* data, std::size_t bytes) {
 #endif
 }
 
-double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x,
-                        const std::vector<Eigen::Index>& except) {
+double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
   const auto each_change = [&](const auto& visit) {
-    auto skip = except.begin();
     for (Eigen::Index i = 1; i < x.size(); ++i) {
-      while (skip != except.end() && *skip < i) ++skip;
-      if (skip != except.end() && *skip == i) continue;
       const double d = std::abs(x[i] - x[i - 1]);
       if (d > 0) visit(d);
     }
   };
-  const auto steps = x.size() > 0 ? static_cast<std::size_t>(x.size() - 1) : 0;
-  return QuantumOfChanges(each_change, steps - std::min(steps, except.size()));
+  return QuantumOfChanges(each_change, x.size() > 0 ? static_cast<std::size_t>(x.size() - 1) : 0);
 }
 
 void CheckOptions(const LoadOptions& o, const std::string& source) {
@@ -527,19 +522,17 @@ class DatasetBuilder {
     const auto e = out_.xi.col(k);
     const double q = QuantisationStep(e);
     if (q > 0 || e.size() < 3) return q;
-    const Eigen::Index n = e.size();
-    double smallest = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 1; i < n; ++i) {
-      const double d = std::abs(e[i] - e[i - 1]);
-      if (d > 0) smallest = std::min(smallest, d);
-    }
-    std::vector<Eigen::Index> steps;
-    for (Eigen::Index i = 1; i < n; ++i) {
-      const double before = i > 1 ? std::abs(e[i - 1] - e[i - 2]) : 0.0;
-      const double after = i + 1 < n ? std::abs(e[i + 1] - e[i]) : 0.0;
-      if (MovesTheGrid(std::abs(e[i] - e[i - 1]), before, after, smallest)) steps.push_back(i);
-    }
-    return steps.empty() ? 0.0 : QuantisationStep(e, steps);
+    const auto changes = static_cast<std::size_t>(e.size() - 1);
+    const auto change = [&](std::size_t i) {  // e[i] to e[i + 1]
+      return std::abs(e[static_cast<Eigen::Index>(i) + 1] - e[static_cast<Eigen::Index>(i)]);
+    };
+    return QuantumWithoutGridMoves(
+        changes,
+        [&](std::size_t i) {
+          return NeighbouredChange{change(i), i > 0 ? change(i - 1) : 0.0,
+                                   i + 1 < changes ? change(i + 1) : 0.0};
+        },
+        changes);
   }
 
   // A jump less than one smoothing window after a segment's start (or

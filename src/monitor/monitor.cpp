@@ -398,8 +398,7 @@ class MonitorRun {
   // intervals until 10 are seen (MonitorWindowSeconds), then stays.
   void ChooseWindow(double t) {
     if (window_chosen_) return;
-    if (have_last_time_ && t > last_time_) first_intervals_.push_back(t - last_time_);
-    have_last_time_ = true;
+    if (last_time_ && t > *last_time_) first_intervals_.push_back(t - *last_time_);
     last_time_ = t;
     if (first_intervals_.empty()) return;
     std::vector<double> sorted = first_intervals_;
@@ -537,8 +536,7 @@ class MonitorRun {
   double window_seconds_ = options_.window.value_or(kDefaultWindowSeconds);
   bool window_chosen_ = options_.window.has_value();
   std::vector<double> first_intervals_;
-  double last_time_ = 0;
-  bool have_last_time_ = false;
+  std::optional<double> last_time_;  // the previous row's, while the window is chosen
   Clock::time_point replay_wall_start_;
   double replay_log_start_ = 0;
   bool replay_started_ = false;

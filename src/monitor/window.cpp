@@ -1,6 +1,5 @@
 #include "monitor/window.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -116,27 +115,19 @@ std::vector<double> ResolutionTracker::Resolution() const {
       for (const Change& c : kept) visit(c.size);
     };
     double q = data::QuantumOfChanges(each_change, steps);
-    if (q == 0 && errors_ && !kept.empty()) {
-      // Again without the setpoint steps that move an error's grid, as
-      // data::QuantisationStep's caller does for an error series.
-      double smallest = kept.front().size;
-      for (const Change& c : kept) smallest = std::min(smallest, c.size);
-      std::vector<bool> moves(kept.size());
-      std::size_t moved = 0;
-      for (std::size_t i = 0; i < kept.size(); ++i) {
-        // A neighbouring step without a kept change held the value.
-        const double before =
-            i > 0 && kept[i - 1].step + 1 == kept[i].step ? kept[i - 1].size : 0.0;
-        const double after =
-            i + 1 < kept.size() && kept[i + 1].step == kept[i].step + 1 ? kept[i + 1].size : 0.0;
-        moves[i] = data::MovesTheGrid(kept[i].size, before, after, smallest);
-        moved += moves[i] ? 1 : 0;
-      }
-      const auto each_other = [&](const auto& visit) {
-        for (std::size_t i = 0; i < kept.size(); ++i)
-          if (!moves[i]) visit(kept[i].size);
-      };
-      if (moved > 0) q = data::QuantumOfChanges(each_other, steps - std::min(steps, moved));
+    if (q == 0 && errors_) {
+      // A neighbouring step without a kept change held the value.
+      q = data::QuantumWithoutGridMoves(
+          kept.size(),
+          [&](std::size_t i) {
+            const double before =
+                i > 0 && kept[i - 1].step + 1 == kept[i].step ? kept[i - 1].size : 0.0;
+            const double after = i + 1 < kept.size() && kept[i + 1].step == kept[i].step + 1
+                                     ? kept[i + 1].size
+                                     : 0.0;
+            return data::NeighbouredChange{kept[i].size, before, after};
+          },
+          steps);
     }
     out.push_back(q);
   }

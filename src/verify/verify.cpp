@@ -313,28 +313,25 @@ GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart&
   // rise's share.
   Eigen::Index rise = peak;
   while (rise > mid && v[rise - 1] > base) --rise;
+  // A jump is no growth: e jumps there with the reference, the input
+  // estimated on either side of it explains none of that, and the one-sided
+  // fits within half a derivative window of it read ė noisily. The rise of
+  // ln V there (`jumped`) is left out (a window ending soon after a setpoint
+  // step of a slow loop read the step as growth never recovered from); the
+  // growth between jumps, and peaks that return larger after them, count.
   double explained = 0;
+  double jumped = 0;
+  const double near = 0.5 * data.smoothing_window;
+  auto next_jump = data.jump_starts.begin();
   for (Eigen::Index i = std::max(rise, seg.begin + 1); i <= peak; ++i) {
     const double dt = data.time[i] - data.time[i - 1];
     explained +=
         0.5 * dt *
         (input_part(i) / std::max(v[i], floor_v) + input_part(i - 1) / std::max(v[i - 1], floor_v));
-  }
-  // A jump is no growth: e jumps there with the reference, the input
-  // estimated on either side of it explains none of that, and the one-sided
-  // fits within half a derivative window of it read ė noisily. The rise of
-  // ln V there is left out (a window ending soon after a setpoint step of a
-  // slow loop read the step as growth never recovered from); the growth
-  // between jumps, and peaks that return larger after them, still count.
-  double jumped = 0;
-  const double near = 0.5 * data.smoothing_window;
-  auto next_jump = data.jump_starts.begin();
-  for (Eigen::Index i = std::max(rise, seg.begin + 1); i <= peak; ++i) {
     while (next_jump != data.jump_starts.end() && data.time[*next_jump] < data.time[i] - near)
       ++next_jump;
-    if (next_jump == data.jump_starts.end() || data.time[*next_jump] > data.time[i] + near)
-      continue;
-    jumped += std::max(0.0, std::log(std::max(v[i], floor_v) / std::max(v[i - 1], floor_v)));
+    if (next_jump != data.jump_starts.end() && data.time[*next_jump] <= data.time[i] + near)
+      jumped += std::max(0.0, std::log(std::max(v[i], floor_v) / std::max(v[i - 1], floor_v)));
   }
   const double unexplained = std::max(0.0, total - std::max(0.0, explained) - jumped);
   g.factor = std::exp(0.5 * unexplained);
