@@ -145,6 +145,9 @@ double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const Local
 
 // Jumps: sample-to-sample changes far larger than the series' typical change
 // and than both neighbouring changes (a step, not a fast but smooth motion).
+// The change after may be the larger neighbour: it holds the loop's answer
+// to the step, and a PD on the error kicks ẋ by kd·Δr at once, so e's next
+// change is kd·h times the jump (0.2 for kd = 112 at 500 Hz).
 // For an error series, also larger than ten quantisation steps.
 // Each segment is split at its jumps; a piece too short for a fit stays
 // attached to its neighbour. `jumps_at` (if not null) receives the index of
@@ -157,7 +160,8 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                   std::size_t* jump_count,
                                   std::vector<Eigen::Index>* jumps_at = nullptr) {
   constexpr double kTypicalMultiple = 20;
-  constexpr double kNeighbourMultiple = 5;
+  constexpr double kBeforeMultiple = 5;
+  constexpr double kAfterMultiple = 2.5;
   constexpr double kQuantumMultiple = 10;
   const Eigen::Index n = y.rows();
   std::vector<char> jump(static_cast<std::size_t>(n), 0);
@@ -182,7 +186,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
         if (!(di > threshold) || di == 0) continue;
         const double before = i - 1 > seg.begin ? std::abs(y(i - 1, k) - y(i - 2, k)) : 0.0;
         const double after = i + 1 < seg.end ? std::abs(y(i + 1, k) - y(i, k)) : 0.0;
-        if (di > kNeighbourMultiple * std::max(before, after))
+        if (di > kBeforeMultiple * before && di > kAfterMultiple * after)
           jump[static_cast<std::size_t>(i)] = 1;
       }
     }

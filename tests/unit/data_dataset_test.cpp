@@ -212,6 +212,55 @@ TEST(MakeDataset, AQuantisedErrorKeepsItsGridAcrossASetpointStep) {
   EXPECT_LT(MakeDataset(s).noise_std[0], 2.0);
 }
 
+// A stiff joint (ωn 80 rad/s, ζ 0.7) under a PD on the error, logged at
+// 500 Hz as errors: at each setpoint step e jumps by Δ and the derivative
+// kick sets ė = −kd·Δ at once, so e's next change is kd·h ≈ 0.2 of the
+// jump. Each step is a jump, and the fit after it is the step response's.
+TEST(MakeDataset, AStepFollowedByADerivativeKickIsAJump) {
+  constexpr double kWn = 80;
+  constexpr double kZeta = 0.7;
+  constexpr double kKd = 2 * kZeta * kWn;
+  constexpr double kStep = 0.06;
+  const double wd = kWn * std::sqrt(1 - kZeta * kZeta);
+  const Eigen::Index n = 2000;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.002 * static_cast<double>(n - 1));
+  s.error.resize(n, 1);
+  const std::vector<double> steps = {0.9, 2.1, 3.3};
+  // e(t) after the last step at t0: the free response from e = Δ plus what is
+  // left of the earlier ones; ė(t0+) = ė(t0−) − kd·Δ.
+  const auto response = [&](double tau, double e0, double rate0) {
+    const double b = (rate0 + kZeta * kWn * e0) / wd;
+    return std::exp(-kZeta * kWn * tau) * (e0 * std::cos(wd * tau) + b * std::sin(wd * tau));
+  };
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0, 1e-5);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double e = 0;
+    for (double t0 : steps) {  // linear: the sum of each step's response
+      if (s.time[i] >= t0 - 1e-9) e += response(s.time[i] - t0, kStep, -kKd * kStep);
+    }
+    s.error(i, 0) = e + gauss(rng);
+  }
+  const Dataset d = MakeDataset(s);
+  EXPECT_EQ(d.jumps, steps.size());
+  ASSERT_EQ(d.jump_starts.size(), steps.size());
+  for (std::size_t j = 0; j < steps.size(); ++j) {
+    EXPECT_NEAR(d.time[d.jump_starts[j]], steps[j], 1e-6);
+    // Three samples on, ė is the kicked response's, not a fit across the jump.
+    const Eigen::Index i = d.jump_starts[j] + 3;
+    double rate = 0;
+    for (double t0 : steps) {
+      if (d.time[i] < t0) continue;
+      const double tau = d.time[i] - t0;
+      const double h = 1e-7;
+      rate += (response(tau + h, kStep, -kKd * kStep) - response(tau - h, kStep, -kKd * kStep)) /
+              (2 * h);
+    }
+    EXPECT_NEAR(d.xi(i, 1), rate, 0.05 * kKd * kStep) << "step " << j;
+  }
+}
+
 TEST(MakeDataset, SetpointStepsAreNotANoiseFloor) {
   // A reference with three unit steps; the state tracks it smoothly with
   // tiny noise. The steps must not become a 1/sqrt(12) noise floor.
