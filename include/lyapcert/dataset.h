@@ -43,6 +43,9 @@ struct Dataset {
   double reference_window = 0;
   /// Reference (or error) jumps found; no derivative fit straddles one.
   std::size_t jumps = 0;
+  /// Kinks of the reference found (positions mode: samples where its rate
+  /// jumps, as at a filtered step's start); no derivative fit straddles one.
+  std::size_t kinks = 0;
   /// The first sample of each jump kept (sorted): e jumps there with the
   /// reference, so no growth is measured across one (docs/verdict.md).
   std::vector<Eigen::Index> jump_starts;

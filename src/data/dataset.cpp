@@ -211,6 +211,82 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
   return pieces;
 }
 
+// Kinks: samples where a reference's rate jumps while the reference itself
+// stays continuous (a first-order filtered step starts at its full rate, a
+// velocity step). A fit across one smears the rate's jump over the window,
+// before the reference moves as well as after, and a PD on the error answers
+// with a jump of ẍ that the state's fit smears the same way. Detected on the
+// second differences a_i = |r[i+1] − 2r[i] + r[i−1]| of a piece: above
+// 20 × their typical size, ten quantisation steps of r (a quantised ramp is
+// all kinks otherwise) and a rate jump of 5 % of r's fastest change per
+// sample (a log's few digits make a mostly resting or cruising reference's
+// typical size 0), the largest of its neighbours and 5 × the ones two
+// samples away (a kink between two samples shares itself between a_i and
+// a_{i+1}; a smooth motion's a_i change slowly). Pieces are split at each
+// kink's vertex when both sides stay long enough to fit. Reference only: on a
+// noisy error the jump of ė is buried in the second differences' noise.
+std::vector<Segment> SplitAtKinks(const Eigen::Ref<const Eigen::MatrixXd>& r,
+                                  const std::vector<Segment>& pieces, double* scratch,
+                                  std::size_t* kink_count) {
+  constexpr double kTypicalMultiple = 20;
+  constexpr double kApartMultiple = 5;
+  constexpr double kQuantumMultiple = 10;
+  constexpr double kRateShare = 0.05;
+  const Eigen::Index n = r.rows();
+  std::vector<char> kink(static_cast<std::size_t>(n), 0);
+  const auto curvature = [&](Eigen::Index i, Eigen::Index k) {
+    return std::abs(r(i + 1, k) - 2 * r(i, k) + r(i - 1, k));
+  };
+  for (Eigen::Index k = 0; k < r.cols(); ++k) {
+    double* a = scratch;
+    double* a_end = scratch;
+    for (const Segment& p : pieces) {
+      for (Eigen::Index i = p.begin + 1; i + 1 < p.end; ++i) *a_end++ = curvature(i, k);
+    }
+    if (a_end == a) continue;
+    const double median = Median(a, a_end);
+    for (double* x = a; x != a_end; ++x) *x = std::abs(*x - median);
+    const double typical = median + kMadToStd * Median(a, a_end);
+    double largest_change = 0;  // max |r[i] − r[i−1]| within a piece
+    for (const Segment& p : pieces) {
+      for (Eigen::Index i = p.begin + 1; i < p.end; ++i)
+        largest_change = std::max(largest_change, std::abs(r(i, k) - r(i - 1, k)));
+    }
+    const double threshold =
+        std::max({kTypicalMultiple * typical, kQuantumMultiple * QuantisationStep(r.col(k)),
+                  kRateShare * largest_change});
+    for (const Segment& p : pieces) {
+      const auto at = [&](Eigen::Index i) {  // a_i, 0 outside the piece
+        return i > p.begin && i + 1 < p.end ? curvature(i, k) : 0.0;
+      };
+      for (Eigen::Index i = p.begin + 1; i + 1 < p.end; ++i) {
+        const double ai = curvature(i, k);
+        if (!(ai > threshold) || ai < at(i - 1) || !(ai > at(i + 1)) ||
+            !(ai > kApartMultiple * std::max(at(i - 2), at(i + 2))))
+          continue;
+        kink[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+  }
+  std::vector<Segment> out;
+  std::size_t count = 0;
+  const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
+  for (const Segment& p : pieces) {
+    Eigen::Index begin = p.begin;
+    for (Eigen::Index i = p.begin + 1; i < p.end; ++i) {
+      if (!kink[static_cast<std::size_t>(i)]) continue;
+      ++count;
+      if (i - begin >= min_piece && p.end - i >= min_piece) {
+        out.push_back({begin, i});
+        begin = i;
+      }
+    }
+    out.push_back({begin, p.end});
+  }
+  if (kink_count) *kink_count = count;
+  return out;
+}
+
 }  // namespace
 
 void PrefaultForWrite(void* data, std::size_t bytes) {
@@ -608,6 +684,7 @@ class DatasetBuilder {
                                           jumps_at)
                            : SplitAtJumps(out_.xi.leftCols(m_), out_.segments, &quanta, Scratch(),
                                           &count, jumps_at);
+      if (positions_) pieces_ = SplitAtKinks(s_.reference, pieces_, Scratch(), &out_.kinks);
       return count;
     };
     std::vector<Eigen::Index> jumps_at;

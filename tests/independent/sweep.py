@@ -2,7 +2,9 @@
 verdicts from positions and from errors, and lambda_max as a share of the best
 quadratic rate (the figures docs/labelled-suite.md quotes).
 
-    /usr/bin/python3 tests/independent/sweep.py build/bin/lyapcert [DRAWS [FIRST_SEED]]
+    /usr/bin/python3 tests/independent/sweep.py build/bin/lyapcert [DRAWS [FIRST_SEED [CLASSES]]]
+
+CLASSES: comma-separated class names to run (default: all).
 """
 import json
 import os
@@ -18,10 +20,13 @@ def main():
     cli = sys.argv[1]
     draws = int(sys.argv[2]) if len(sys.argv) > 2 else 10
     first = int(sys.argv[3]) if len(sys.argv) > 3 else 101
+    only = set(sys.argv[4].split(",")) if len(sys.argv) > 4 else None
     rows = {}
     with tempfile.TemporaryDirectory() as folder:
         for seed in range(first, first + draws):
             for case in independent_logs.cases(seed):
+                if only is not None and case.name not in only:
+                    continue
                 path = os.path.join(folder, f"{case.name}_{seed}.csv")
                 independent_logs.write_log(path, *independent_logs.simulate(case, seed))
                 axes = lambda p: ",".join(f"{p}{k}" for k in range(case.axes))  # noqa: E731

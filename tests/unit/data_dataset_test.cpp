@@ -2,7 +2,11 @@
 // differentiation and the noise estimate with LoadCsv.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <string>
@@ -259,6 +263,79 @@ TEST(MakeDataset, AStepFollowedByADerivativeKickIsAJump) {
     }
     EXPECT_NEAR(d.xi(i, 1), rate, 0.05 * kKd * kStep) << "step " << j;
   }
+}
+
+// A setpoint through a first-order filter starts at its full rate: r is
+// continuous but ṙ jumps from 0 to Δ/τ. The reference's fit is split at each
+// start, so its rate is 0 up to it and the filter's after it (a fit across
+// it showed a rising rate before the reference moved).
+TEST(MakeDataset, AFilteredStepsRateJumpIsAKinkNoFitStraddles) {
+  constexpr double kTau = 0.4;
+  constexpr double kStep = 1.5;
+  const Eigen::Index n = 1200;
+  const std::vector<double> starts = {2, 6, 9.5};
+  RawSeries s;
+  s.axes = {"x"};
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.01 * static_cast<double>(n - 1));
+  s.reference.resize(n, 1);
+  s.state.resize(n, 1);
+  const auto filtered = [&](double t, bool rate) {
+    double value = 0;
+    for (std::size_t j = 0; j < starts.size(); ++j) {
+      const double sign = j % 2 == 0 ? 1 : -1;
+      if (t < starts[j]) continue;
+      const double decay = std::exp(-(t - starts[j]) / kTau);
+      value += sign * kStep * (rate ? decay / kTau : 1 - decay);
+    }
+    return value;
+  };
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> gauss(0, 1e-3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.reference(i, 0) = filtered(s.time[i], false);
+    s.state(i, 0) = 0.5 * std::sin(0.7 * s.time[i]) + gauss(rng);
+  }
+  const Dataset d = MakeDataset(s);
+  EXPECT_EQ(d.jumps, 0U);
+  EXPECT_EQ(d.kinks, starts.size());
+  ASSERT_EQ(d.input_names.front(), "x.rate");
+  for (const double t0 : starts) {
+    const auto i0 = static_cast<Eigen::Index>(std::lround(t0 / 0.01));
+    for (Eigen::Index i = i0 - 3; i <= i0 + 3; ++i) {
+      if (i == i0) continue;  // the vertex: either side's rate
+      EXPECT_NEAR(d.input(i, 0), filtered(d.time[i], true), 0.01 * kStep / kTau)
+          << "t = " << d.time[i];
+    }
+  }
+}
+
+// Acceleration-limited moves (ṙ continuous, r̈ stepping between ±a and 0),
+// logged with ten digits, and a slow ramp on a 0.01 grid have no kink.
+TEST(MakeDataset, SmoothOrQuantisedMovesHaveNoKink) {
+  const Eigen::Index n = 2000;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.02 * static_cast<double>(n - 1));
+  s.reference.resize(n, 1);
+  s.state.resize(n, 1);
+  const auto trapezoid = [](double t) {  // 1.5 in 2 s: a = 1 for 0.5 s, v = 0.5 ... up to 3.5 s
+    const double tau = std::clamp(t - 5, 0.0, 3.5);
+    if (tau < 0.5) return 0.5 * tau * tau;
+    if (tau < 3) return 0.125 + 0.5 * (tau - 0.5);
+    return 1.5 - 0.5 * (3.5 - tau) * (3.5 - tau);
+  };
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::array<char, 32> text{};
+    std::snprintf(text.data(), text.size(), "%.10g", trapezoid(s.time[i]));  // a CSV's digits
+    const double rounded = std::strtod(text.data(), nullptr);
+    s.reference(i, 0) = rounded;
+    s.state(i, 0) = rounded * 0.9;
+  }
+  EXPECT_EQ(MakeDataset(s).kinks, 0U);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.reference(i, 0) = 0.01 * std::round(0.3 * s.time[i] / 0.01);
+    s.state(i, 0) = 0.3 * s.time[i];
+  }
+  EXPECT_EQ(MakeDataset(s).kinks, 0U);
 }
 
 TEST(MakeDataset, SetpointStepsAreNotANoiseFloor) {
