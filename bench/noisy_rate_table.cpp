@@ -24,16 +24,26 @@ using lyapcert::testing::NoisyLoops;
 using lyapcert::testing::NoisyStepSpec;
 
 int main(int argc, char** argv) {
-  const int seeds = argc > 1 ? std::atoi(argv[1]) : 8;
-  const double offset = argc > 2 ? std::atof(argv[2]) : 0.01;
-  std::printf("| loop (K, D per axis) | best rate | share, %d seeds | verdicts |\n", seeds);
+  char* end = nullptr;
+  const long seeds = argc > 1 ? std::strtol(argv[1], &end, 10) : 8;
+  const bool seeds_ok = argc <= 1 || (*end == '\0' && seeds >= 1);
+  const double offset = argc > 2 ? std::strtod(argv[2], &end) : 0.01;
+  const bool offset_ok = argc <= 2 || (*end == '\0' && offset >= 0 && offset < 1);
+  if (argc > 3 || !seeds_ok || !offset_ok) {
+    std::fprintf(stderr,
+                 "usage: noisy_rate_table [SEEDS [STEP_OFFSET]]\n"
+                 "  SEEDS: draws per loop, >= 1 (default 8); STEP_OFFSET: the first step's\n"
+                 "  place in a step interval, in [0, 1) (default 0.01)\n");
+    return 2;
+  }
+  std::printf("| loop (K, D per axis) | best rate | share, %ld seeds | verdicts |\n", seeds);
   std::printf("|---|---:|---:|---|\n");
   for (const NoisyLoop& loop : NoisyLoops()) {
     const double best = BestRate(loop);
     double lo = 1e300;
     double hi = 0;
     int certified = 0;
-    for (int s = 1; s <= seeds; ++s) {
+    for (long s = 1; s <= seeds; ++s) {
       const lyapcert::Dataset data = lyapcert::MakeDataset(
           lyapcert::Simulate(NoisyStepSpec(loop, static_cast<std::uint64_t>(s), offset)));
       const lyapcert::CertifyResult r = lyapcert::Certify(data);
@@ -43,13 +53,13 @@ int main(int argc, char** argv) {
       certified += r.verdict == Verdict::kCertified;
       if (std::getenv("VERBOSE"))
         std::fprintf(stderr,
-                     "%s seed %d: %s, %.1f %% (trained at %.3g, level rate %.3g, convex Q's "
+                     "%s seed %ld: %s, %.1f %% (trained at %.3g, level rate %.3g, convex Q's "
                      "rate %.3g, %zu samples dropped at steps)\n",
                      loop.name.c_str(), s, std::string(lyapcert::to_string(r.verdict)).c_str(),
                      100 * share, r.lambda_train / best, r.verification.lambda_level / best,
                      r.convex.lambda_max / best, data.samples_dropped_at_jumps);
     }
-    std::printf("| %s | %.4g | %.0f–%.0f %% | %d of %d certified |\n", loop.name.c_str(), best,
+    std::printf("| %s | %.4g | %.0f–%.0f %% | %d of %ld certified |\n", loop.name.c_str(), best,
                 100 * lo, 100 * hi, certified, seeds);
   }
   return 0;
