@@ -179,7 +179,11 @@ class Verifier {
     bool has_input = false;         ///< an input column with a non-zero gain
     double window_samples = 1;      ///< samples per derivative window
     Eigen::VectorXd max_abs_error;  ///< largest |e_k| per axis
-    Eigen::MatrixXd unit_rms;       ///< diag(1/rms_j²) of ξ: the growth check's own form
+    /// Per axis: a noise floor is known, or |e_k| reaches 3 of its smallest
+    /// sample-to-sample changes (an upper bound of its quantum); growth is
+    /// decisive only on such axes.
+    std::vector<char> leaves_quanta;
+    Eigen::MatrixXd unit_rms;  ///< diag(1/rms_j²) of ξ: the growth check's own form
   };
 
   /// The free motion fitted to the data (IdentifyAutonomous with this gain),

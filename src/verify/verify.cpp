@@ -67,6 +67,10 @@ constexpr double kDecisiveMaxExplained = 0.1;
 // with R² above 0.9 once it shows (the labelled suite: 0.945–1.0).
 constexpr double kUninformativeRSquared = 0.1;
 constexpr double kUnfittedDecisiveFactor = 10;
+// Growth counts only on an axis whose largest error reaches this many of its
+// smallest sample-to-sample changes (an upper bound of its quantum) when the
+// log gives it no noise floor.
+constexpr double kGrowthMinQuanta = 3;
 
 double AllowedViolations(double budget, double outside, double min_outside) {
   return budget * std::max(outside, min_outside);
@@ -429,8 +433,21 @@ Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   ctx.unit_rms = UnitRmsForm(data);
   const int m = data.axis_count();
   ctx.max_abs_error = Eigen::VectorXd::Zero(m);
+  ctx.leaves_quanta.assign(static_cast<std::size_t>(m), 0);
   if (data.samples() > 0) {
-    for (int k = 0; k < m; ++k) ctx.max_abs_error[k] = data.xi.col(k).cwiseAbs().maxCoeff();
+    for (int k = 0; k < m; ++k) {
+      ctx.max_abs_error[k] = data.xi.col(k).cwiseAbs().maxCoeff();
+      double smallest_change = kInf;
+      for (Eigen::Index i = 1; i < data.samples(); ++i) {
+        const double d = std::abs(data.xi(i, k) - data.xi(i - 1, k));
+        if (d > 0) smallest_change = std::min(smallest_change, d);
+      }
+      // With a noise floor, Quiet's 8σ asks this already (q/√12 of a known
+      // grid); without one the log repeats exact values, so is on a grid no
+      // finer than its smallest change.
+      ctx.leaves_quanta[static_cast<std::size_t>(k)] =
+          NoiseStd(data, k) > 0 || ctx.max_abs_error[k] >= kGrowthMinQuanta * smallest_change;
+    }
   }
   return ctx;
 }
@@ -491,14 +508,35 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   if (ev.growth.decisive && !gate(FormGrowth(data, unit_rms, ev.gain, options)).decisive) {
     ev.growth.decisive = false;
   }
+  // Growth is evidence only where the error leaves its few quanta: a cruise
+  // on one 25 ft level that steps to the next grows without bound from an
+  // exact zero (a log's smallest change bounds its unknown quantum).
+  if (std::none_of(ctx.leaves_quanta.begin(), ctx.leaves_quanta.end(),
+                   [](char leaves) { return leaves != 0; })) {
+    ev.growth.decisive = false;
+  }
   for (int k = 0; k < m; ++k) {
     GrowthEvidence axis = gate(AxisGrowth(data, ev.q, ctx.gain, k, options));
-    if (axis.decisive && !gate(AxisGrowth(data, unit_rms, ctx.gain, k, options)).decisive) {
+    if (axis.decisive && (!ctx.leaves_quanta[static_cast<std::size_t>(k)] ||
+                          !gate(AxisGrowth(data, unit_rms, ctx.gain, k, options)).decisive)) {
       axis.decisive = false;
     }
     ev.axis_orbit.push_back(axis.orbit);
     if (axis.decisive && !ev.growth.decisive && !Quiet(data, ev, k, options)) {
       ev.growth = axis;
+      ev.growth.axis = data.axes[static_cast<std::size_t>(k)];
+    }
+  }
+  // Overwhelming growth needs no Q to show it: an axis whose error, in the
+  // data's own metric, grows tenfold (unexplained, never recovered) is not
+  // contracting whatever V says. A learned Q can hide such growth: along a
+  // descent at a constant rate (a loss of altitude at a constant setpoint)
+  // a Q with a large cross term makes V fall while |e| grows without bound.
+  for (int k = 0; k < m && !ev.growth.decisive; ++k) {
+    if (Quiet(data, ev, k, options) || !ctx.leaves_quanta[static_cast<std::size_t>(k)]) continue;
+    GrowthEvidence own = AxisGrowth(data, unit_rms, ctx.gain, k, options);
+    if (own.decisive && own.factor >= kUnfittedDecisiveFactor) {
+      ev.growth = own;
       ev.growth.axis = data.axes[static_cast<std::size_t>(k)];
     }
   }

@@ -14,8 +14,8 @@ gains, moves and noise from the seed, so a draw is not an instance tuned to.
 acceleration-limited moves, minimum-jerk joints, a 1 Hz altitude hold, a
 sparse quantised capture, a weakly excited coupled axis, a 1 kHz encoder,
 a disturbance-dominated 500 Hz joint; growing oscillations, a loss of
-damping, an unstable axis, a limit cycle; a log that never leaves the noise
-floor), each with its label and, for linear loops, the best quadratic rate
+damping, an unstable axis, a limit cycle, a loss of altitude at a constant
+setpoint; a log that never leaves the noise floor), each with its label and, for linear loops, the best quadratic rate
 2 min |Re p|. `write_log` writes t, r0.., x0.. and the errors e0.. = r - x.
 """
 import numpy as np
@@ -209,6 +209,21 @@ def cases(seed):
         lambda t: np.stack([_steps(t, 3 + 10 * np.arange(5), (-1.0) ** np.arange(5)),
                             np.zeros(len(t))], axis=1),
         lambda r, r_rate, x, v, t: k2 @ (r - x) + d2 @ (r_rate - v), 0.003, x0=[0, 0.05]))
+
+    # A cruise at a constant setpoint whose hold fails: from t_fail the aircraft sinks
+    # towards a descent rate of 8-40 ft/s and the log ends in the loss (ADS-B-like: 25 ft
+    # steps, a position every 4-12 s).
+    wn, z = u(0.02, 0.05), u(0.7, 1.0)
+    t_fail, sink = u(900, 1300), u(8, 40)
+
+    def failing_hold(r, r_rate, x, v, t):
+        if t < t_fail:
+            return wn * wn * (r - x) - 2 * z * wn * v
+        return -0.05 * (v + sink)  # the hold let go: a drag-limited descent
+    out.append(Case(
+        "loss_of_altitude", "unstable", "not_certified", "not_certified", 1, 1800, 1,
+        lambda t: np.full((len(t), 1), 36000.0), failing_hold, 2.0, quantum=25,
+        x0=[36000], sparse=(4, 12), fine=0.2))
 
     w, mu, a = u(1, 3), u(0.2, 0.5), u(0.2, 0.5)
 

@@ -42,6 +42,8 @@ def main():
                                                   "shares": [], "label": case.label})
                 row["positions"][verdicts[0]["verdict"]] += 1
                 row["errors"][verdicts[1]["verdict"]] += 1
+                if os.environ.get("SHOW"):
+                    print(case.name, seed, verdicts[0]["verdict"], verdicts[0]["lambda_max"] / case.best if case.best else "-")
                 if case.best > 0 and verdicts[0]["verdict"] == "certified":
                     row["shares"].append(verdicts[0]["lambda_max"] / case.best)
     print(f"{draws} draws (seeds {first}-{first + draws - 1})")

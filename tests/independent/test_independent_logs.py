@@ -9,8 +9,10 @@ unstable log is never certified and a stable one never not_certified; the classe
 reference steps (or moves slowly against the loop) are certified. A certified linear
 loop's lambda_max is at most 5 % above its best quadratic rate, the 1 kHz quantised
 encoder's at most 20 % (114 % on one draw of an earlier version of the generator).
-Measured on ten other draws (tests/independent/sweep.py; docs/labelled-suite.md), the
-weakly excited coupled loop read 108 % once: a stated miss these two draws do not hit.
+Measured on other draws (tests/independent/sweep.py; docs/labelled-suite.md), the
+weakly excited coupled loop read up to 114 % on 2 of 50: a stated miss these two draws
+do not hit. A loss of altitude at a constant setpoint is not certified from either: its
+error grows without bound while a learned V with a large cross term falls along it.
 """
 import json
 import os
@@ -31,6 +33,7 @@ MONITORED = [("altitude_hold_1hz", 101, 30), ("altitude_hold_1hz", 6, None),
              ("smoothed_steps", 1, None), ("minimum_jerk_joints", 1, None),
              ("coupled_weak_axis", 1, None), ("disturbance_dominated_joint", 1, None),
              ("noise_floor_only", 1, None), ("loss_of_damping", 1, None),
+             ("loss_of_altitude", 1, None),
              ("growing_oscillation", 1, None), ("one_axis_unstable", 1, None),
              ("limit_cycle", 1, None)]
 NAMES = [c.name for c in independent_logs.cases(0)]
