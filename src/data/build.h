@@ -40,14 +40,15 @@ Dataset BuildDataset(RawSeries series, const LoadOptions& options, const RowCoun
 /// benchmark machine (docs/data.md). Small or unsupported: does nothing.
 void PrefaultForWrite(void* data, std::size_t bytes);
 
-/// Smallest step q such that (almost) every change between consecutive
-/// samples is a whole multiple of q; 0 when the series is not quantised.
+/// The grid's step q: the smallest change between consecutive samples, or
+/// its half, third or quarter (the largest that fits), when (almost) every
+/// change is a whole multiple of q; 0 when the series is not quantised.
 double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// The rule of QuantisationStep on the non-zero |changes| of a series of
 /// `steps` consecutive differences, wherever they are kept (the monitor
 /// keeps them beyond its window). `each_change(visit)` calls visit(d) for
-/// every change d > 0, and may be called twice.
+/// every change d > 0, and may be called up to five times.
 template <typename EachChange>
 double QuantumOfChanges(const EachChange& each_change, std::size_t steps) {
   // Quantised: this share of the changes are whole multiples of the
@@ -55,6 +56,7 @@ double QuantumOfChanges(const EachChange& each_change, std::size_t steps) {
   constexpr double kQuantisedShare = 0.99;
   constexpr double kTolerance = 1e-6;
   constexpr std::size_t kMinChanges = 20;
+  constexpr int kMaxFraction = 4;
   double q = std::numeric_limits<double>::infinity();
   std::size_t count = 0;
   each_change([&](double d) {
@@ -76,13 +78,20 @@ double QuantumOfChanges(const EachChange& each_change, std::size_t steps) {
   const bool holds_levels = (count >= 5 && n_changes <= 0.5 * n_steps) ||
                             (count >= 1 && steps >= 20 && n_changes <= 0.1 * n_steps);
   if (count < kMinChanges && !holds_levels) return 0;
-  std::size_t multiples = 0;
-  each_change([&](double d) {
-    const double ratio = d / q;
-    if (ratio < 1e6 && std::abs(ratio - std::round(ratio)) <= kTolerance * ratio) ++multiples;
-  });
+  // The grid's step may be a fraction of the smallest change: a signal that
+  // moves by at least two quanta per sample (an aircraft descending through
+  // 25 ft levels at 50-350 ft per ADS-B position) has no change of one.
   const double share = count < kMinChanges ? 1.0 : kQuantisedShare;
-  return static_cast<double>(multiples) >= share * static_cast<double>(count) ? q : 0.0;
+  for (int fraction = 1; fraction <= kMaxFraction; ++fraction) {
+    const double step = q / fraction;
+    std::size_t multiples = 0;
+    each_change([&](double d) {
+      const double ratio = d / step;
+      if (ratio < 1e6 && std::abs(ratio - std::round(ratio)) <= kTolerance * ratio) ++multiples;
+    });
+    if (static_cast<double>(multiples) >= share * static_cast<double>(count)) return step;
+  }
+  return 0.0;
 }
 
 /// Whether a change d between consecutive samples of an error series is a

@@ -402,6 +402,24 @@ TEST(QuantisationStep, TheRuleOnChangesIsTheRuleOnTheSeries) {
   EXPECT_EQ(data::QuantumOfChanges(each, static_cast<std::size_t>(x.size() - 1)), 0.5);
 }
 
+// An altitude descending through 25 ft levels at 50-350 ft per position has
+// no change of one level: the step is the largest fraction of the smallest
+// change that every change is a multiple of.
+TEST(QuantisationStep, AGridFinerThanEveryChangeIsFound) {
+  std::mt19937_64 rng(15);
+  std::uniform_int_distribution<int> levels(2, 14);
+  Eigen::VectorXd x(200);
+  x[0] = 36000;
+  for (Eigen::Index i = 1; i < x.size(); ++i) x[i] = x[i - 1] - 25.0 * levels(rng);
+  EXPECT_EQ(data::QuantisationStep(x), 25.0);
+  // Every change a multiple of 50: the log cannot tell a 25 ft grid from 50.
+  for (Eigen::Index i = 1; i < x.size(); ++i) x[i] = x[i - 1] - 50.0 * levels(rng);
+  EXPECT_EQ(data::QuantisationStep(x), 50.0);
+  // Changes of 5/7 of each other: no fraction up to a quarter fits.
+  for (Eigen::Index i = 1; i < x.size(); ++i) x[i] = x[i - 1] - (i % 2 == 0 ? 5.0 : 7.0);
+  EXPECT_EQ(data::QuantisationStep(x), 0.0);
+}
+
 TEST(QuantisationStep, ContinuousDataIsNotQuantised) {
   std::mt19937_64 rng(12);
   std::normal_distribution<double> gauss(0, 1);
