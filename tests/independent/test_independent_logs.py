@@ -10,8 +10,8 @@ reference steps (or moves slowly against the loop) are certified. A certified li
 loop's lambda_max is at most 5 % above its best quadratic rate, the 1 kHz quantised
 encoder's at most 20 % (114 % on one draw of an earlier version of the generator).
 Measured on other draws (tests/independent/sweep.py; docs/labelled-suite.md), the
-weakly excited coupled loop read up to 114 % on 2 of 50: a stated miss these two draws
-do not hit. A loss of altitude at a constant setpoint is not certified from either: its
+weakly excited coupled loop read above 105 % on 2 of 50 (108 %, 114 %): a stated miss
+these two draws do not hit. A loss of altitude at a constant setpoint is not certified from either: its
 error grows without bound while a learned V with a large cross term falls along it.
 """
 import json
