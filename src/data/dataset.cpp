@@ -143,6 +143,45 @@ double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const Local
   return RobustStd(std::move(r));
 }
 
+// A jump (a kink) stands out from the series' typical change (second
+// difference) by this much, and from its quantisation step by this much.
+constexpr double kTypicalMultiple = 20;
+constexpr double kQuantumMultiple = 10;
+
+// Typical size of the values in [first, last) (not empty): median + 1.4826·MAD.
+// Reorders them.
+double TypicalSize(double* first, double* last) {
+  const double median = Median(first, last);
+  for (double* x = first; x != last; ++x) *x = std::abs(*x - median);  // order no longer matters
+  return median + kMadToStd * Median(first, last);
+}
+
+// Splits each piece at its marked samples (`marks[i]`: a new piece starts at
+// i); a piece too short for a fit stays attached to its neighbour. Counts the
+// marks in `count`, and lists them in `marked` if not null.
+std::vector<Segment> SplitAtMarks(const std::vector<Segment>& pieces,
+                                  const std::vector<char>& marks, std::size_t* count,
+                                  std::vector<Eigen::Index>* marked) {
+  std::vector<Segment> out;
+  std::size_t found = 0;
+  const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
+  for (const Segment& p : pieces) {
+    Eigen::Index begin = p.begin;
+    for (Eigen::Index i = p.begin + 1; i < p.end; ++i) {
+      if (!marks[static_cast<std::size_t>(i)]) continue;
+      ++found;
+      if (marked) marked->push_back(i);
+      if (i - begin >= min_piece && p.end - i >= min_piece) {
+        out.push_back({begin, i});
+        begin = i;
+      }
+    }
+    out.push_back({begin, p.end});
+  }
+  if (count) *count = found;
+  return out;
+}
+
 // Jumps: sample-to-sample changes far larger than the series' typical change
 // and than both neighbouring changes (a step, not a fast but smooth motion).
 // The change after may be the larger neighbour: it holds the loop's answer
@@ -159,10 +198,8 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                   const std::vector<double>* quanta, double* scratch,
                                   std::size_t* jump_count,
                                   std::vector<Eigen::Index>* jumps_at = nullptr) {
-  constexpr double kTypicalMultiple = 20;
   constexpr double kBeforeMultiple = 5;
   constexpr double kAfterMultiple = 2.5;
-  constexpr double kQuantumMultiple = 10;
   const Eigen::Index n = y.rows();
   std::vector<char> jump(static_cast<std::size_t>(n), 0);
   for (Eigen::Index k = 0; k < y.cols(); ++k) {
@@ -173,9 +210,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
         *d_end++ = std::abs(y(i, k) - y(i - 1, k));
     }
     if (d_end == d) continue;
-    const double median = Median(d, d_end);
-    for (double* x = d; x != d_end; ++x) *x = std::abs(*x - median);  // order no longer matters
-    const double typical = median + kMadToStd * Median(d, d_end);
+    const double typical = TypicalSize(d, d_end);
     const double quantum = quanta != nullptr ? (*quanta)[static_cast<std::size_t>(k)] : 0.0;
     const double scale = y.col(k).cwiseAbs().maxCoeff();
     const double threshold =
@@ -191,24 +226,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
       }
     }
   }
-  std::vector<Segment> pieces;
-  std::size_t count = 0;
-  const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
-  for (const Segment& seg : segments) {
-    Eigen::Index begin = seg.begin;
-    for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i) {
-      if (!jump[static_cast<std::size_t>(i)]) continue;
-      ++count;
-      if (jumps_at) jumps_at->push_back(i);
-      if (i - begin >= min_piece && seg.end - i >= min_piece) {
-        pieces.push_back({begin, i});
-        begin = i;
-      }
-    }
-    pieces.push_back({begin, seg.end});
-  }
-  if (jump_count) *jump_count = count;
-  return pieces;
+  return SplitAtMarks(segments, jump, jump_count, jumps_at);
 }
 
 // Kinks: samples where a reference's rate jumps while the reference itself
@@ -228,9 +246,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
 std::vector<Segment> SplitAtKinks(const Eigen::Ref<const Eigen::MatrixXd>& r,
                                   const std::vector<Segment>& pieces, double* scratch,
                                   std::size_t* kink_count) {
-  constexpr double kTypicalMultiple = 20;
   constexpr double kApartMultiple = 5;
-  constexpr double kQuantumMultiple = 10;
   constexpr double kRateShare = 0.05;
   const Eigen::Index n = r.rows();
   std::vector<char> kink(static_cast<std::size_t>(n), 0);
@@ -244,9 +260,7 @@ std::vector<Segment> SplitAtKinks(const Eigen::Ref<const Eigen::MatrixXd>& r,
       for (Eigen::Index i = p.begin + 1; i + 1 < p.end; ++i) *a_end++ = curvature(i, k);
     }
     if (a_end == a) continue;
-    const double median = Median(a, a_end);
-    for (double* x = a; x != a_end; ++x) *x = std::abs(*x - median);
-    const double typical = median + kMadToStd * Median(a, a_end);
+    const double typical = TypicalSize(a, a_end);
     double largest_change = 0;  // max |r[i] − r[i−1]| within a piece
     for (const Segment& p : pieces) {
       for (Eigen::Index i = p.begin + 1; i < p.end; ++i)
@@ -268,23 +282,7 @@ std::vector<Segment> SplitAtKinks(const Eigen::Ref<const Eigen::MatrixXd>& r,
       }
     }
   }
-  std::vector<Segment> out;
-  std::size_t count = 0;
-  const Eigen::Index min_piece = MinSegmentSamples(kFitDegree);
-  for (const Segment& p : pieces) {
-    Eigen::Index begin = p.begin;
-    for (Eigen::Index i = p.begin + 1; i < p.end; ++i) {
-      if (!kink[static_cast<std::size_t>(i)]) continue;
-      ++count;
-      if (i - begin >= min_piece && p.end - i >= min_piece) {
-        out.push_back({begin, i});
-        begin = i;
-      }
-    }
-    out.push_back({begin, p.end});
-  }
-  if (kink_count) *kink_count = count;
-  return out;
+  return SplitAtMarks(pieces, kink, kink_count, nullptr);
 }
 
 }  // namespace
