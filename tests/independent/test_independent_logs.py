@@ -8,7 +8,8 @@ a disturbance-dominated joint (8 of 10: DESIGN.md trap 14). From errors alone an
 unstable log is never certified and a stable one never not_certified; the classes whose
 reference steps (or moves slowly against the loop) are certified. A certified linear
 loop's lambda_max is at most 5 % above its best quadratic rate, the 1 kHz quantised
-encoder's at most 20 % (114 % on one draw of an earlier version of the generator).
+encoder's at most 20 % (114 % on one draw of an earlier version of the generator); filtered
+steps read at least half of it.
 Measured on other draws (tests/independent/sweep.py; docs/labelled-suite.md), the
 weakly excited coupled loop read above 105 % on 2 of 50 (108 %, 114 %): a stated miss
 these two draws do not hit. A loss of altitude at a constant setpoint is not certified from either: its
@@ -38,6 +39,9 @@ MONITORED = [("altitude_hold_1hz", 101, 30), ("altitude_hold_1hz", 6, None),
              ("limit_cycle", 1, None)]
 NAMES = [c.name for c in independent_logs.cases(0)]
 RATE_MARGIN = {"encoder_joint_1khz": 1.20}
+# Filtered steps read 59-83 % of the best rate on seeds 101-110 since the reference's kinks
+# split the fits (12-43 % with fits across each step's start; docs/data.md, "Kinks").
+RATE_FLOOR = {"smoothed_steps": 0.5}
 
 
 @pytest.fixture(scope="session")
@@ -116,4 +120,6 @@ def test_verdict(cli, logs, tmp_path, name, seed):
     if from_positions["verdict"] == "certified" and case.best > 0:
         margin = RATE_MARGIN.get(name, 1.05)
         assert from_positions["lambda_max"] <= margin * case.best, (
+            from_positions["lambda_max"], case.best)
+        assert from_positions["lambda_max"] >= RATE_FLOOR.get(name, 0) * case.best, (
             from_positions["lambda_max"], case.best)
