@@ -82,14 +82,16 @@ double QuantumOfChanges(const EachChange& each_change, std::size_t steps) {
   // moves by at least two quanta per sample (an aircraft descending through
   // 25 ft levels at 50-350 ft per ADS-B position) has no change of one.
   const double share = count < kMinChanges ? 1.0 : kQuantisedShare;
+  const double allowed_misses = (1 - share) * static_cast<double>(count);
   for (int fraction = 1; fraction <= kMaxFraction; ++fraction) {
     const double step = q / fraction;
-    std::size_t multiples = 0;
+    double misses = 0;
     each_change([&](double d) {
+      if (misses > allowed_misses) return;  // decided: a continuous series fails at once
       const double ratio = d / step;
-      if (ratio < 1e6 && std::abs(ratio - std::round(ratio)) <= kTolerance * ratio) ++multiples;
+      if (!(ratio < 1e6 && std::abs(ratio - std::round(ratio)) <= kTolerance * ratio)) ++misses;
     });
-    if (static_cast<double>(multiples) >= share * static_cast<double>(count)) return step;
+    if (misses <= allowed_misses) return step;
   }
   return 0.0;
 }
