@@ -234,35 +234,34 @@ TEST(Verify, HiddenUnstableAxisIsCaughtPerAxis) {
   EXPECT_NE(v.verdict, Verdict::kCertified) << v.reason;
 }
 
+// An altitude log sampled once a second, at rest (ξ = 0) until its rows are
+// filled in; one segment, the noise floor and smoothing window given.
+Dataset AltitudeAtRest(int n, double noise_std) {
+  Dataset d;
+  d.axes = {"altitude"};
+  d.time = Eigen::VectorXd::LinSpaced(n, 0, n - 1);
+  d.xi = Eigen::MatrixXd::Zero(n, 2);
+  d.xi_dot = Eigen::MatrixXd::Zero(n, 2);
+  d.segments = {{0, n}};
+  d.noise_std = Eigen::VectorXd::Constant(1, noise_std);
+  d.smoothing_window = 60;
+  return d;
+}
+
 // A loss of altitude at a constant setpoint: after 600 s of cruise the error
 // grows at 20 ft/s for 300 s, to the log's end. V = a e² + 2b e ė + c ė² with b < 0 (a
 // learned Q of this shape) falls along the descent while |e| grows: the
 // growth in the data's own metric decides, whatever V says.
 TEST(Verify, AnErrorGrowingWithoutBoundIsNotCertifiedWhateverQ) {
-  const auto descent = [](double noise_std) {
-    Dataset d;
-    d.axes = {"altitude"};
-    const int n = 900;
-    d.time.resize(n);
-    d.xi = Eigen::MatrixXd::Zero(n, 2);
-    d.xi_dot = Eigen::MatrixXd::Zero(n, 2);
-    for (int i = 0; i < n; ++i) {
-      d.time[i] = i;
-      if (i > 600) {
-        d.xi(i, 0) = 20.0 * (i - 600);
-        d.xi(i, 1) = d.xi_dot(i, 0) = 20.0;
-      }
-    }
-    d.segments = {{0, n}};
-    d.noise_std = Eigen::VectorXd::Constant(1, noise_std);
-    d.smoothing_window = 60;
-    return d;
-  };
   Eigen::Matrix2d q;
   q << 4.8e-8, -1.344e-5, -1.344e-5, 3.8e-3;
   ASSERT_GT(q.determinant(), 0);
   for (const double noise_std : {0.0, 25 / std::sqrt(12.0)}) {
-    const Dataset d = descent(noise_std);
+    Dataset d = AltitudeAtRest(900, noise_std);
+    for (int i = 601; i < 900; ++i) {
+      d.xi(i, 0) = 20.0 * (i - 600);
+      d.xi(i, 1) = d.xi_dot(i, 0) = 20.0;
+    }
     const Eigen::VectorXd v = (d.xi * q).cwiseProduct(d.xi).rowwise().sum();
     // This V peaks as the descent starts and falls to under a sixteenth of
     // that: a recovery, read on V alone.
@@ -277,19 +276,8 @@ TEST(Verify, AnErrorGrowingWithoutBoundIsNotCertifiedWhateverQ) {
 // A cruise on one 25 ft level that steps to the next and stays: from an exact
 // zero that is "infinite" growth, but the error never leaves its quanta.
 TEST(Verify, OneQuantumStepIsNoGrowth) {
-  Dataset d;
-  d.axes = {"altitude"};
-  const int n = 400;
-  d.time.resize(n);
-  d.xi = Eigen::MatrixXd::Zero(n, 2);
-  d.xi_dot = Eigen::MatrixXd::Zero(n, 2);
-  for (int i = 0; i < n; ++i) {
-    d.time[i] = i;
-    d.xi(i, 0) = i >= 350 ? 25.0 : 0.0;
-  }
-  d.segments = {{0, n}};
-  d.noise_std = Eigen::VectorXd::Zero(1);  // the grid was not detected
-  d.smoothing_window = 60;
+  Dataset d = AltitudeAtRest(400, 0.0);  // 0: the grid was not detected
+  d.xi.col(0).tail(50).setConstant(25.0);
   const Verification v = Verify(d, Eigen::Matrix2d::Identity(), 0.01);
   EXPECT_NE(v.verdict, Verdict::kNotCertified) << v.reason;
 }
