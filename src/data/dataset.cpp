@@ -143,10 +143,17 @@ double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const Local
   return RobustStd(std::move(r));
 }
 
-// A jump (a kink) stands out from the series' typical change (second
-// difference) by this much, and from its quantisation step by this much.
+// A kink stands out from the typical second difference by this much; a jump
+// and a kink from the series' quantisation step by this much.
 constexpr double kTypicalMultiple = 20;
 constexpr double kQuantumMultiple = 10;
+// A jump stands out from the typical change by this much: 5 × (median +
+// 1.4826·MAD) of the changes is 6.4 σ of white noise's changes, which no
+// Gaussian change reaches once in 10⁹ samples, and a lone change (5 × the
+// one before, 2.5 × the one after) rules out a fast but smooth motion. At
+// 20 × (the kinks' multiple) a setpoint step of 30 ft under 3 ft of noise went
+// unseen from errors (5.6 × the typical change) and the fits straddled it.
+constexpr double kJumpTypicalMultiple = 5;
 
 // Typical size of the values in [first, last) (not empty): median + 1.4826·MAD.
 // Reorders them.
@@ -214,7 +221,7 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
     const double quantum = quanta != nullptr ? (*quanta)[static_cast<std::size_t>(k)] : 0.0;
     const double scale = y.col(k).cwiseAbs().maxCoeff();
     const double threshold =
-        std::max({kTypicalMultiple * typical, kQuantumMultiple * quantum, 1e-12 * scale});
+        std::max({kJumpTypicalMultiple * typical, kQuantumMultiple * quantum, 1e-12 * scale});
     for (const Segment& seg : segments) {
       for (Eigen::Index i = seg.begin + 1; i < seg.end; ++i) {
         const double di = std::abs(y(i, k) - y(i - 1, k));

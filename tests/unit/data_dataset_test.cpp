@@ -265,6 +265,40 @@ TEST(MakeDataset, AStepFollowedByADerivativeKickIsAJump) {
   }
 }
 
+// A slow altitude hold (1 Hz, ωn 0.03 rad/s) logged as errors under 3 ft of
+// noise, its setpoint stepping by 30 ft: about 6 × the typical change of e
+// (mostly noise), not 20 ×. Each step is still a jump; the noise alone, with
+// its changes as large as 20 ft here and there, makes none.
+TEST(MakeDataset, ASmallStepUnderNoiseIsAJump) {
+  constexpr double kWn = 0.03;
+  constexpr double kZeta = 0.8;
+  const double wd = kWn * std::sqrt(1 - kZeta * kZeta);
+  const Eigen::Index n = 3600;
+  const std::vector<double> steps = {900, 2100};
+  constexpr double kStep = -30;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, static_cast<double>(n - 1));
+  s.error.resize(n, 1);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0, 3.0);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double e = 0;
+    for (double t0 : steps) {
+      const double tau = s.time[i] - t0;
+      if (tau < 0) continue;
+      const double kick = -2 * kZeta * kWn * kStep;
+      e += std::exp(-kZeta * kWn * tau) *
+           (kStep * std::cos(wd * tau) + (kick + kZeta * kWn * kStep) / wd * std::sin(wd * tau));
+    }
+    s.error(i, 0) = e + gauss(rng);
+  }
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.jump_starts.size(), steps.size());
+  for (std::size_t j = 0; j < steps.size(); ++j) EXPECT_EQ(d.time[d.jump_starts[j]], steps[j]);
+  for (Eigen::Index i = 0; i < n; ++i) s.error(i, 0) = gauss(rng);
+  EXPECT_EQ(MakeDataset(s).jumps, 0u);
+}
+
 // A setpoint through a first-order filter starts at its full rate: r is
 // continuous but ṙ jumps from 0 to Δ/τ. The reference's fit is split at each
 // start, so its rate is 0 up to it and the filter's after it (a fit across
