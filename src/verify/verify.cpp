@@ -280,7 +280,7 @@ bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions&
 // 1σ noise ellipse.
 template <typename InputPart>
 GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart& input_part,
-                          double v_sigma, const VerifyOptions& options) {
+                          double v_sigma, const VerifyOptions& options, int since_rest_axis = -1) {
   GrowthEvidence g;
   const Eigen::Index n = data.samples();
   if (n == 0) return g;
@@ -303,6 +303,30 @@ GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart&
   for (Eigen::Index i = seg.begin; i <= peak && data.time[i] <= mid_time; ++i) {
     earlier = std::max(earlier, v[i]);
     mid = i;
+  }
+  // since_rest_axis (≥ 0, that axis' error): when the final excursion left
+  // the noise (the last sample within the clean level before the peak) before
+  // that midpoint, the peak is set against what came before it instead: a
+  // descent that began early in the log has carried half its loss into the
+  // first half, but nothing before it came near (a stationary process's
+  // earlier excursions would). Only while the error still grows: at the peak
+  // |e| is at least √2 × its largest over the excursion's first half (a
+  // constant-rate descent: 2 ×), so that a log that rose from rest onto a
+  // steady orbit (a forced sine from errors alone: 1 ×) is not read as growth.
+  if (since_rest_axis >= 0) {
+    const double rest_level = options.clean_sigmas * options.clean_sigmas * v_sigma;
+    Eigen::Index rest = peak;
+    while (rest > seg.begin && v[rest] > rest_level) --rest;
+    const auto error = [&](Eigen::Index i) { return std::abs(data.xi(i, since_rest_axis)); };
+    double first_half = 0;
+    const double excursion_mid = 0.5 * (data.time[rest] + data.time[peak]);
+    for (Eigen::Index i = rest; i <= peak && data.time[i] <= excursion_mid; ++i)
+      first_half = std::max(first_half, error(i));
+    if (rest < mid && v[rest] <= rest_level && error(peak) >= std::sqrt(2.0) * first_half) {
+      earlier = 0;
+      for (Eigen::Index i = seg.begin; i <= rest; ++i) earlier = std::max(earlier, v[i]);
+      mid = rest;
+    }
   }
   g.start_time = data.time[mid];
   // A floor that is never zero: a log that sat exactly at the setpoint has V = 0.
@@ -364,7 +388,8 @@ GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart&
 // The part of V on one axis: ξ_k = (e_k, ė_k) under the 2 x 2 block of Q, so
 // an unstable axis shows its own growth however little V weighs it (trap 6).
 GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
-                          const Eigen::MatrixXd& gain, int k, const VerifyOptions& options) {
+                          const Eigen::MatrixXd& gain, int k, const VerifyOptions& options,
+                          bool since_rest = false) {
   const int m = data.axis_count();
   const Eigen::Index n = data.samples();
   const std::array<Eigen::Index, 2> idx = {k, m + k};
@@ -395,7 +420,8 @@ GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
   };
   const double inv00 = qk(1, 1) / qk.determinant();
   const double sigma = NoiseStd(data, k);
-  return FindGrowth(data, v.data(), input_part, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options);
+  return FindGrowth(data, v.data(), input_part, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options,
+                    since_rest ? k : -1);
 }
 
 using Context = Verifier::Context;
@@ -534,7 +560,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   // a Q with a large cross term makes V fall while |e| grows without bound.
   for (int k = 0; k < m && !ev.growth.decisive; ++k) {
     if (Quiet(data, ev, k, options) || !ctx.leaves_quanta[static_cast<std::size_t>(k)]) continue;
-    GrowthEvidence own = AxisGrowth(data, unit_rms, ctx.gain, k, options);
+    GrowthEvidence own = AxisGrowth(data, unit_rms, ctx.gain, k, options, /*since_rest=*/true);
     if (own.decisive && own.factor >= kUnfittedDecisiveFactor) {
       ev.growth = own;
       ev.growth.axis = data.axes[static_cast<std::size_t>(k)];

@@ -273,6 +273,44 @@ TEST(Verify, AnErrorGrowingWithoutBoundIsNotCertifiedWhateverQ) {
   }
 }
 
+// The same loss begun early: at 300 s of 900 the first half of the log already
+// holds a third of it (the envelope grows 3 ×, not 10 ×), but before the
+// descent the error sat in its noise. Read against what came before the
+// excursion, it is decisive.
+TEST(Verify, ALossBegunBeforeTheLogsMidpointIsNotCertified) {
+  const Eigen::Matrix2d q = Eigen::Vector2d(1e-6, 1e-2).asDiagonal();
+  Dataset d = AltitudeAtRest(900, 25 / std::sqrt(12.0));
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 7.0);
+  for (int i = 0; i < 900; ++i) {
+    const double sink = i > 300 ? 5.0 : 0.0;
+    d.xi(i, 0) = sink * (i - 300) + noise(rng);
+    d.xi(i, 1) = d.xi_dot(i, 0) = sink;
+  }
+  const Verification verification = Verify(d, q, 0.01);
+  EXPECT_EQ(verification.verdict, Verdict::kNotCertified) << verification.reason;
+  EXPECT_TRUE(verification.growth.decisive);
+}
+
+// A rise from rest onto a near-steady orbit (a forced sine seen from errors
+// alone; its amplitude creeps up by 7 % to the log's end, so the orbit's
+// largest V is its last): the error left its noise early, but after the rise
+// it no longer grows. No growth that persists, read from rest or not.
+TEST(Verify, ARiseOntoASteadyOrbitIsNotDecisiveGrowth) {
+  Dataset d = AltitudeAtRest(900, 1.0);
+  for (int i = 0; i < 900; ++i) {
+    const double amplitude =
+        100.0 * std::clamp((i - 100) / 100.0, 0.0, 1.0) + 0.01 * std::max(0, i - 200);
+    const double w = 2 * std::acos(-1.0) / 60;  // a 60 s period
+    d.xi(i, 0) = amplitude * std::sin(w * i);
+    d.xi(i, 1) = d.xi_dot(i, 0) = amplitude * w * std::cos(w * i);
+    d.xi_dot(i, 1) = -w * w * d.xi(i, 0);
+  }
+  const Verification v = Verify(d, Eigen::Vector2d(1.0, 1.0 / (0.1 * 0.1)).asDiagonal(), 0.01);
+  EXPECT_FALSE(v.growth.decisive) << v.reason;
+  EXPECT_NE(v.verdict, Verdict::kCertified) << v.reason;
+}
+
 // A cruise on one 25 ft level that steps to the next and stays: from an exact
 // zero that is "infinite" growth, but the error never leaves its quanta.
 TEST(Verify, OneQuantumStepIsNoGrowth) {
