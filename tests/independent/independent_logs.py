@@ -15,7 +15,8 @@ acceleration-limited moves, minimum-jerk joints, a 1 Hz altitude hold, a
 sparse quantised capture, a weakly excited coupled axis, a 1 kHz encoder,
 a disturbance-dominated 500 Hz joint; growing oscillations, a loss of
 damping, an unstable axis, a limit cycle, a loss of altitude at a constant
-setpoint; a log that never leaves the noise floor), each with its label and, for linear loops, the best quadratic rate
+setpoint, also slow and begun early in the log; a log that never leaves the noise
+floor), each with its label and, for linear loops, the best quadratic rate
 2 min |Re p|. `write_log` writes t, r0.., x0.. and the errors e0.. = r - x.
 """
 import numpy as np
@@ -196,7 +197,9 @@ def cases(seed):
 
     wn = u(2, 4)
 
-    def losing_damping(r, r_rate, x, v, t):
+    # The gains are bound here (default arguments): a closure would read the names'
+    # last values in cases(), the next classes' draws.
+    def losing_damping(r, r_rate, x, v, t, wn=wn):
         return wn * wn * (r - x) + (1.4 * wn if t < 20 else -0.3) * (r_rate - v)
     out.append(Case(
         "loss_of_damping", "unstable", "not_certified", None, 1, 40, 50,
@@ -216,7 +219,7 @@ def cases(seed):
     wn, z = u(0.02, 0.05), u(0.7, 1.0)
     t_fail, sink = u(900, 1300), u(8, 40)
 
-    def failing_hold(r, r_rate, x, v, t):
+    def failing_hold(r, r_rate, x, v, t, wn=wn, z=z):
         if t < t_fail:
             return wn * wn * (r - x) - 2 * z * wn * v
         return -0.05 * (v + sink)  # the hold let go: a drag-limited descent
@@ -238,6 +241,21 @@ def cases(seed):
     out.append(Case(
         "noise_floor_only", "noise_floor", "inconclusive", "inconclusive", 1, 30, 100,
         lambda t: np.zeros((len(t), 1)), _pd_on_error(wn * wn, 1.4 * wn), 0.01))
+
+    # A slow loss begun early: the hold lets go at 600-1000 s of 1,800 and the aircraft
+    # sinks at 2-8 ft/s, so the log's first half already holds part of the loss (drawn
+    # last: the classes above keep their draws).
+    wn, z = u(0.02, 0.05), u(0.7, 1.0)
+    t_fail, sink = u(600, 1000), u(2, 8)
+
+    def early_failing_hold(r, r_rate, x, v, t, wn=wn, z=z, t_fail=t_fail, sink=sink):
+        if t < t_fail:
+            return wn * wn * (r - x) - 2 * z * wn * v
+        return -0.05 * (v + sink)
+    out.append(Case(
+        "slow_early_loss_of_altitude", "unstable", "not_certified", "not_certified", 1, 1800, 1,
+        lambda t: np.full((len(t), 1), 36000.0), early_failing_hold, 2.0, quantum=25,
+        x0=[36000], sparse=(4, 12), fine=0.2))
     return out
 
 
