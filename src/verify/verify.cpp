@@ -57,6 +57,11 @@ constexpr double kHorizonFloorMultiple = 2;
 // contraction is shown.
 constexpr double kOrbitMinRSquared = 0.85;
 constexpr double kOrbitMaxDamping = 0.02;
+// A free motion fitted almost exactly as undamped, on a log whose setpoint
+// steps (jumps) set it free, needs no orbit from V: each step changes an
+// undamped oscillation's amplitude, and one that shrinks it leaves the last
+// half of the log near the origin although nothing ever decayed.
+constexpr double kExactFitRSquared = 0.99;
 // Growth is decisive only where the input explains less than this share of it.
 constexpr double kDecisiveMaxExplained = 0.1;
 // Below this R² the fitted free motion explains almost nothing of ë: the
@@ -808,13 +813,18 @@ void DecideGrowth(const GrowthEvidence& g, const VerifyOptions& options, Verific
 // stable loop's forced response to an unmeasured periodic reference also
 // keeps V up: V's orbit (whole or on a failing axis) counts only if the
 // fit does not contradict it.
+bool ExactUndampedFit(const Dataset& data, const AutonomousFit& fit) {
+  return data.jumps > 0 && fit.r_squared >= kExactFitRSquared &&
+         fit.damping_ratio >= -kOrbitMaxDamping;
+}
+
 bool OrbitEvidence(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
                    const Verification& out) {
   const AutonomousFit& fit = ev.autonomous;
   const bool undamped_fit =
       fit.r_squared >= kOrbitMinRSquared && fit.damping_ratio >= -kOrbitMaxDamping;
   if (ev.has_input || !undamped_fit) return undamped_fit;
-  if (ev.growth.orbit) return true;
+  if (ev.growth.orbit || ExactUndampedFit(data, fit)) return true;
   for (int k = 0; k < data.axis_count(); ++k) {
     const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];
     if (axis.verdict == Verdict::kInconclusive && !Quiet(data, ev, k, options) &&
@@ -841,6 +851,9 @@ void DecideNoContraction(const Dataset& data, const Evaluated& ev, const VerifyO
            << ": the decrease condition fails up to the largest errors and ";
     if (ev.has_input) {
       reason << "the free motion fitted to the log (less the input's part) is undamped (R² "
+             << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
+    } else if (!ev.growth.orbit && ExactUndampedFit(data, fit)) {
+      reason << "the free motion fitted to the log's step responses is undamped (R² "
              << fit.r_squared << ", slowest damping ratio " << -fit.damping_ratio << ")";
     } else {
       reason << "the orbit does not shrink (the last half of the log never comes near the "

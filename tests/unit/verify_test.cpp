@@ -311,6 +311,34 @@ TEST(Verify, ARiseOntoASteadyOrbitIsNotDecisiveGrowth) {
   EXPECT_NE(v.verdict, Verdict::kCertified) << v.reason;
 }
 
+// An undamped loop (ë = −4e) logged as errors at 50 Hz: a setpoint step at 5 s
+// sets it oscillating at amplitude 1, a second at 5 + 7π s (e at its crest,
+// ė = 0) takes 0.9 off, so the last half of the log oscillates at 0.1, near
+// the origin against the peak. Nothing decayed: the free motion fitted to the
+// step responses is undamped, and that alone is the evidence.
+TEST(Verify, AnUndampedLoopWhoseLastStepShrinksItIsNotCertified) {
+  constexpr double kW = 2;
+  const double pi = std::acos(-1.0);
+  const double t2 = 5 + 7 * pi;
+  RawSeries s;
+  const Eigen::Index n = 3000;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.02 * static_cast<double>(n - 1));
+  s.error.resize(n, 1);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = s.time[i];
+    double e = t >= 5 ? std::cos(kW * (t - 5)) : 0.0;
+    if (t >= t2) e -= 0.9 * std::cos(kW * (t - t2));
+    s.error(i, 0) = e + noise(rng);
+  }
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.jumps, 2u);
+  const Verification v = Verify(d, Eigen::Vector2d(kW * kW, 1.0).asDiagonal(), 0.05);
+  EXPECT_EQ(v.verdict, Verdict::kNotCertified) << v.reason;
+  EXPECT_NE(v.reason.find("step responses is undamped"), std::string::npos) << v.reason;
+}
+
 // A cruise on one 25 ft level that steps to the next and stays: from an exact
 // zero that is "infinite" growth, but the error never leaves its quanta.
 TEST(Verify, OneQuantumStepIsNoGrowth) {
