@@ -207,6 +207,13 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
                                   std::vector<Eigen::Index>* jumps_at = nullptr) {
   constexpr double kBeforeMultiple = 5;
   constexpr double kAfterMultiple = 2.5;
+  // A change from rest (20 × the one before) may be followed by one of up to
+  // 1/1.5 of it: a loop sampled slowly against its PD's kick (kd·h up to 0.67;
+  // a 0.2 Hz log of a 0.06 rad/s hold: 0.5) still jumps, while a motion that
+  // starts at once (a filtered step, a gust's kick) changes by about as much
+  // in the next interval.
+  constexpr double kFromRestMultiple = 20;
+  constexpr double kAfterRestMultiple = 1.5;
   const Eigen::Index n = y.rows();
   std::vector<char> jump(static_cast<std::size_t>(n), 0);
   for (Eigen::Index k = 0; k < y.cols(); ++k) {
@@ -228,8 +235,9 @@ std::vector<Segment> SplitAtJumps(const Eigen::Ref<const Eigen::MatrixXd>& y,
         if (!(di > threshold) || di == 0) continue;
         const double before = i - 1 > seg.begin ? std::abs(y(i - 1, k) - y(i - 2, k)) : 0.0;
         const double after = i + 1 < seg.end ? std::abs(y(i + 1, k) - y(i, k)) : 0.0;
-        if (di > kBeforeMultiple * before && di > kAfterMultiple * after)
-          jump[static_cast<std::size_t>(i)] = 1;
+        const bool lone = di > kBeforeMultiple * before && di > kAfterMultiple * after;
+        const bool from_rest = di > kFromRestMultiple * before && di > kAfterRestMultiple * after;
+        if (lone || from_rest) jump[static_cast<std::size_t>(i)] = 1;
       }
     }
   }

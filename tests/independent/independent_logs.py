@@ -259,6 +259,132 @@ def cases(seed):
     return out
 
 
+def wide_cases(seed):
+    """Wider draws of the same families (sweep.py with FAMILY=wide; not run by ctest):
+    filtered steps at 50-500 Hz with noise up to 2 % of a step, minimum-jerk moves under
+    a PD on the measurement, a 3-axis attitude loop, a 0.2-1 Hz loop on an integer grid,
+    ADS-B cruises in turbulence and at rest, growing and undamped loops under steps, a
+    slow divergence, a slow early loss of altitude, stiff joints under loads of every
+    size. Values are bound into each closure (default arguments)."""
+    rng = np.random.default_rng(seed * 31 + 5)
+    u = rng.uniform
+    out = []
+
+    # Smoothed steps, wide: rate, bandwidth, damping, filter, noise relative to the steps.
+    hz = rng.choice([50, 100, 200, 500])
+    wn, z = u(2, 20), u(0.3, 1.0)
+    tau = u(0.1, 2.0) / wn
+    sizes = rng.uniform(0.3, 3, 6) * (-1) ** np.arange(6)
+    gap = max(10 / (z * wn), 1.0)
+    out.append(Case(
+        "smoothed_steps_wide", "stable", "certified", "not_alarm", 1, 6 * gap + 1, hz,
+        lambda t, gap=gap, tau=tau, sizes=sizes: sum(
+            _filtered_step(t, 0.5 + gap * j, tau, s) for j, s in enumerate(sizes))[:, None],
+        _pd_on_error(wn * wn, 2 * z * wn), u(0.001, 0.02), best=best_rate(wn * wn, 2 * z * wn)))
+
+    # Minimum-jerk moves of one axis, PD on the measurement, with moves of varied length.
+    hz = rng.choice([100, 200, 1000])
+    wn, z = u(5, 30), u(0.5, 0.95)
+    pts = rng.uniform(-1, 1, 6)
+    durs = rng.uniform(0.3, 2.0, 5)
+    starts = 0.3 + np.concatenate([[0], np.cumsum(durs[:-1] + 8 / (z * wn))])
+
+    def mj(t):
+        r = np.full(len(t), pts[0])
+        for j in range(5):
+            r = np.where(t >= starts[j], _minimum_jerk(t, starts[j], starts[j] + durs[j],
+                                                       pts[j], pts[j + 1]), r)
+        return r[:, None]
+    out.append(Case(
+        "min_jerk_on_measurement", "stable", "certified", "not_alarm", 1,
+        starts[-1] + durs[-1] + 8 / (z * wn), hz, mj,
+        _pd_on_measurement(wn * wn, 2 * z * wn), u(1e-4, 3e-3), quantum=rng.choice([0, 1e-4]),
+        best=best_rate(wn * wn, 2 * z * wn)))
+
+    # A 3-axis attitude loop at 250 Hz, weak coupling, steps on each axis at its own times.
+    wn3, z3 = rng.uniform(8, 25, 3), rng.uniform(0.5, 0.9, 3)
+    kk = np.diag(wn3 * wn3) + rng.uniform(-0.05, 0.05, (3, 3)) * wn3.min() ** 2
+    dd = np.diag(2 * z3 * wn3)
+    st = rng.uniform(0.1, 0.5, (3, 4)) * (-1) ** np.arange(4)
+    times = [0.5 + 2.0 * np.arange(4) + 0.6 * k for k in range(3)]
+    out.append(Case(
+        "attitude_3axis", "stable", "certified", "certified", 3, 9.5, 250,
+        lambda t: np.stack([_steps(t, times[k], st[k]) for k in range(3)], axis=1),
+        lambda r, r_rate, x, v, t: kk @ (r - x) + dd @ (r_rate - v), u(5e-4, 3e-3),
+        best=best_rate(kk, dd)))
+
+    # A slow loop sampled at 0.2-1 Hz: setpoint steps, an integer-quantised sensor.
+    hz = rng.choice([0.2, 0.5, 1.0])
+    wn, z = u(0.01, 0.08), u(0.5, 1.0)
+    gap = 10 / (z * wn)
+    lv = rng.uniform(200, 2000, 4) * (-1) ** np.arange(4)
+    out.append(Case(
+        "slow_loop_quantised", "stable", "certified", "certified", 1, 4 * gap + 50, hz,
+        lambda t, gap=gap, lv=lv: (1000 + _steps(t, 50 + gap * np.arange(4), lv))[:, None],
+        _pd_on_error(wn * wn, 2 * z * wn), u(0.5, 5), quantum=1.0, x0=[1000], fine=0.05,
+        best=best_rate(wn * wn, 2 * z * wn)))
+
+    # ADS-B cruise in turbulence: the hold is pushed by an unmeasured load, 25 ft steps.
+    wn, z = u(0.03, 0.08), u(0.6, 1.0)
+    out.append(Case(
+        "adsb_cruise_turbulent", "stable", "not_alarm", "not_alarm", 1, 1800, 1,
+        lambda t: np.full((len(t), 1), 35000.0), _pd_on_error(wn * wn, 2 * z * wn), 2.0,
+        quantum=25, x0=[35000], load=(u(0.5, 2.0), u(0.02, 0.1)), sparse=(4, 12), fine=0.2))
+
+    # A quiet cruise: the error never leaves a few quanta.
+    out.append(Case(
+        "adsb_cruise_quiet", "noise_floor", "inconclusive", "inconclusive", 1, 1200, 1,
+        lambda t: np.full((len(t), 1), 35000.0), _pd_on_error(wn * wn, 2 * z * wn), 4.0,
+        quantum=25, x0=[35000], sparse=(4, 12), fine=0.2))
+
+    # Unstable: a slowly growing oscillation while the setpoint steps.
+    wn, zz = u(1, 4), -u(0.005, 0.03)
+    grow_steps = rng.uniform(0.5, 1, 4) * (-1) ** np.arange(4)
+    out.append(Case(
+        "growing_with_steps", "unstable", "not_certified", None, 1, 120, 50,
+        lambda t, sizes=grow_steps: _steps(t, 5 + 30 * np.arange(4), sizes)[:, None],
+        _pd_on_error(wn * wn, 2 * zz * wn), u(0.002, 0.01), x0=[0.05]))
+
+    # Unstable: undamped with steps (an orbit that never shrinks).
+    wn = u(1, 4)
+    undamped_sizes = rng.uniform(0.5, 1, 3) * (-1) ** np.arange(3)
+    out.append(Case(
+        "undamped_steps", "unstable", "not_certified", None, 1, 60, 50,
+        lambda t, sizes=undamped_sizes: _steps(t, 5 + 15 * np.arange(3), sizes)[:, None],
+        _pd_on_error(wn * wn, 0.0), u(0.002, 0.01)))
+
+    # Unstable: slow divergence (a real pole in the right half-plane) from rest.
+    p = u(0.05, 0.3)
+    out.append(Case(
+        "slow_divergence", "unstable", "not_certified", "not_certified", 1, 40 / p * 0.5, 50,
+        lambda t: np.zeros((len(t), 1)), _pd_on_error(-p * 2.0, 2.0 - p), u(0.001, 0.005),
+        x0=[0.02]))
+
+    # Unstable: a slow sink at constant setpoint (2-8 ft/s), ADS-B-like.
+    wn, z = u(0.02, 0.05), u(0.7, 1.0)
+    t_fail, sink = u(600, 1000), u(2, 8)
+
+    def failing(r, r_rate, x, v, t, wn=wn, z=z, t_fail=t_fail, sink=sink):
+        if t < t_fail:
+            return wn * wn * (r - x) - 2 * z * wn * v
+        return -0.05 * (v + sink)
+    out.append(Case(
+        "slow_sink", "unstable", "not_certified", "not_certified", 1, 1800, 1,
+        lambda t: np.full((len(t), 1), 36000.0), failing, 2.0, quantum=25, x0=[36000],
+        sparse=(4, 12), fine=0.2))
+
+    # A stiff joint under a slow load, 200-1000 Hz.
+    hz = rng.choice([200, 500, 1000])
+    wn = u(40, 120)
+    joint_steps = rng.uniform(0.02, 0.1, 4) * (-1) ** np.arange(4)
+    out.append(Case(
+        "disturbed_joint_wide", "stable", "not_alarm", "not_alarm", 1, 10, hz,
+        lambda t, sizes=joint_steps: _steps(t, 1.25 + 2.5 * np.arange(4), sizes)[:, None],
+        _pd_on_error(wn * wn, 1.4 * wn), 1e-4, load=(u(0.2, 2) * wn, u(0.2, 1)),
+        fine=min(5e-4, 0.2 / hz), best=best_rate(wn * wn, 1.4 * wn)))
+    return out
+
+
 def simulate(case, seed):
     """Sampled (t, reference, state) of `case`: RK4 on a fine grid, the reference's rate
     by finite differences on that grid (a step's rate is an impulse: the derivative kick),

@@ -4,7 +4,8 @@ quadratic rate (the figures docs/labelled-suite.md quotes).
 
     /usr/bin/python3 tests/independent/sweep.py build/bin/lyapcert [DRAWS [FIRST_SEED [CLASSES]]]
 
-CLASSES: comma-separated class names to run (default: all).
+CLASSES: comma-separated class names to run (default: all). FAMILY=wide in the
+environment runs independent_logs.wide_cases instead (wider draws, not run by ctest).
 """
 import json
 import os
@@ -24,7 +25,9 @@ def main():
     rows = {}
     with tempfile.TemporaryDirectory() as folder:
         for seed in range(first, first + draws):
-            for case in independent_logs.cases(seed):
+            family = independent_logs.wide_cases if os.environ.get("FAMILY") == "wide" \
+                else independent_logs.cases
+            for case in family(seed):
                 if only is not None and case.name not in only:
                     continue
                 path = os.path.join(folder, f"{case.name}_{seed}.csv")

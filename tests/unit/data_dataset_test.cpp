@@ -265,6 +265,38 @@ TEST(MakeDataset, AStepFollowedByADerivativeKickIsAJump) {
   }
 }
 
+// A loop sampled slowly against its PD's kick: ωn 0.06 rad/s, ζ 0.8, a sample
+// every 5 s, so kd·h = 0.48 and e's change after a 1,000-unit step is half
+// the step's. From rest (the change before is the noise's) that is a jump.
+TEST(MakeDataset, AStepFromRestIsAJumpWhenTheKickHalvesTheNextChange) {
+  constexpr double kWn = 0.06;
+  constexpr double kZeta = 0.8;
+  constexpr double kStep = 1000;
+  const double wd = kWn * std::sqrt(1 - kZeta * kZeta);
+  const Eigen::Index n = 120;
+  const double t0 = 200;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 5.0 * static_cast<double>(n - 1));
+  s.error.resize(n, 1);
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> gauss(0, 1.0);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double tau = s.time[i] - t0;
+    const double kick = -2 * kZeta * kWn * kStep;
+    const double e = tau < 0 ? 0.0
+                             : std::exp(-kZeta * kWn * tau) *
+                                   (kStep * std::cos(wd * tau) +
+                                    (kick + kZeta * kWn * kStep) / wd * std::sin(wd * tau));
+    s.error(i, 0) = e + gauss(rng);
+  }
+  const Eigen::Index at = 40;                                    // t = 200
+  ASSERT_GT(s.error(at + 1, 0) - s.error(at, 0), -kStep / 1.5);  // the next change: over 1/2.5
+  ASSERT_LT(s.error(at + 1, 0) - s.error(at, 0), -kStep / 2.5);
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.jump_starts.size(), 1u);
+  EXPECT_EQ(d.time[d.jump_starts[0]], t0);
+}
+
 // A slow altitude hold (1 Hz, ωn 0.03 rad/s) logged as errors under 3 ft of
 // noise, its setpoint stepping by 30 ft: about 6 × the typical change of e
 // (mostly noise), not 20 ×. Each step is still a jump; the noise alone, with
