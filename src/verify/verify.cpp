@@ -62,8 +62,12 @@ constexpr double kOrbitMaxDamping = 0.02;
 // undamped oscillation's amplitude, and one that shrinks it leaves the last
 // half of the log near the origin although nothing ever decayed.
 constexpr double kExactFitRSquared = 0.99;
+// |Re p|/|p| of a real mode is 1: above this the slowest fitted mode is real.
+constexpr double kRealModeRatio = 0.99;
 // Growth is decisive only where the input explains less than this share of it.
 constexpr double kDecisiveMaxExplained = 0.1;
+// ... and where the reference moves over at most this share of the rise.
+constexpr double kDecisiveMaxMoving = 0.8;
 // Below this R² the fitted free motion explains almost nothing of ë: the
 // error moves with something the log does not hold (a slow, large load on a
 // stiff loop, trap 14), so neither its growth nor its orbit is evidence
@@ -278,6 +282,39 @@ bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions&
   return SignalToNoise(data, ev, k) < options.min_signal_to_noise;
 }
 
+// Share of the time in [first, last] during which the reference moves or
+// moved within one derivative window before: a reference-motion input (an
+// axis' ".rate" or ".accel" column) above 10⁻³ of its largest magnitude in
+// the log. The window because the error answers a move with a lag: after an
+// acceleration-limited move ends, a 1 Hz hold's error still rises for tens of
+// seconds. 0 without such inputs.
+double ReferenceMovingShare(const Dataset& data, Eigen::Index first, Eigen::Index last) {
+  if (data.input.cols() == 0 || last <= first) return 0.0;
+  std::vector<std::pair<Eigen::Index, double>> motion;  // column, threshold
+  for (Eigen::Index j = 0; j < data.input.cols(); ++j) {
+    const std::string& name = data.input_names[static_cast<std::size_t>(j)];
+    const bool reference_motion = std::any_of(
+        data.axes.begin(), data.axes.end(),
+        [&](const std::string& a) { return name == a + ".rate" || name == a + ".accel"; });
+    if (reference_motion) motion.emplace_back(j, 1e-3 * data.input.col(j).cwiseAbs().maxCoeff());
+  }
+  if (motion.empty()) return 0.0;
+  const auto moves = [&](Eigen::Index i) {
+    return std::any_of(motion.begin(), motion.end(),
+                       [&](const auto& c) { return std::abs(data.input(i, c.first)) > c.second; });
+  };
+  const double lag = data.smoothing_window;
+  Eigen::Index i = first;
+  while (i > 0 && data.time[i - 1] >= data.time[first] - lag) --i;
+  double last_motion = -kInf;
+  double moving = 0;
+  for (; i <= last; ++i) {
+    if (moves(i)) last_motion = data.time[i];
+    if (i > first && data.time[i] - last_motion <= lag) moving += data.time[i] - data.time[i - 1];
+  }
+  return moving / (data.time[last] - data.time[first]);
+}
+
 // Growth into the largest V, and whether the log recovers (docs/verdict.md,
 // "evidence against contraction"). v: the N values of one quadratic form V;
 // input_part(i): V̇ − V̇c at sample i, the input's share of its change
@@ -377,9 +414,14 @@ GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart&
   const bool visible = top > 0 && top >= clean_level;
   // Decisive only while the inputs rest (they explain under a tenth of the
   // growth): growth during a move whose onset the derivative windows blur is
-  // judged by the level rule and the orbit evidence instead.
+  // judged by the level rule and the orbit evidence instead. The explained
+  // share is read under one Q, instantaneously (g = 2ξᵀQBw), and misses the
+  // input's lagged path (r̈ pushes ė, ė then grows e): under a Q weighted on
+  // e, an acceleration-limited climb's error read as 5.6× growth with under
+  // a tenth explained. So the reference must also rest over most of the rise.
   g.decisive = visible && !g.recovered && unexplained >= std::log(options.growth_factor) &&
-               g.explained < kDecisiveMaxExplained;
+               g.explained < kDecisiveMaxExplained &&
+               ReferenceMovingShare(data, std::max(rise, seg.begin), peak) <= kDecisiveMaxMoving;
   // The last half of the log (by time) never came near the origin.
   const double half_time = 0.5 * (data.time[0] + data.time[n - 1]);
   double low_late = kInf;
@@ -823,7 +865,13 @@ bool OrbitEvidence(const Dataset& data, const Evaluated& ev, const VerifyOptions
   const AutonomousFit& fit = ev.autonomous;
   const bool undamped_fit =
       fit.r_squared >= kOrbitMinRSquared && fit.damping_ratio >= -kOrbitMaxDamping;
-  if (ev.has_input || !undamped_fit) return undamped_fit;
+  // Under an input the fit is of ξ̇ − Bw with B fitted beside A, and while
+  // the reference accelerates the two trade off: a stable 1 Hz hold's window
+  // holding a climb's start fits a real growing mode (Re/|p| = 1, R²
+  // 0.89–0.998). Only an oscillatory mode is orbit evidence there; a real
+  // divergence shows as growth once the reference rests.
+  if (ev.has_input) return undamped_fit && fit.damping_ratio < kRealModeRatio;
+  if (!undamped_fit) return false;
   if (ev.growth.orbit || ExactUndampedFit(data, fit)) return true;
   for (int k = 0; k < data.axis_count(); ++k) {
     const AxisEvidence& axis = out.axes[static_cast<std::size_t>(k)];

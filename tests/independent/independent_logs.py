@@ -15,7 +15,7 @@ acceleration-limited moves, minimum-jerk joints, a 1 Hz altitude hold, a
 sparse quantised capture, a weakly excited coupled axis, a 1 kHz encoder,
 a disturbance-dominated 500 Hz joint; growing oscillations, a loss of
 damping, an unstable axis, a limit cycle, a loss of altitude at a constant
-setpoint, also slow and begun early in the log; a log that never leaves the noise
+setpoint, also slow and begun early in the log; a 1 Hz climb; a log that never leaves the noise
 floor), each with its label and, for linear loops, the best quadratic rate
 2 min |Re p|. `write_log` writes t, r0.., x0.. and the errors e0.. = r - x.
 """
@@ -256,6 +256,16 @@ def cases(seed):
         "slow_early_loss_of_altitude", "unstable", "not_certified", "not_certified", 1, 1800, 1,
         lambda t: np.full((len(t), 1), 36000.0), early_failing_hold, 2.0, quantum=25,
         x0=[36000], sparse=(4, 12), fine=0.2))
+
+    # A 1 Hz altitude hold flown through an acceleration-limited climb and descent
+    # (3,000 ft at 10-30 ft/s, 0.5 ft/s²): its error grows while the reference accelerates.
+    wn, z, climb_rate = u(0.02, 0.05), u(0.6, 1.0), u(10, 30)
+    out.append(Case(
+        "altitude_climb_1hz", "stable", "certified", "not_alarm", 1, 2400, 1,
+        lambda t, v=climb_rate: (30000 + _trapezoid_move(t, 600, 3000, v, 0.5)
+                                 - _trapezoid_move(t, 1500, 3000, v, 0.5))[:, None],
+        _pd_on_error(wn * wn, 2 * z * wn), 3.0, x0=[30000], fine=0.05,
+        best=best_rate(wn * wn, 2 * z * wn)))
     return out
 
 

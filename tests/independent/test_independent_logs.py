@@ -35,6 +35,7 @@ MONITORED = [("altitude_hold_1hz", 101, 30), ("altitude_hold_1hz", 6, None),
              ("coupled_weak_axis", 1, None), ("disturbance_dominated_joint", 1, None),
              ("noise_floor_only", 1, None), ("loss_of_damping", 1, None),
              ("loss_of_altitude", 1, None), ("slow_early_loss_of_altitude", 1, None),
+             ("altitude_climb_1hz", 1, None), ("altitude_climb_1hz", 2, None),
              ("growing_oscillation", 1, None), ("one_axis_unstable", 1, None),
              ("limit_cycle", 1, None)]
 NAMES = [c.name for c in independent_logs.cases(0)]
