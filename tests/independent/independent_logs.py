@@ -92,6 +92,19 @@ def _pd_on_measurement(kp, kd):
     return lambda r, r_rate, x, v, t: kp * (r - x) - kd * v
 
 
+def _loss_of_altitude(name, wn, z, t_fail, sink):
+    """A 36,000 ft cruise whose hold (PD on the measurement) lets go at t_fail: from then
+    on a drag-limited descent towards `sink` ft/s to the log's end (ADS-B-like: 25 ft
+    steps, a position every 4-12 s)."""
+    def control(r, r_rate, x, v, t):
+        if t < t_fail:
+            return wn * wn * (r - x) - 2 * z * wn * v
+        return -0.05 * (v + sink)
+    return Case(name, "unstable", "not_certified", "not_certified", 1, 1800, 1,
+                lambda t: np.full((len(t), 1), 36000.0), control, 2.0, quantum=25, x0=[36000],
+                sparse=(4, 12), fine=0.2)
+
+
 def cases(seed):
     """The classes, their parameters drawn from `seed`."""
     rng = np.random.default_rng(seed)
@@ -218,15 +231,7 @@ def cases(seed):
     # steps, a position every 4-12 s).
     wn, z = u(0.02, 0.05), u(0.7, 1.0)
     t_fail, sink = u(900, 1300), u(8, 40)
-
-    def failing_hold(r, r_rate, x, v, t, wn=wn, z=z):
-        if t < t_fail:
-            return wn * wn * (r - x) - 2 * z * wn * v
-        return -0.05 * (v + sink)  # the hold let go: a drag-limited descent
-    out.append(Case(
-        "loss_of_altitude", "unstable", "not_certified", "not_certified", 1, 1800, 1,
-        lambda t: np.full((len(t), 1), 36000.0), failing_hold, 2.0, quantum=25,
-        x0=[36000], sparse=(4, 12), fine=0.2))
+    out.append(_loss_of_altitude("loss_of_altitude", wn, z, t_fail, sink))
 
     w, mu, a = u(1, 3), u(0.2, 0.5), u(0.2, 0.5)
 
@@ -247,15 +252,7 @@ def cases(seed):
     # last: the classes above keep their draws).
     wn, z = u(0.02, 0.05), u(0.7, 1.0)
     t_fail, sink = u(600, 1000), u(2, 8)
-
-    def early_failing_hold(r, r_rate, x, v, t, wn=wn, z=z, t_fail=t_fail, sink=sink):
-        if t < t_fail:
-            return wn * wn * (r - x) - 2 * z * wn * v
-        return -0.05 * (v + sink)
-    out.append(Case(
-        "slow_early_loss_of_altitude", "unstable", "not_certified", "not_certified", 1, 1800, 1,
-        lambda t: np.full((len(t), 1), 36000.0), early_failing_hold, 2.0, quantum=25,
-        x0=[36000], sparse=(4, 12), fine=0.2))
+    out.append(_loss_of_altitude("slow_early_loss_of_altitude", wn, z, t_fail, sink))
 
     # A 1 Hz altitude hold flown through an acceleration-limited climb and descent
     # (3,000 ft at 10-30 ft/s, 0.5 ft/s²): its error grows while the reference accelerates.
@@ -373,15 +370,7 @@ def wide_cases(seed):
     # Unstable: a slow sink at constant setpoint (2-8 ft/s), ADS-B-like.
     wn, z = u(0.02, 0.05), u(0.7, 1.0)
     t_fail, sink = u(600, 1000), u(2, 8)
-
-    def failing(r, r_rate, x, v, t, wn=wn, z=z, t_fail=t_fail, sink=sink):
-        if t < t_fail:
-            return wn * wn * (r - x) - 2 * z * wn * v
-        return -0.05 * (v + sink)
-    out.append(Case(
-        "slow_sink", "unstable", "not_certified", "not_certified", 1, 1800, 1,
-        lambda t: np.full((len(t), 1), 36000.0), failing, 2.0, quantum=25, x0=[36000],
-        sparse=(4, 12), fine=0.2))
+    out.append(_loss_of_altitude("slow_sink", wn, z, t_fail, sink))
 
     # A stiff joint under a slow load, 200-1000 Hz.
     hz = rng.choice([200, 500, 1000])
