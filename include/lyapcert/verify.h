@@ -184,6 +184,10 @@ class Verifier {
     /// decisive only on such axes.
     std::vector<char> leaves_quanta;
     Eigen::MatrixXd unit_rms;  ///< diag(1/rms_j²) of ξ: the growth check's own form
+    /// Cumulative time during which the reference moves (or moved within one
+    /// derivative window): growth over a rise the reference mostly moves in
+    /// is not decisive. Empty without reference-motion inputs.
+    Eigen::VectorXd reference_moving_time;
   };
 
   /// The free motion fitted to the data (IdentifyAutonomous with this gain),

@@ -282,14 +282,14 @@ bool Quiet(const Dataset& data, const Evaluated& ev, int k, const VerifyOptions&
   return SignalToNoise(data, ev, k) < options.min_signal_to_noise;
 }
 
-// Share of the time in [first, last] during which the reference moves or
+// Cumulative time, sample by sample, during which the reference moves or
 // moved within one derivative window before: a reference-motion input (an
 // axis' ".rate" or ".accel" column) above 10⁻³ of its largest magnitude in
 // the log. The window because the error answers a move with a lag: after an
 // acceleration-limited move ends, a 1 Hz hold's error still rises for tens of
-// seconds. 0 without such inputs.
-double ReferenceMovingShare(const Dataset& data, Eigen::Index first, Eigen::Index last) {
-  if (data.input.cols() == 0 || last <= first) return 0.0;
+// seconds. Empty without such inputs. It does not depend on Q: the verifier's
+// context holds it, and a rise's share is a difference of two entries.
+Eigen::VectorXd ReferenceMovingTime(const Dataset& data) {
   std::vector<std::pair<Eigen::Index, double>> motion;  // column, threshold
   for (Eigen::Index j = 0; j < data.input.cols(); ++j) {
     const std::string& name = data.input_names[static_cast<std::size_t>(j)];
@@ -298,21 +298,30 @@ double ReferenceMovingShare(const Dataset& data, Eigen::Index first, Eigen::Inde
         [&](const std::string& a) { return name == a + ".rate" || name == a + ".accel"; });
     if (reference_motion) motion.emplace_back(j, 1e-3 * data.input.col(j).cwiseAbs().maxCoeff());
   }
-  if (motion.empty()) return 0.0;
-  const auto moves = [&](Eigen::Index i) {
-    return std::any_of(motion.begin(), motion.end(),
-                       [&](const auto& c) { return std::abs(data.input(i, c.first)) > c.second; });
-  };
+  const Eigen::Index n = data.samples();
+  if (motion.empty() || n == 0) return {};
   const double lag = data.smoothing_window;
-  Eigen::Index i = first;
-  while (i > 0 && data.time[i - 1] >= data.time[first] - lag) --i;
+  Eigen::VectorXd moving(n);
+  moving[0] = 0;
   double last_motion = -kInf;
-  double moving = 0;
-  for (; i <= last; ++i) {
-    if (moves(i)) last_motion = data.time[i];
-    if (i > first && data.time[i] - last_motion <= lag) moving += data.time[i] - data.time[i - 1];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool moves = std::any_of(motion.begin(), motion.end(), [&](const auto& c) {
+      return std::abs(data.input(i, c.first)) > c.second;
+    });
+    if (moves) last_motion = data.time[i];
+    if (i == 0) continue;
+    const double dt = data.time[i] - data.time[i - 1];
+    moving[i] = moving[i - 1] + (data.time[i] - last_motion <= lag ? dt : 0.0);
   }
-  return moving / (data.time[last] - data.time[first]);
+  return moving;
+}
+
+// Share of the time in [first, last] during which the reference moved
+// (`moving_time`: ReferenceMovingTime, empty: never).
+double ReferenceMovingShare(const Eigen::VectorXd& moving_time, const Dataset& data,
+                            Eigen::Index first, Eigen::Index last) {
+  if (moving_time.size() == 0 || last <= first) return 0.0;
+  return (moving_time[last] - moving_time[first]) / (data.time[last] - data.time[first]);
 }
 
 // Growth into the largest V, and whether the log recovers (docs/verdict.md,
@@ -322,7 +331,8 @@ double ReferenceMovingShare(const Dataset& data, Eigen::Index first, Eigen::Inde
 // 1σ noise ellipse.
 template <typename InputPart>
 GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart& input_part,
-                          double v_sigma, const VerifyOptions& options, int since_rest_axis = -1) {
+                          double v_sigma, const Eigen::VectorXd& moving_time,
+                          const VerifyOptions& options, int since_rest_axis = -1) {
   GrowthEvidence g;
   const Eigen::Index n = data.samples();
   if (n == 0) return g;
@@ -421,7 +431,8 @@ GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart&
   // a tenth explained. So the reference must also rest over most of the rise.
   g.decisive = visible && !g.recovered && unexplained >= std::log(options.growth_factor) &&
                g.explained < kDecisiveMaxExplained &&
-               ReferenceMovingShare(data, std::max(rise, seg.begin), peak) <= kDecisiveMaxMoving;
+               ReferenceMovingShare(moving_time, data, std::max(rise, seg.begin), peak) <=
+                   kDecisiveMaxMoving;
   // The last half of the log (by time) never came near the origin.
   const double half_time = 0.5 * (data.time[0] + data.time[n - 1]);
   double low_late = kInf;
@@ -432,11 +443,13 @@ GrowthEvidence FindGrowth(const Dataset& data, const double* v, const InputPart&
   return g;
 }
 
+using Context = Verifier::Context;
+
 // The part of V on one axis: ξ_k = (e_k, ė_k) under the 2 x 2 block of Q, so
 // an unstable axis shows its own growth however little V weighs it (trap 6).
-GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
-                          const Eigen::MatrixXd& gain, int k, const VerifyOptions& options,
-                          bool since_rest = false) {
+GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q, const Context& ctx, int k,
+                          const VerifyOptions& options, bool since_rest = false) {
+  const Eigen::MatrixXd& gain = ctx.gain;
   const int m = data.axis_count();
   const Eigen::Index n = data.samples();
   const std::array<Eigen::Index, 2> idx = {k, m + k};
@@ -467,11 +480,9 @@ GrowthEvidence AxisGrowth(const Dataset& data, const Eigen::MatrixXd& q,
   };
   const double inv00 = qk(1, 1) / qk.determinant();
   const double sigma = NoiseStd(data, k);
-  return FindGrowth(data, v.data(), input_part, inv00 > 0 ? sigma * sigma / inv00 : 0.0, options,
-                    since_rest ? k : -1);
+  return FindGrowth(data, v.data(), input_part, inv00 > 0 ? sigma * sigma / inv00 : 0.0,
+                    ctx.reference_moving_time, options, since_rest ? k : -1);
 }
-
-using Context = Verifier::Context;
 
 // The data's own quadratic form: each component of ξ in units of its RMS
 // over the log, Q₁ = diag(1/rms_j²). It does not depend on any learned Q.
@@ -487,13 +498,14 @@ Eigen::MatrixXd UnitRmsForm(const Dataset& data) {
 }
 
 // FindGrowth in the form V = ξᵀqξ (q n x n), its noise ellipse as Evaluate's.
-GrowthEvidence FormGrowth(const Dataset& data, const Eigen::MatrixXd& q,
-                          const Eigen::MatrixXd& gain, const VerifyOptions& options) {
+GrowthEvidence FormGrowth(const Dataset& data, const Eigen::MatrixXd& q, const Context& ctx,
+                          const VerifyOptions& options) {
   const Eigen::Index n = data.samples();
   Eigen::VectorXd v(n);
   for (Eigen::Index i = 0; i < n; ++i) v[i] = data.xi.row(i).dot(data.xi.row(i) * q);
-  const auto input_part = [&](Eigen::Index i) { return InputPart(data, q, gain, i); };
-  return FindGrowth(data, v.data(), input_part, NoiseEllipseLevel(data, q.inverse()), options);
+  const auto input_part = [&](Eigen::Index i) { return InputPart(data, q, ctx.gain, i); };
+  return FindGrowth(data, v.data(), input_part, NoiseEllipseLevel(data, q.inverse()),
+                    ctx.reference_moving_time, options);
 }
 
 Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
@@ -504,6 +516,7 @@ Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   ctx.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
   ctx.window_samples = WindowSamples(data);
   ctx.unit_rms = UnitRmsForm(data);
+  ctx.reference_moving_time = ReferenceMovingTime(data);
   const int m = data.axis_count();
   ctx.max_abs_error = Eigen::VectorXd::Zero(m);
   ctx.leaves_quanta.assign(static_cast<std::size_t>(m), 0);
@@ -577,8 +590,9 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   // one Q's shape makes of a window ending on a gust is no evidence, and a
   // different but equally good Q would not see it (docs/verdict.md).
   const Eigen::MatrixXd& unit_rms = ctx.unit_rms;
-  ev.growth = gate(FindGrowth(data, ev.vd.col(0).data(), input_part, ev.v_sigma, options));
-  if (ev.growth.decisive && !gate(FormGrowth(data, unit_rms, ev.gain, options)).decisive) {
+  ev.growth = gate(FindGrowth(data, ev.vd.col(0).data(), input_part, ev.v_sigma,
+                              ctx.reference_moving_time, options));
+  if (ev.growth.decisive && !gate(FormGrowth(data, unit_rms, ctx, options)).decisive) {
     ev.growth.decisive = false;
   }
   // Growth is evidence only where the error leaves its few quanta: a cruise
@@ -589,9 +603,9 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
     ev.growth.decisive = false;
   }
   for (int k = 0; k < m; ++k) {
-    GrowthEvidence axis = gate(AxisGrowth(data, ev.q, ctx.gain, k, options));
+    GrowthEvidence axis = gate(AxisGrowth(data, ev.q, ctx, k, options));
     if (axis.decisive && (!ctx.leaves_quanta[static_cast<std::size_t>(k)] ||
-                          !gate(AxisGrowth(data, unit_rms, ctx.gain, k, options)).decisive)) {
+                          !gate(AxisGrowth(data, unit_rms, ctx, k, options)).decisive)) {
       axis.decisive = false;
     }
     ev.axis_orbit.push_back(axis.orbit);
@@ -607,7 +621,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   // a Q with a large cross term makes V fall while |e| grows without bound.
   for (int k = 0; k < m && !ev.growth.decisive; ++k) {
     if (Quiet(data, ev, k, options) || !ctx.leaves_quanta[static_cast<std::size_t>(k)]) continue;
-    GrowthEvidence own = AxisGrowth(data, unit_rms, ctx.gain, k, options, /*since_rest=*/true);
+    GrowthEvidence own = AxisGrowth(data, unit_rms, ctx, k, options, /*since_rest=*/true);
     if (own.decisive && own.factor >= kUnfittedDecisiveFactor) {
       ev.growth = own;
       ev.growth.axis = data.axes[static_cast<std::size_t>(k)];
@@ -850,16 +864,18 @@ void DecideGrowth(const GrowthEvidence& g, const VerifyOptions& options, Verific
          << " to its largest value at t = " << g.peak_time << " and the log never recovers";
 }
 
-// Under an input V's orbit holds the forced response, so only the free
-// motion's damping (a linear fit of ξ̇ − Bw) is evidence. Without one, a
-// stable loop's forced response to an unmeasured periodic reference also
-// keeps V up: V's orbit (whole or on a failing axis) counts only if the
-// fit does not contradict it.
+// A log with setpoint steps whose free motion fits almost exactly as
+// undamped (kExactFitRSquared): orbit evidence without V's orbit.
 bool ExactUndampedFit(const Dataset& data, const AutonomousFit& fit) {
   return data.jumps > 0 && fit.r_squared >= kExactFitRSquared &&
          fit.damping_ratio >= -kOrbitMaxDamping;
 }
 
+// Under an input V's orbit holds the forced response, so only the free
+// motion's damping (a linear fit of ξ̇ − Bw) is evidence. Without one, a
+// stable loop's forced response to an unmeasured periodic reference also
+// keeps V up: V's orbit (whole or on a failing axis) counts only if the
+// fit does not contradict it.
 bool OrbitEvidence(const Dataset& data, const Evaluated& ev, const VerifyOptions& options,
                    const Verification& out) {
   const AutonomousFit& fit = ev.autonomous;
