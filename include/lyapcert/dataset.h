@@ -38,7 +38,12 @@ struct Dataset {
   /// fit, an estimate of the measurement noise floor (same unit as e).
   Eigen::VectorXd noise_std;
   std::vector<Segment> segments;
-  double smoothing_window = 0;  ///< differentiator window actually used (time unit)
+  /// Differentiator window actually used per axis (time unit): each axis's
+  /// own (docs/data.md), one for all with smooth_seconds, given ė and ë, or
+  /// given inputs from errors.
+  std::vector<double> axis_windows;
+  /// The widest of axis_windows: samples closer than it share noise.
+  double smoothing_window = 0;
   /// Window of the reference's own fit (positions mode, when ṙ/r̈ are estimated).
   double reference_window = 0;
   /// Reference (or error) jumps found; no derivative fit straddles one.
@@ -96,6 +101,11 @@ struct LoadOptions {
   /// Local-polynomial (Savitzky–Golay) window in time units; unset means
   /// derived from the data (see docs/data.md).
   std::optional<double> smooth_seconds;
+  /// Per axis (one value per axis, else ignored; smooth_seconds wins): keep
+  /// the windows an earlier dataset chose (Dataset::axis_windows) instead of
+  /// choosing again. The monitor sets it between learnings; not recorded in
+  /// certificates.
+  std::vector<double> axis_smooth_seconds;
   /// Keep rows with t in [from, to].
   std::optional<double> from;
   std::optional<double> to;

@@ -250,6 +250,9 @@ json InputJson(const Dataset& data) {
   input["rows_outside_window"] = data.rows_outside_window;
   input["segments"] = data.segments.size();
   input["smoothing_window"] = Num(data.smoothing_window);
+  json windows = json::array();
+  for (const double w : data.axis_windows) windows.push_back(Num(w));
+  input["axis_windows"] = windows;
   input["time_span"] = data.samples() > 0
                            ? json::array({Num(data.time[0]), Num(data.time[data.samples() - 1])})
                            : json::array();

@@ -329,6 +329,12 @@ double QuantisationStep(const Eigen::Ref<const Eigen::VectorXd>& x) {
 }
 
 void CheckOptions(const LoadOptions& o, const std::string& source) {
+  for (const double w : o.axis_smooth_seconds) {
+    if (!(w > 0 && std::isfinite(w))) {
+      throw InputError(source, 0, "axis_smooth_seconds",
+                       "every axis window must be a positive time, got " + Number(w));
+    }
+  }
   if (o.smooth_seconds && !(*o.smooth_seconds > 0 && std::isfinite(*o.smooth_seconds))) {
     throw InputError(source, 0, "",
                      "smooth_seconds must be a positive time, got " + Number(*o.smooth_seconds));
@@ -596,6 +602,21 @@ class DatasetBuilder {
                                    : SelectWindow(s_.time, y, pieces_, kFitDegree, median_step_);
   }
 
+  // The differentiator window of each axis (column of y, docs/data.md): the
+  // user's smooth_seconds for all; windows kept from an earlier dataset
+  // (LoadOptions::axis_smooth_seconds, the monitor); else each axis's own
+  // ladder, or with `per_axis` false one shared window.
+  Eigen::VectorXd Windows(const Eigen::Ref<const Eigen::MatrixXd>& y, bool per_axis) const {
+    if (options_.smooth_seconds)
+      return Eigen::VectorXd::Constant(y.cols(), *options_.smooth_seconds);
+    const std::vector<double>& kept = options_.axis_smooth_seconds;
+    if (static_cast<Eigen::Index>(kept.size()) == y.cols()) {
+      return Eigen::Map<const Eigen::VectorXd>(kept.data(), y.cols());
+    }
+    if (!per_axis) return Eigen::VectorXd::Constant(y.cols(), Window(y));
+    return SelectWindows(s_.time, y, pieces_, kFitDegree, median_step_);
+  }
+
   // LoadOptions::resolution of axis k (0: none given).
   [[nodiscard]] double GivenResolution(Eigen::Index k) const {
     const std::vector<double>& r = options_.resolution;
@@ -706,20 +727,26 @@ class DatasetBuilder {
     // The fits' window, chosen once and kept unless samples are dropped (then
     // chosen again on what is kept: a merged jump looks like fast motion to
     // its selection).
-    double window = 0;  // 0: not chosen yet (a window is > 0)
+    // Each axis on its own window, but with given inputs from errors: an
+    // input is seen through the window of the error it drives (below).
+    const bool per_axis = positions_ || !Given(s_.input);
+    const auto choose = [&] {
+      return positions_ ? Windows(s_.state, per_axis) : Windows(out_.xi.leftCols(m_), per_axis);
+    };
+    Eigen::VectorXd windows;  // empty: not chosen yet
     if (!derivatives_given && !jumps_at.empty()) {
-      window = positions_ ? Window(s_.state) : Window(out_.xi.leftCols(m_));
-      if (DropEdgePieces(jumps_at, window)) {
+      windows = choose();
+      if (DropEdgePieces(jumps_at, windows.maxCoeff())) {
         jumps_at.clear();
         split(&jumps_at);
-        window = 0;
+        windows.resize(0);
       }
     }
     out_.jump_starts = jumps_at;
     const auto error = out_.xi.leftCols(m_);
     out_.noise_std.resize(m_);
     if (positions_) {
-      DifferentiatePositions(window > 0 ? window : Window(s_.state));
+      DifferentiatePositions(windows.size() > 0 ? windows : choose());
     } else if (derivatives_given) {
       // Nothing to differentiate: the noise floor comes from one local fit at
       // the narrowest window W0 = 2d·h (docs/data.md), on strided centres.
@@ -727,8 +754,9 @@ class DatasetBuilder {
           options_.smooth_seconds ? *options_.smooth_seconds : 2.0 * kFitDegree * median_step_;
       out_.noise_std = ResidualNoiseStd(s_.time, error, pieces_, window, kFitDegree, kNoiseCentres);
       out_.smoothing_window = window;
+      out_.axis_windows.assign(static_cast<std::size_t>(m_), window);
     } else {
-      DifferentiateErrors(window > 0 ? window : Window(error));
+      DifferentiateErrors(windows.size() > 0 ? windows : choose());
     }
     // Noise floor per axis: never below the quantisation noise q/sqrt(12) of
     // the inputs.
@@ -752,9 +780,9 @@ class DatasetBuilder {
   // One column is fitted at a time, straight into the dataset's own columns
   // (ẋ into ξ's ė, ẍ into ξ̇'s ë, the residuals into ξ̇'s ė until it is
   // written; ṙ, r̈ into the input's layout): no N x m fit matrices.
-  void DifferentiatePositions(double window) {
+  void DifferentiatePositions(const Eigen::VectorXd& windows) {
     const Eigen::Index n = s_.time.size();
-    out_.smoothing_window = window;
+    RecordWindows(windows);
     out_.xi_dot.resize(n, 2 * m_);
     PrefaultForWrite(out_.xi_dot.data(),
                      sizeof(double) * static_cast<std::size_t>(out_.xi_dot.size()));
@@ -764,7 +792,7 @@ class DatasetBuilder {
       fit.first = out_.xi.col(m_ + k).data();
       fit.second = out_.xi_dot.col(m_ + k).data();
       fit.residual = out_.xi_dot.col(k).data();
-      FitLocalPolynomialInto(s_.time, s_.state.col(k), pieces_, window, kFitDegree, fit);
+      FitLocalPolynomialInto(s_.time, s_.state.col(k), pieces_, windows[k], kFitDegree, fit);
       out_.noise_std[k] = RobustStdInPlace(fit.residual, fit.residual + n);
     }
     if (!options_.keep_positions) s_.state.resize(0, 0);
@@ -804,18 +832,43 @@ class DatasetBuilder {
     if (!options_.keep_positions) s_.reference.resize(0, 0);
   }
 
-  void DifferentiateErrors(double window) {
+  void DifferentiateErrors(const Eigen::VectorXd& windows) {
     const auto error = out_.xi.leftCols(m_);
-    fit_ = FitLocalPolynomial(s_.time, error, pieces_, window, kFitDegree);
-    out_.smoothing_window = window;
-    for (Eigen::Index k = 0; k < m_; ++k)
-      out_.noise_std[k] = RobustResidualStd(error.col(k), fit_, k);
+    RecordWindows(windows);
+    const double window = windows.maxCoeff();
+    if (windows.minCoeff() == window) {  // one fit of every axis
+      fit_ = FitLocalPolynomial(s_.time, error, pieces_, window, kFitDegree);
+      for (Eigen::Index k = 0; k < m_; ++k)
+        out_.noise_std[k] = RobustResidualStd(error.col(k), fit_, k);
+    } else {  // each axis on its own window
+      const Eigen::Index n = s_.time.size();
+      fit_.first.resize(n, m_);
+      fit_.second.resize(n, m_);
+      std::vector<double> residual(static_cast<std::size_t>(n));
+      for (Eigen::Index k = 0; k < m_; ++k) {
+        FitOutput fit;
+        fit.stride = n;
+        fit.first = fit_.first.col(k).data();
+        fit.second = fit_.second.col(k).data();
+        fit.residual = residual.data();
+        FitLocalPolynomialInto(s_.time, error.col(k), pieces_, windows[k], kFitDegree, fit);
+        out_.noise_std[k] = RobustStdInPlace(residual.data(), residual.data() + n);
+      }
+    }
     // The estimated ë is the local fit's: smooth(A ξ + B w). A given input
-    // is seen through the same window, so the two stay consistent at the
-    // onset of a move (an exact r̈ jumps where the fitted ë ramps).
+    // is seen through the same window (all axes share it then), so the two
+    // stay consistent at the onset of a move (an exact r̈ jumps where the
+    // fitted ë ramps).
     if (Given(s_.input) && !Given(s_.error_rate)) {
       s_.input = FitLocalPolynomial(s_.time, s_.input, pieces_, window, kFitDegree).value;
     }
+  }
+
+  // Per axis and the widest: the verifier's evidence and lag rules read the
+  // widest (samples that share it share noise on some axis).
+  void RecordWindows(const Eigen::VectorXd& windows) {
+    out_.axis_windows.assign(windows.data(), windows.data() + windows.size());
+    out_.smoothing_window = windows.maxCoeff();
   }
 
   // ξ = [e; ė], ξ̇ = [ė; ë]; a given ė becomes ξ̇'s storage (grown by

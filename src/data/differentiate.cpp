@@ -369,21 +369,35 @@ Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time,
   return out;
 }
 
-double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::MatrixXd>& values,
-                    const std::vector<Segment>& segments, int degree, double median_dt) {
+namespace {
+
+// The window ladder of SelectWindow/SelectWindows: per column, the widest rung
+// before its residual RMS first grows past kResidualGrowth of the narrowest
+// one. `every_column`: climb until every column has stopped (else stop at the
+// first, all columns getting that rung). A column whose residual is at
+// round-off carries no noise to average away and gets the narrowest rung
+// (the least lag: a log that sat on one quantisation level must not hide,
+// behind a window as wide as itself, a departure that comes next; the
+// monitor keeps the window).
+Eigen::VectorXd ClimbLadder(const Eigen::VectorXd& time,
+                            const Eigen::Ref<const Eigen::MatrixXd>& values,
+                            const std::vector<Segment>& segments, int degree, double median_dt,
+                            bool every_column) {
   const double narrowest = 2.0 * degree * median_dt;
+  const Eigen::Index m = values.cols();
+  Eigen::VectorXd chosen = Eigen::VectorXd::Constant(m, narrowest);
   double longest_span = 0;
   for (const Segment& s : segments) {
     longest_span = std::max(longest_span, time[s.end - 1] - time[s.begin]);
   }
   const double widest = std::min(longest_span, kMaxWindowSteps * median_dt);
-  if (!(narrowest < widest)) return narrowest;
+  if (!(narrowest < widest)) return chosen;
 
   // Evenly strided centres over the samples inside segments.
   const std::vector<Eigen::Index> centres = StridedCentres(segments, kScoreCentres);
   auto residual_rms = [&](double window) {
     const LocalFit fit = FitLocalPolynomial(time, values, segments, window, degree, &centres);
-    Eigen::VectorXd sum = Eigen::VectorXd::Zero(values.cols());
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
     for (std::size_t j = 0; j < centres.size(); ++j) {
       const auto row = static_cast<Eigen::Index>(j);
       // E[(y_i - fit_i)^2] = sigma^2 (1 - h_ii) for white noise.
@@ -396,30 +410,46 @@ double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::M
   };
 
   const Eigen::VectorXd base = residual_rms(narrowest);
-  // Axes whose residual is at round-off level carry no noise to average
-  // away; they do not constrain the window. With none that does, nothing is
-  // gained by widening and the narrowest window lags least: a log that sat
-  // on one quantisation level must not hide, behind a window as wide as
-  // itself, a departure that comes next (the monitor keeps this window).
-  std::vector<bool> constrains(values.cols());
-  for (Eigen::Index k = 0; k < values.cols(); ++k) {
-    constrains[k] = base[k] > 1e-12 * values.col(k).cwiseAbs().maxCoeff();
+  std::vector<bool> climbing(static_cast<std::size_t>(m));
+  for (Eigen::Index k = 0; k < m; ++k) {
+    climbing[static_cast<std::size_t>(k)] = base[k] > 1e-12 * values.col(k).cwiseAbs().maxCoeff();
   }
-  if (std::none_of(constrains.begin(), constrains.end(), [](bool b) { return b; })) {
-    return narrowest;
-  }
-  double chosen = narrowest;
-  for (double window = narrowest * kLadderRatio; window <= widest * (1 + 1e-12);
+  const auto any_climbing = [&] {
+    return std::any_of(climbing.begin(), climbing.end(), [](bool b) { return b; });
+  };
+  for (double window = narrowest * kLadderRatio; any_climbing() && window <= widest * (1 + 1e-12);
        window *= kLadderRatio) {
     const Eigen::VectorXd rms = residual_rms(window);
     bool biased = false;
-    for (Eigen::Index k = 0; k < values.cols(); ++k) {
-      if (constrains[k] && rms[k] > kResidualGrowth * base[k]) biased = true;
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const auto c = static_cast<std::size_t>(k);
+      if (climbing[c] && rms[k] > kResidualGrowth * base[k]) {
+        climbing[c] = false;
+        biased = true;
+      }
     }
-    if (biased) break;
-    chosen = window;
+    if (biased && !every_column) break;
+    for (Eigen::Index k = 0; k < m; ++k) {
+      if (climbing[static_cast<std::size_t>(k)]) chosen[k] = window;
+    }
   }
+  if (!every_column) chosen.setConstant(chosen.maxCoeff());
   return chosen;
+}
+
+}  // namespace
+
+double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::MatrixXd>& values,
+                    const std::vector<Segment>& segments, int degree, double median_dt) {
+  const Eigen::VectorXd w =
+      ClimbLadder(time, values, segments, degree, median_dt, /*every_column=*/false);
+  return w.size() > 0 ? w[0] : 2.0 * degree * median_dt;
+}
+
+Eigen::VectorXd SelectWindows(const Eigen::VectorXd& time,
+                              const Eigen::Ref<const Eigen::MatrixXd>& values,
+                              const std::vector<Segment>& segments, int degree, double median_dt) {
+  return ClimbLadder(time, values, segments, degree, median_dt, /*every_column=*/true);
 }
 
 }  // namespace data

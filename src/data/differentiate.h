@@ -82,4 +82,12 @@ Eigen::VectorXd ResidualNoiseStd(const Eigen::VectorXd& time,
 double SelectWindow(const Eigen::VectorXd& time, const Eigen::Ref<const Eigen::MatrixXd>& values,
                     const std::vector<Segment>& segments, int degree, double median_dt);
 
+/// Per column of `values`, the window SelectWindow would choose for that
+/// column alone: each axis as wide as its own signal allows (a slow axis
+/// beside a fast one is not held to the fast one's window). SelectWindow is
+/// the narrowest of these over the columns that carry noise.
+Eigen::VectorXd SelectWindows(const Eigen::VectorXd& time,
+                              const Eigen::Ref<const Eigen::MatrixXd>& values,
+                              const std::vector<Segment>& segments, int degree, double median_dt);
+
 }  // namespace lyapcert::data

@@ -198,7 +198,7 @@ void Recertifier::StartLearning(const RawSeries& series, const LoadOptions& load
     // The differentiator window is chosen from the data here, off the
     // evaluation path; the evaluations keep it until the next learning.
     const Dataset data = MakeDataset(series, load);
-    learned.smoothing_window = data.smoothing_window;
+    learned.axis_windows = data.axis_windows;
     learned.result = Certify(data, options);
     return learned;
   });
@@ -210,7 +210,7 @@ void Recertifier::AdoptLearning() {
   try {
     Learned learned = job_.get();
     const CertifyResult& r = learned.result;
-    if (learned.smoothing_window > 0) smooth_seconds_ = learned.smoothing_window;
+    if (!learned.axis_windows.empty()) axis_windows_ = learned.axis_windows;
     if (r.q.size() > 0 && r.q.allFinite() && r.q.norm() > 0) {
       RememberGain(r.input);
       fresh_ = Candidate{r.q, r.lambda, "the certificate learned on a recent window"};
@@ -229,10 +229,10 @@ Recertifier::Window Recertifier::PrepareWindow(const RawSeries& series, const Lo
   // kept for the evaluations in between (choosing it is most of the cost
   // of building a dataset; noise and sampling rate change slowly).
   w.fixed = load;
-  if (!load.smooth_seconds && smooth_seconds_ > 0) w.fixed.smooth_seconds = smooth_seconds_;
+  if (!load.smooth_seconds) w.fixed.axis_smooth_seconds = axis_windows_;
   dataset_ = MakeDataset(series, w.fixed);
-  if (!load.smooth_seconds && !(smooth_seconds_ > 0)) smooth_seconds_ = dataset_->smoothing_window;
-  w.fixed.smooth_seconds = load.smooth_seconds ? load.smooth_seconds : smooth_seconds_;
+  if (!load.smooth_seconds && axis_windows_.empty()) axis_windows_ = dataset_->axis_windows;
+  if (!load.smooth_seconds) w.fixed.axis_smooth_seconds = axis_windows_;
   const Dataset& data = *dataset_;
   if (fresh_ && fresh_->q.rows() != data.dimension()) fresh_.reset();
   if (certified_ && certified_->q.rows() != data.dimension()) certified_.reset();

@@ -82,7 +82,7 @@ class Recertifier {
   };
   struct Learned {
     CertifyResult result;
-    double smoothing_window = 0;
+    std::vector<double> axis_windows;  // the differentiator's, per axis
   };
 
   // The verified result for `q` on the data (nothing if it does not
@@ -130,7 +130,7 @@ class Recertifier {
   double guard_seconds_;
   double confirm_seconds_;
   std::optional<double> not_certified_since_;  // log time of the first not_certified in a row
-  double smooth_seconds_ = 0;                  // differentiator window chosen when last learning
+  std::vector<double> axis_windows_;           // differentiator windows chosen when last learning
   std::optional<Candidate> fresh_;             // learned, not yet tried on a window
   std::optional<Candidate> failed_;            // last learned Q that did not certify
   std::optional<Candidate> certified_;         // last certified Q

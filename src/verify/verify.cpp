@@ -64,6 +64,9 @@ constexpr double kOrbitMaxDamping = 0.02;
 constexpr double kExactFitRSquared = 0.99;
 // |Re p|/|p| of a real mode is 1: above this the slowest fitted mode is real.
 constexpr double kRealModeRatio = 0.99;
+// A fitted mode that would grow the error more than this over the log, on a
+// log that recovers from its largest excursion, is contradicted by the log.
+constexpr double kContradictedGrowth = 10;
 // Growth is decisive only where the input explains less than this share of it.
 constexpr double kDecisiveMaxExplained = 0.1;
 // ... and where the reference moves over at most this share of the rise.
@@ -886,7 +889,16 @@ bool OrbitEvidence(const Dataset& data, const Evaluated& ev, const VerifyOptions
   // holding a climb's start fits a real growing mode (Re/|p| = 1, R²
   // 0.89–0.998). Only an oscillatory mode is orbit evidence there; a real
   // divergence shows as growth once the reference rests.
-  if (ev.has_input) return undamped_fit && fit.damping_ratio < kRealModeRatio;
+  // And gusts pushing a short window about can fit a fast-growing mode (a
+  // 12 s window of a stable 2-axis loop: Re p/|p| 0.35, R² 0.90, an error
+  // 10⁴× its start by the window's end) that the log, recovering from its
+  // largest excursion, contradicts.
+  if (ev.has_input) {
+    const double span = data.samples() > 1 ? data.time[data.samples() - 1] - data.time[0] : 0;
+    const bool contradicted = ev.growth.recovered && fit.spectral_abscissa > 0 &&
+                              fit.spectral_abscissa * span > std::log(kContradictedGrowth);
+    return undamped_fit && fit.damping_ratio < kRealModeRatio && !contradicted;
+  }
   if (!undamped_fit) return false;
   if (ev.growth.orbit || ExactUndampedFit(data, fit)) return true;
   for (int k = 0; k < data.axis_count(); ++k) {

@@ -112,6 +112,9 @@ TEST(MakeDataset, BadOptions) {
   o.smooth_seconds = -1;
   EXPECT_HAS(ErrorOf(Cubic(20), o), "smooth_seconds must be a positive time");
   o = {};
+  o.axis_smooth_seconds = {0.1, -1};
+  EXPECT_HAS(ErrorOf(Cubic(20), o), "every axis window must be a positive time, got -1");
+  o = {};
   o.from = 2;
   o.to = 1;
   EXPECT_HAS(ErrorOf(Cubic(20), o), "empty time window");
@@ -136,6 +139,57 @@ TEST(MakeDataset, SmoothSecondsOverrides) {
   LoadOptions o;
   o.smooth_seconds = 0.25;
   EXPECT_EQ(MakeDataset(Cubic(100), o).smoothing_window, 0.25);
+}
+
+// A fast and a slow axis under the same noise, from errors.
+RawSeries FastAndSlowAxes() {
+  const Eigen::Index n = 5000;
+  RawSeries s;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0, 50);
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> gauss(0, 0.01);
+  s.error.resize(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = s.time[i];
+    s.error(i, 0) = std::exp(-0.5 * t) * std::cos(5 * t) + gauss(rng);
+    s.error(i, 1) = std::exp(-0.05 * t) * std::cos(0.5 * t) + gauss(rng);
+  }
+  return s;
+}
+
+// Each axis is differentiated on its own window (docs/data.md); the widest
+// is the dataset's smoothing_window. smooth_seconds sets every axis's; the
+// windows kept by the monitor (axis_smooth_seconds) give the same dataset.
+TEST(MakeDataset, EachAxisHasItsOwnWindow) {
+  const RawSeries s = FastAndSlowAxes();
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.axis_windows.size(), 2u);
+  EXPECT_GT(d.axis_windows[1], 2 * d.axis_windows[0]);
+  EXPECT_EQ(d.smoothing_window, d.axis_windows[1]);
+
+  LoadOptions kept;
+  kept.axis_smooth_seconds = d.axis_windows;
+  const Dataset again = MakeDataset(s, kept);
+  EXPECT_EQ(again.axis_windows, d.axis_windows);
+  EXPECT_EQ(again.xi, d.xi);
+  EXPECT_EQ(again.xi_dot, d.xi_dot);
+
+  LoadOptions fixed;
+  fixed.smooth_seconds = 0.25;
+  fixed.axis_smooth_seconds = d.axis_windows;  // smooth_seconds wins
+  EXPECT_EQ(MakeDataset(s, fixed).axis_windows, std::vector<double>({0.25, 0.25}));
+}
+
+// From errors with a given input, the input is fitted on the window of the
+// errors it drives: one window for all axes.
+TEST(MakeDataset, GivenInputsFromErrorsShareOneWindow) {
+  RawSeries s = FastAndSlowAxes();
+  s.input = Eigen::MatrixXd::Zero(s.time.size(), 1);
+  s.input.col(0) = s.time.array().sin().matrix();
+  s.input_names = {"u"};
+  const Dataset d = MakeDataset(s);
+  ASSERT_EQ(d.axis_windows.size(), 2u);
+  EXPECT_EQ(d.axis_windows[0], d.axis_windows[1]);
 }
 
 TEST(MakeDataset, GivenRateDifferentiatedForAccel) {

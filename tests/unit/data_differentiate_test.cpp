@@ -135,15 +135,16 @@ TEST(LocalPolynomialDerivatives, RejectsBadArguments) {
   }
 }
 
-// Damped oscillation with noise; the interior error of ė for a window.
+// Damped oscillation (0.5 Hz × `speed`) with noise; the interior error of ė
+// for a window.
 struct DampedSine {
   Eigen::VectorXd t, y, dy;
-  explicit DampedSine(double sigma, double dt, std::uint64_t seed) {
+  explicit DampedSine(double sigma, double dt, std::uint64_t seed, double speed = 1) {
     const Eigen::Index n = static_cast<Eigen::Index>(20.0 / dt);
     t = UnevenTime(n, dt, seed);
     std::mt19937_64 rng(seed + 100);
     std::normal_distribution<double> gauss(0, sigma);
-    const double w = M_PI * std::sqrt(0.99), decay = 0.1 * M_PI;
+    const double w = speed * M_PI * std::sqrt(0.99), decay = 0.1 * speed * M_PI;
     y.resize(n);
     dy.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -167,6 +168,27 @@ TEST(SelectWindow, NoisyDataGetsANearOptimalWiderWindow) {
   double best = std::numeric_limits<double>::infinity();
   for (double w = 0.06; w < 3; w *= 1.25) best = std::min(best, data.InteriorSlopeError(w));
   EXPECT_LT(data.InteriorSlopeError(chosen), 2.0 * best);
+}
+
+// A slow axis beside a fast one is not held to the fast one's window: each
+// column gets the window it would get alone, and the shared window is the
+// narrowest of them.
+TEST(SelectWindows, EachAxisGetsTheWindowOfItsOwnTimeScale) {
+  const DampedSine fast(1e-3, 0.01, 6, 5.0);
+  const DampedSine slow(1e-3, 0.01, 6);
+  ASSERT_EQ(fast.t, slow.t);
+  const Eigen::Index n = fast.t.size();
+  Eigen::MatrixXd both(n, 2);
+  both << fast.y, slow.y;
+  const Eigen::VectorXd windows = data::SelectWindows(fast.t, both, {{0, n}}, 3, 0.01);
+  ASSERT_EQ(windows.size(), 2);
+  EXPECT_EQ(windows[0], data::SelectWindow(fast.t, fast.y, {{0, n}}, 3, 0.01));
+  EXPECT_EQ(windows[1], data::SelectWindow(slow.t, slow.y, {{0, n}}, 3, 0.01));
+  EXPECT_GT(windows[1], 2 * windows[0]);
+  const double shared = data::SelectWindow(fast.t, both, {{0, n}}, 3, 0.01);
+  EXPECT_EQ(shared, windows.minCoeff());
+  // The slow axis's ė is better on its own window than on the shared one.
+  EXPECT_LT(slow.InteriorSlopeError(windows[1]), 0.8 * slow.InteriorSlopeError(shared));
 }
 
 TEST(SelectWindow, CleanDataGetsTheNarrowestWindow) {
