@@ -2,7 +2,8 @@
 // (rows/s, bytes/s) on generated files, with precomputed derivatives (parse
 // only) and from positions (parse + local-polynomial differentiation), the
 // 10^5-row convex-benchmark log (e, ė, ë given), and MakeDataset on in-memory
-// positions (differentiation alone). They report;
+// positions (differentiation alone), also of a 3-axis loop whose axes' time
+// scales spread 10× (each axis climbs its own window ladder). They report;
 // they never gate a test.
 #include <benchmark/benchmark.h>
 
@@ -156,6 +157,33 @@ void BM_MakeDataset(benchmark::State& state) {
                          benchmark::Counter::kIsRate);
 }
 
+// A 3-axis loop (ωn 10, 2, 1 rad/s, docs/verdict.md's noisy-rate table) at
+// 100 Hz with 1 % noise and a step on each axis every 10 s: the slow axes'
+// own windows are 4–6× the fast one's. Args: rows.
+void BM_MakeDatasetSpreadTimeScales(benchmark::State& state) {
+  const Eigen::Index rows = state.range(0);
+  lyapcert::SimulationSpec spec;
+  spec.axes = {"x", "y", "z"};
+  spec.stiffness = Eigen::Vector3d(100, 4, 1).asDiagonal();
+  spec.damping = Eigen::Vector3d(10, 2, 1.6).asDiagonal();
+  spec.sample_period = 0.01;
+  spec.duration = static_cast<double>(rows - 1) * spec.sample_period;
+  spec.sensor_noise = 0.01;
+  for (int k = 0; 10.0 * (k + 1) < spec.duration; ++k)
+    spec.steps.push_back({10.0 * (k + 1), k % 3, k % 2 == 0 ? 1.0 : -1.0});
+  const lyapcert::RawSeries series = lyapcert::Simulate(spec);
+  const lyapcert::Dataset warm = lyapcert::MakeDataset(series);
+  for (auto _ : state) {
+    const lyapcert::Dataset d = lyapcert::MakeDataset(series);
+    benchmark::DoNotOptimize(d.xi.data());
+  }
+  for (std::size_t k = 0; k < warm.axis_windows.size(); ++k)
+    state.counters["window_" + spec.axes[k]] = warm.axis_windows[k];
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(rows) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_LoadCsv)
@@ -166,6 +194,10 @@ BENCHMARK(BM_LoadCsvConvexLog)->ArgNames({"rows"})->Arg(100000)->Unit(benchmark:
 BENCHMARK(BM_MakeDataset)
     ->ArgNames({"rows", "axes"})
     ->ArgsProduct({{10000, 1000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MakeDatasetSpreadTimeScales)
+    ->ArgNames({"rows"})
+    ->Arg(100000)
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -141,20 +141,30 @@ TEST(MakeDataset, SmoothSecondsOverrides) {
   EXPECT_EQ(MakeDataset(Cubic(100), o).smoothing_window, 0.25);
 }
 
-// A fast and a slow axis under the same noise, from errors.
-RawSeries FastAndSlowAxes() {
+// Errors of two axes, 50 s at 100 Hz: signal_k(t) plus white noise of std
+// sigma_k.
+template <typename Signal0, typename Signal1>
+RawSeries TwoNoisyAxes(std::uint64_t seed, Signal0 signal0, double sigma0, Signal1 signal1,
+                       double sigma1) {
   const Eigen::Index n = 5000;
   RawSeries s;
   s.time = Eigen::VectorXd::LinSpaced(n, 0, 50);
-  std::mt19937_64 rng(12);
-  std::normal_distribution<double> gauss(0, 0.01);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0, 1);
   s.error.resize(n, 2);
   for (Eigen::Index i = 0; i < n; ++i) {
     const double t = s.time[i];
-    s.error(i, 0) = std::exp(-0.5 * t) * std::cos(5 * t) + gauss(rng);
-    s.error(i, 1) = std::exp(-0.05 * t) * std::cos(0.5 * t) + gauss(rng);
+    s.error(i, 0) = signal0(t) + sigma0 * gauss(rng);
+    s.error(i, 1) = signal1(t) + sigma1 * gauss(rng);
   }
   return s;
+}
+
+// A fast and a slow axis under the same noise.
+RawSeries FastAndSlowAxes() {
+  return TwoNoisyAxes(
+      12, [](double t) { return std::exp(-0.5 * t) * std::cos(5 * t); }, 0.01,
+      [](double t) { return std::exp(-0.05 * t) * std::cos(0.5 * t); }, 0.01);
 }
 
 // Each axis is differentiated on its own window (docs/data.md); the widest
@@ -203,17 +213,9 @@ TEST(MakeDataset, GivenRateDifferentiatedForAccel) {
 }
 
 TEST(MakeDataset, NoiseStdEstimatesWhiteNoise) {
-  const Eigen::Index n = 5000;
-  RawSeries s;
-  s.time = Eigen::VectorXd::LinSpaced(n, 0, 50);
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> gauss(0, 0.02);
-  s.error.resize(n, 2);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double t = s.time[i];
-    s.error(i, 0) = std::exp(-0.2 * t) * std::cos(2 * t) + gauss(rng);
-    s.error(i, 1) = 0.5 * std::sin(0.3 * t) + 0.1 * gauss(rng);
-  }
+  const RawSeries s = TwoNoisyAxes(
+      11, [](double t) { return std::exp(-0.2 * t) * std::cos(2 * t); }, 0.02,
+      [](double t) { return 0.5 * std::sin(0.3 * t); }, 0.002);
   const Dataset d = MakeDataset(s);
   EXPECT_NEAR(d.noise_std[0], 0.02, 0.002);
   EXPECT_NEAR(d.noise_std[1], 0.002, 0.0002);
