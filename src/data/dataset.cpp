@@ -724,11 +724,11 @@ class DatasetBuilder {
     std::vector<Eigen::Index> jumps_at;
     out_.jumps = split(&jumps_at);
     const bool derivatives_given = !positions_ && Given(s_.error_rate) && Given(s_.error_accel);
-    // The fits' window, chosen once and kept unless samples are dropped (then
-    // chosen again on what is kept: a merged jump looks like fast motion to
-    // its selection).
-    // Each axis on its own window, but with given inputs from errors: an
-    // input is seen through the window of the error it drives (below).
+    // The fits' windows, chosen once and kept unless samples are dropped
+    // (then chosen again on what is kept: a merged jump looks like fast
+    // motion to its selection). Each axis gets its own, but from errors with
+    // given inputs all share one: an input is seen through the window of the
+    // errors it drives (DifferentiateErrors).
     const bool per_axis = positions_ || !Given(s_.input);
     const auto choose = [&] {
       return positions_ ? Windows(s_.state, per_axis) : Windows(out_.xi.leftCols(m_), per_axis);
