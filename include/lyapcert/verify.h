@@ -174,10 +174,14 @@ class Verifier {
   /// Q-independent parts of the evaluation (internal; public for the
   /// verifier's own translation unit).
   struct Context {
-    Eigen::MatrixXd gain;           ///< n x p: B (empty without input); B w is formed per block
-    AutonomousFit autonomous;       ///< the best linear model of ξ̇ − Bw
-    bool has_input = false;         ///< an input column with a non-zero gain
-    double window_samples = 1;      ///< samples per derivative window
+    Eigen::MatrixXd gain;       ///< n x p: B (empty without input); B w is formed per block
+    AutonomousFit autonomous;   ///< the best linear model of ξ̇ − Bw
+    bool has_input = false;     ///< an input column with a non-zero gain
+    double window_samples = 1;  ///< samples per derivative window (the widest axis's)
+    /// Samples per derivative window of the narrowest axis: the rate's
+    /// per-window averages span it (a wider span, over a fast axis's decay,
+    /// is led by its fastest early part).
+    double rate_window_samples = 1;
     Eigen::VectorXd max_abs_error;  ///< largest |e_k| per axis
     /// Per axis: a noise floor is known, or |e_k| reaches 3 of its smallest
     /// sample-to-sample changes (an upper bound of its quantum); growth is

@@ -104,11 +104,18 @@ double MedianStep(const Dataset& data) {
   return *mid;
 }
 
-// Samples sharing one derivative window: their estimates share noise.
-double WindowSamples(const Dataset& data) {
+// Samples sharing a derivative window of `window`: their estimates share
+// noise.
+double WindowSamples(const Dataset& data, double window) {
   const double dt = MedianStep(data);
-  if (!(dt > 0) || data.smoothing_window <= 0) return 1.0;
-  return std::max(1.0, data.smoothing_window / dt);
+  if (!(dt > 0) || window <= 0) return 1.0;
+  return std::max(1.0, window / dt);
+}
+
+// The narrowest axis's derivative window (Dataset::axis_windows).
+double NarrowestWindow(const Dataset& data) {
+  const std::vector<double>& w = data.axis_windows;
+  return w.empty() ? data.smoothing_window : *std::min_element(w.begin(), w.end());
 }
 
 std::vector<Segment> SegmentsOf(const Dataset& data) {
@@ -241,11 +248,12 @@ struct Evaluated {
   Eigen::MatrixXd q_inv;
   Eigen::VectorXd max_abs_error;  // per axis
   double condition = 0;
-  double window_samples = 1;  // samples per derivative window
-  double tau = 1;             // integrated autocorrelation time of V̇c/V
-  double v_sigma = 0;         // V of the 1σ noise ellipse (binding axis)
-  double noise_level = 0;     // floor_sigmas² · v_sigma
-  double clean_level = 0;     // clean_sigmas² · v_sigma
+  double window_samples = 1;       // samples per derivative window (the widest axis's)
+  double rate_window_samples = 1;  // ... of the narrowest axis (the rate's averages)
+  double tau = 1;                  // integrated autocorrelation time of V̇c/V
+  double v_sigma = 0;              // V of the 1σ noise ellipse (binding axis)
+  double noise_level = 0;          // floor_sigmas² · v_sigma
+  double clean_level = 0;          // clean_sigmas² · v_sigma
   // The largest level whose ellipse stays within max_bound_ratio of the
   // largest error on every axis that left its noise floor (RaiseLevel's cap).
   double level_cap = 0;
@@ -517,7 +525,8 @@ Context MakeContext(const Dataset& data, const Eigen::MatrixXd& gain) {
   ctx.gain = gain;
   ctx.autonomous = IdentifyAutonomous(data, gain);
   ctx.has_input = gain.cols() > 0 && gain.cwiseAbs().maxCoeff() > 0;
-  ctx.window_samples = WindowSamples(data);
+  ctx.window_samples = WindowSamples(data, data.smoothing_window);
+  ctx.rate_window_samples = WindowSamples(data, NarrowestWindow(data));
   ctx.unit_rms = UnitRmsForm(data);
   ctx.reference_moving_time = ReferenceMovingTime(data);
   const int m = data.axis_count();
@@ -567,6 +576,7 @@ Evaluated Evaluate(const Dataset& data, const Eigen::MatrixXd& q_in, const Conte
   ev.max_abs_error = ctx.max_abs_error;
   ev.condition = ScaledCondition(data, ev.q);
   ev.window_samples = ctx.window_samples;
+  ev.rate_window_samples = ctx.rate_window_samples;
   ev.v_sigma = NoiseEllipseLevel(data, ev.q_inv);
   ev.noise_level = options.floor_sigmas * options.floor_sigmas * ev.v_sigma;
   ev.clean_level = options.clean_sigmas * options.clean_sigmas * ev.v_sigma;
@@ -1157,7 +1167,7 @@ Horizons HorizonRates(const Dataset& data, const Evaluated& ev, double above, do
 double ObservedRate(const Dataset& data, const Evaluated& ev, double level_at_rest,
                     const VerifyOptions& options) {
   const Eigen::Index n = ev.vd.rows();
-  const auto half = static_cast<Eigen::Index>(std::ceil(0.5 * ev.window_samples));
+  const auto half = static_cast<Eigen::Index>(std::ceil(0.5 * ev.rate_window_samples));
   const std::vector<Segment> segments = SegmentsOf(data);
   // −Σ V̇c / Σ V over the window around sample i of segment s (a ratio of
   // sums: a sample near the floor does not dominate its neighbours), formed
