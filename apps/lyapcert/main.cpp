@@ -105,7 +105,8 @@ struct InputFlags {
     app.add_option("--delimiter", delimiter,
                    "field separator: ',', ';' or 'tab' (default: sniffed)");
     app.add_option("--smooth", smooth,
-                   "differentiator window in seconds (default: from the sampling rate)");
+                   "differentiator window in seconds, for every axis (default: chosen per axis "
+                   "from the data)");
     app.add_option(
         "--gap-factor", gap_factor,
         "a time step above this many median steps splits the log (raise it for mixed rates)");
