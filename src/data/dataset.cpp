@@ -132,17 +132,6 @@ double Median(double* first, double* last) {
   return *mid;
 }
 
-// Robust standard deviation of the leverage-corrected residuals of one column.
-double RobustResidualStd(const Eigen::Ref<const Eigen::VectorXd>& y, const LocalFit& fit,
-                         Eigen::Index k) {
-  std::vector<double> r(static_cast<std::size_t>(y.size()));
-  for (Eigen::Index i = 0; i < y.size(); ++i) {
-    const double dof = std::max(1.0 - fit.leverage[i], 1e-3);
-    r[static_cast<std::size_t>(i)] = (y[i] - fit.value(i, k)) / std::sqrt(dof);
-  }
-  return RobustStd(std::move(r));
-}
-
 // A kink stands out from the typical second difference by this much; a jump
 // and a kink from the series' quantisation step by this much.
 constexpr double kTypicalMultiple = 20;
@@ -835,26 +824,26 @@ class DatasetBuilder {
   void DifferentiateErrors(const Eigen::VectorXd& windows) {
     const auto error = out_.xi.leftCols(m_);
     RecordWindows(windows);
-    const double window = windows.maxCoeff();
-    if (windows.minCoeff() == window) {  // one fit of every axis
-      fit_ = FitLocalPolynomial(s_.time, error, pieces_, window, kFitDegree);
-      for (Eigen::Index k = 0; k < m_; ++k)
-        out_.noise_std[k] = RobustResidualStd(error.col(k), fit_, k);
-    } else {  // each axis on its own window
-      const Eigen::Index n = s_.time.size();
-      fit_.first.resize(n, m_);
-      fit_.second.resize(n, m_);
-      std::vector<double> residual(static_cast<std::size_t>(n));
-      for (Eigen::Index k = 0; k < m_; ++k) {
-        FitOutput fit;
-        fit.stride = n;
-        fit.first = fit_.first.col(k).data();
-        fit.second = fit_.second.col(k).data();
-        fit.residual = residual.data();
-        FitLocalPolynomialInto(s_.time, error.col(k), pieces_, windows[k], kFitDegree, fit);
-        out_.noise_std[k] = RobustStdInPlace(residual.data(), residual.data() + n);
-      }
+    // Each axis on its own window; axes that share one are fitted together
+    // (the local weights are then computed once per sample).
+    const Eigen::Index n = s_.time.size();
+    const bool shared = windows.minCoeff() == windows.maxCoeff();
+    fit_.first.setZero(n, m_);
+    fit_.second.setZero(n, m_);
+    std::vector<double> residual(static_cast<std::size_t>(n * m_));
+    for (Eigen::Index k = 0; k < (shared ? 1 : m_); ++k) {
+      FitOutput fit;
+      fit.stride = n;
+      fit.first = fit_.first.col(k).data();
+      fit.second = fit_.second.col(k).data();
+      fit.residual = residual.data() + k * n;
+      FitLocalPolynomialInto(s_.time, error.middleCols(shared ? 0 : k, shared ? m_ : 1), pieces_,
+                             windows[k], kFitDegree, fit);
     }
+    for (Eigen::Index k = 0; k < m_; ++k) {
+      out_.noise_std[k] = RobustStdInPlace(residual.data() + k * n, residual.data() + (k + 1) * n);
+    }
+    const double window = windows.maxCoeff();
     // The estimated ë is the local fit's: smooth(A ξ + B w). A given input
     // is seen through the same window (all axes share it then), so the two
     // stay consistent at the onset of a move (an exact r̈ jumps where the

@@ -231,8 +231,10 @@ Recertifier::Window Recertifier::PrepareWindow(const RawSeries& series, const Lo
   w.fixed = load;
   if (!load.smooth_seconds) w.fixed.axis_smooth_seconds = axis_windows_;
   dataset_ = MakeDataset(series, w.fixed);
-  if (!load.smooth_seconds && axis_windows_.empty()) axis_windows_ = dataset_->axis_windows;
-  if (!load.smooth_seconds) w.fixed.axis_smooth_seconds = axis_windows_;
+  if (!load.smooth_seconds && axis_windows_.empty()) {
+    axis_windows_ = dataset_->axis_windows;  // the first window's choice, until a learning
+    w.fixed.axis_smooth_seconds = axis_windows_;
+  }
   const Dataset& data = *dataset_;
   if (fresh_ && fresh_->q.rows() != data.dimension()) fresh_.reset();
   if (certified_ && certified_->q.rows() != data.dimension()) certified_.reset();
