@@ -272,6 +272,16 @@ TEST(MakeDataset, AQuantisedErrorKeepsItsGridAcrossASetpointStep) {
   EXPECT_LT(MakeDataset(s).noise_std[0], 2.0);
 }
 
+// e(τ) of a PD loop on the error (ωn, ζ) τ ≥ 0 after a setpoint step Δ from
+// rest: the free response from e = Δ and, the derivative kick, ė = −kd·Δ
+// (kd = 2ζωn).
+double KickedStepResponse(double wn, double zeta, double step, double tau) {
+  const double wd = wn * std::sqrt(1 - zeta * zeta);
+  const double rate0 = -2 * zeta * wn * step;
+  const double b = (rate0 + zeta * wn * step) / wd;
+  return std::exp(-zeta * wn * tau) * (step * std::cos(wd * tau) + b * std::sin(wd * tau));
+}
+
 // A stiff joint (ωn 80 rad/s, ζ 0.7) under a PD on the error, logged at
 // 500 Hz as errors: at each setpoint step e jumps by Δ and the derivative
 // kick sets ė = −kd·Δ at once, so e's next change is kd·h ≈ 0.2 of the
@@ -281,24 +291,20 @@ TEST(MakeDataset, AStepFollowedByADerivativeKickIsAJump) {
   constexpr double kZeta = 0.7;
   constexpr double kKd = 2 * kZeta * kWn;
   constexpr double kStep = 0.06;
-  const double wd = kWn * std::sqrt(1 - kZeta * kZeta);
   const Eigen::Index n = 2000;
   RawSeries s;
   s.time = Eigen::VectorXd::LinSpaced(n, 0, 0.002 * static_cast<double>(n - 1));
   s.error.resize(n, 1);
   const std::vector<double> steps = {0.9, 2.1, 3.3};
-  // e(t) after the last step at t0: the free response from e = Δ plus what is
-  // left of the earlier ones; ė(t0+) = ė(t0−) − kd·Δ.
-  const auto response = [&](double tau, double e0, double rate0) {
-    const double b = (rate0 + kZeta * kWn * e0) / wd;
-    return std::exp(-kZeta * kWn * tau) * (e0 * std::cos(wd * tau) + b * std::sin(wd * tau));
-  };
+  // e(t) after the last step at t0: its kicked response plus what is left of
+  // the earlier ones (linear: ė(t0+) = ė(t0−) − kd·Δ).
+  const auto response = [&](double tau) { return KickedStepResponse(kWn, kZeta, kStep, tau); };
   std::mt19937_64 rng(3);
   std::normal_distribution<double> gauss(0, 1e-5);
   for (Eigen::Index i = 0; i < n; ++i) {
     double e = 0;
     for (double t0 : steps) {  // linear: the sum of each step's response
-      if (s.time[i] >= t0 - 1e-9) e += response(s.time[i] - t0, kStep, -kKd * kStep);
+      if (s.time[i] >= t0 - 1e-9) e += response(s.time[i] - t0);
     }
     s.error(i, 0) = e + gauss(rng);
   }
@@ -314,8 +320,7 @@ TEST(MakeDataset, AStepFollowedByADerivativeKickIsAJump) {
       if (d.time[i] < t0) continue;
       const double tau = d.time[i] - t0;
       const double h = 1e-7;
-      rate += (response(tau + h, kStep, -kKd * kStep) - response(tau - h, kStep, -kKd * kStep)) /
-              (2 * h);
+      rate += (response(tau + h) - response(tau - h)) / (2 * h);
     }
     EXPECT_NEAR(d.xi(i, 1), rate, 0.05 * kKd * kStep) << "step " << j;
   }
@@ -328,7 +333,6 @@ TEST(MakeDataset, AStepFromRestIsAJumpWhenTheKickHalvesTheNextChange) {
   constexpr double kWn = 0.06;
   constexpr double kZeta = 0.8;
   constexpr double kStep = 1000;
-  const double wd = kWn * std::sqrt(1 - kZeta * kZeta);
   const Eigen::Index n = 120;
   const double t0 = 200;
   RawSeries s;
@@ -338,11 +342,7 @@ TEST(MakeDataset, AStepFromRestIsAJumpWhenTheKickHalvesTheNextChange) {
   std::normal_distribution<double> gauss(0, 1.0);
   for (Eigen::Index i = 0; i < n; ++i) {
     const double tau = s.time[i] - t0;
-    const double kick = -2 * kZeta * kWn * kStep;
-    const double e = tau < 0 ? 0.0
-                             : std::exp(-kZeta * kWn * tau) *
-                                   (kStep * std::cos(wd * tau) +
-                                    (kick + kZeta * kWn * kStep) / wd * std::sin(wd * tau));
+    const double e = tau < 0 ? 0.0 : KickedStepResponse(kWn, kZeta, kStep, tau);
     s.error(i, 0) = e + gauss(rng);
   }
   const Eigen::Index at = 40;                                    // t = 200
@@ -360,7 +360,6 @@ TEST(MakeDataset, AStepFromRestIsAJumpWhenTheKickHalvesTheNextChange) {
 TEST(MakeDataset, ASmallStepUnderNoiseIsAJump) {
   constexpr double kWn = 0.03;
   constexpr double kZeta = 0.8;
-  const double wd = kWn * std::sqrt(1 - kZeta * kZeta);
   const Eigen::Index n = 3600;
   const std::vector<double> steps = {900, 2100};
   constexpr double kStep = -30;
@@ -373,10 +372,7 @@ TEST(MakeDataset, ASmallStepUnderNoiseIsAJump) {
     double e = 0;
     for (double t0 : steps) {
       const double tau = s.time[i] - t0;
-      if (tau < 0) continue;
-      const double kick = -2 * kZeta * kWn * kStep;
-      e += std::exp(-kZeta * kWn * tau) *
-           (kStep * std::cos(wd * tau) + (kick + kZeta * kWn * kStep) / wd * std::sin(wd * tau));
+      if (tau >= 0) e += KickedStepResponse(kWn, kZeta, kStep, tau);
     }
     s.error(i, 0) = e + gauss(rng);
   }
